@@ -1,0 +1,207 @@
+# Copyright 2026 The leg_controller Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""The per-leg controller: one relaxation oscillator that a leg node steps once per tick.
+
+A :class:`LegController` knows only its own leg, the model parameters and the latest states
+of its neighbours, handed in by the caller; it computes with exactly the functions the
+batch simulator uses (:func:`leg_controller.model.coordination.coordinate`,
+:func:`~leg_controller.model.mechanisms.transition`, :func:`~leg_controller.model.mechanisms.move`),
+so a graph of six controllers fed each other's previous states equals
+:func:`leg_controller.model.simulate` with the ``synchronous`` order bit for bit.
+"""
+
+from dataclasses import dataclass, replace
+import math
+from typing import Mapping, Optional
+
+from leg_controller.model import mechanisms as mech
+from leg_controller.model.coordination import coordinate, Influences, receiver_constants, Senders
+from leg_controller.model.params import ParameterError, Params
+from leg_controller.model.topology import leg_index, neighbours, ROLES, segment
+
+
+@dataclass(frozen=True)
+class LegSnapshot:
+    """One leg's state at one tick: what it publishes and what its neighbours need.
+
+    Attributes:
+        leg: leg name (L1..R3).
+        tick: model tick (0 = initial state).
+        swing: True in swing, False in stance.
+        position_mm: position in the leg's own frame, forward positive (mm).
+        retracted_mm: distance retracted since the last touch-down (mm; 0 in swing).
+        retraction_velocity_mm_s: the leg's stance speed input vr (mm/s, > 0).
+        protraction_velocity_mm_s: the leg's swing speed input vp (mm/s, > 0).
+        pep_threshold_mm: effective PEP used in the update that produced this tick (mm).
+        aep_threshold_mm: effective AEP used in that update (mm).
+
+    """
+
+    leg: str
+    tick: int
+    swing: bool
+    position_mm: float
+    retracted_mm: float
+    retraction_velocity_mm_s: float
+    protraction_velocity_mm_s: float
+    pep_threshold_mm: float
+    aep_threshold_mm: float
+
+    @property
+    def velocity_mm_s(self) -> float:
+        """Return the signed velocity: ``-vr`` in stance, ``+vp`` in swing (mm/s)."""
+        return self.protraction_velocity_mm_s if self.swing else -self.retraction_velocity_mm_s
+
+    def validate(self) -> None:
+        """Raise ``ValueError`` naming the field when a received state is unusable."""
+        leg_index(self.leg)
+        for name in ('position_mm', 'retracted_mm', 'retraction_velocity_mm_s',
+                     'protraction_velocity_mm_s'):
+            v = getattr(self, name)
+            if not math.isfinite(v):
+                raise ValueError(f'state of {self.leg}: {name} = {v!r} is not finite')
+        if self.retraction_velocity_mm_s <= 0.0 or self.protraction_velocity_mm_s <= 0.0:
+            raise ValueError(f'state of {self.leg}: speeds must be > 0, got vr = '
+                             f'{self.retraction_velocity_mm_s!r}, vp = '
+                             f'{self.protraction_velocity_mm_s!r}')
+        if self.retracted_mm < 0.0:
+            raise ValueError(f'state of {self.leg}: retracted_mm = {self.retracted_mm!r} < 0')
+
+
+@dataclass(frozen=True)
+class StepResult:
+    """The outcome of one :meth:`LegController.step`: the new state and why."""
+
+    state: LegSnapshot
+    influences: Influences
+    present: Mapping[str, bool]
+
+
+class LegController:
+    """The oscillator of one leg (Box 2): thresholds, transition, movement.
+
+    Args:
+        leg: which leg (L1..R3).
+        params: the model parameters.
+        initial_position_mm: position at tick 0 (mm, leg frame).
+        initial_swing: phase at tick 0 (default stance).
+        retraction_velocity_mm_s: stance speed; default from ``params`` for this leg.
+
+    """
+
+    def __init__(self, leg: str, params: Params, initial_position_mm: float,
+                 initial_swing: bool = False,
+                 retraction_velocity_mm_s: Optional[float] = None) -> None:
+        self.leg = leg
+        self._index = leg_index(leg)
+        self._segment = segment(leg)
+        self._neighbours = neighbours(leg)
+        if not math.isfinite(initial_position_mm):
+            raise ParameterError(
+                f'initial position of {leg} = {initial_position_mm!r} is not finite')
+        self._params = params
+        self._receiver = receiver_constants(params, self._segment)
+        vr = (params.retraction_velocity_mm_s(leg) if retraction_velocity_mm_s is None
+              else float(retraction_velocity_mm_s))
+        self._check_speed(vr)
+        x0 = float(initial_position_mm)
+        swing0 = bool(initial_swing)
+        self._state = LegSnapshot(
+            leg=leg, tick=0, swing=swing0, position_mm=x0,
+            retracted_mm=float(mech.initial_retracted(swing0, x0, params.aep_mm)),
+            retraction_velocity_mm_s=vr,
+            protraction_velocity_mm_s=params.protraction_velocity_mm_s,
+            pep_threshold_mm=params.pep_mm, aep_threshold_mm=params.aep_mm)
+
+    @staticmethod
+    def _check_speed(vr: float) -> None:
+        if not (math.isfinite(vr) and vr > 0.0):
+            raise ParameterError(f'retraction velocity = {vr!r} mm/s must be finite and > 0')
+
+    @property
+    def params(self) -> Params:
+        """Return the parameters in use."""
+        return self._params
+
+    @property
+    def state(self) -> LegSnapshot:
+        """Return the current state (the last computed tick)."""
+        return self._state
+
+    def neighbour(self, role: str) -> Optional[str]:
+        """Return the name of the neighbour in ``role`` (or None)."""
+        return self._neighbours[role]
+
+    def set_params(self, params: Params) -> None:
+        """Use new (already validated) parameters from the next tick on; keep the state."""
+        self._params = params
+        self._receiver = receiver_constants(params, self._segment)
+        self._state = replace(self._state,
+                              protraction_velocity_mm_s=params.protraction_velocity_mm_s)
+
+    def set_retraction_velocity(self, vr_mm_s: float) -> None:
+        """Change this leg's stance speed input from the next tick on (mm/s, > 0)."""
+        vr = float(vr_mm_s)
+        self._check_speed(vr)
+        self._state = replace(self._state, retraction_velocity_mm_s=vr)
+
+    def _senders(self, role: str, snap: Optional[LegSnapshot]) -> Senders:
+        p = self._params
+        if snap is None:
+            return Senders(present=False, swing=False, position_mm=p.pep_mm, retracted_mm=0.0,
+                           speed_ratio=p.retraction_ratio, origin_mm=0.0)
+        expected = self._neighbours[role]
+        if snap.leg != expected:
+            raise ValueError(f'{self.leg}: state of {snap.leg} given as its {role} neighbour, '
+                             f'expected {expected}')
+        origin = p.segment_origin_mm[segment(snap.leg)]
+        return Senders(present=True, swing=snap.swing, position_mm=snap.position_mm,
+                       retracted_mm=snap.retracted_mm,
+                       speed_ratio=snap.retraction_velocity_mm_s / p.protraction_velocity_mm_s,
+                       origin_mm=origin)
+
+    def step(self, neighbour_states: Mapping[str, Optional[LegSnapshot]]) -> StepResult:
+        """Compute the next tick from the neighbours' states of the current tick.
+
+        Args:
+            neighbour_states: ``{role: LegSnapshot or None}`` for the roles ``rostral``,
+                ``caudal``, ``contra``; a missing role or ``None`` means absent (neutral).
+                Roles the leg has no neighbour in are ignored.
+
+        """
+        unknown = set(neighbour_states) - set(ROLES)
+        if unknown:
+            raise ValueError(f'unknown neighbour role(s) {sorted(unknown)}; allowed: {ROLES}')
+        p = self._params
+        snaps = {role: (neighbour_states.get(role) if self._neighbours[role] else None)
+                 for role in ROLES}
+        inf = coordinate(p, self._receiver, self._senders('rostral', snaps['rostral']),
+                         self._senders('caudal', snaps['caudal']),
+                         self._senders('contra', snaps['contra']))
+        s = self._state
+        swing = bool(mech.transition(s.swing, s.position_mm, inf.pep_threshold_mm,
+                                     inf.aep_threshold_mm, p.pep_limit_mm))
+        x, r = mech.move(swing, s.position_mm, s.retracted_mm,
+                         s.retraction_velocity_mm_s * p.dt_s,
+                         p.protraction_velocity_mm_s * p.dt_s)
+        values = Influences(*(float(v) for v in (
+            inf.m1_caudal_mm, inf.m2_caudal_mm, inf.m3_rostral_mm, inf.m1_contra_mm,
+            inf.m2_contra_mm, inf.m4_contra_mm, inf.pep_unclamped_mm, inf.pep_threshold_mm,
+            inf.aep_threshold_mm)))
+        self._state = replace(s, tick=s.tick + 1, swing=swing, position_mm=float(x),
+                              retracted_mm=float(r), pep_threshold_mm=values.pep_threshold_mm,
+                              aep_threshold_mm=values.aep_threshold_mm)
+        present = {role: snaps[role] is not None for role in ROLES}
+        return StepResult(self._state, values, present)

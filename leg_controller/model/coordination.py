@@ -1,0 +1,134 @@
+# Copyright 2026 The leg_controller Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""One receiver's effective thresholds from its neighbours: the single code path.
+
+:func:`coordinate` turns the states of a receiver's three neighbour roles into its
+effective PEP and AEP, calling each mechanism of :mod:`leg_controller.model.mechanisms`
+exactly once per role. The per-leg controller (leg nodes) calls it with scalars; the batch
+simulator calls it with arrays of shape (N, 6) gathered so that column ``i`` holds leg
+``i``'s neighbour in that role. Same function, same operation order: bit-identical results.
+"""
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from leg_controller.model import mechanisms as mech
+from leg_controller.model.params import Params
+
+
+@dataclass(frozen=True)
+class Senders:
+    """The state of the neighbours in one role, as the receiver(s) see it.
+
+    Scalars for one receiver, or arrays broadcastable to the receivers' shape.
+
+    Attributes:
+        present: the neighbour exists and is heard from; absent ones contribute 0 and, for
+            targeting, leave the intrinsic AEP.
+        swing: the neighbour swings (True) or stands (False).
+        position_mm: its position in its own frame (mm).
+        retracted_mm: distance it retracted since its last touch-down (mm).
+        speed_ratio: its ``q = vr / vp``.
+        origin_mm: its frame origin on the body axis (mm).
+
+    """
+
+    present: Any
+    swing: Any
+    position_mm: Any
+    retracted_mm: Any
+    speed_ratio: Any
+    origin_mm: Any
+
+
+@dataclass(frozen=True)
+class Receiver:
+    """Receiver-side constants (scalars for one leg, or (6,) arrays in leg order).
+
+    Attributes:
+        origin_mm: the receiver's frame origin on the body axis (mm).
+        m2_contra_shift_mm: ``m2_shift_mm * m2_contra_strength[segment]``.
+        m4_strength: ``m3_contra_strength[segment]``.
+
+    """
+
+    origin_mm: Any
+    m2_contra_shift_mm: Any
+    m4_strength: Any
+
+
+@dataclass(frozen=True)
+class Influences:
+    """What :func:`coordinate` found: each mechanism's PEP shift and the thresholds (mm)."""
+
+    m1_caudal_mm: Any
+    m2_caudal_mm: Any
+    m3_rostral_mm: Any
+    m1_contra_mm: Any
+    m2_contra_mm: Any
+    m4_contra_mm: Any
+    pep_unclamped_mm: Any
+    pep_threshold_mm: Any
+    aep_threshold_mm: Any
+
+
+def receiver_constants(params: Params, segment: Any, origin: Any = None) -> Receiver:
+    """Return the :class:`Receiver` constants for a segment index (or an array of them)."""
+    seg = np.asarray(segment)
+    m2c = np.asarray(params.m2_contra_strength, dtype=np.float64)[seg]
+    m4k = np.asarray(params.m3_contra_strength, dtype=np.float64)[seg]
+    org = np.asarray(params.segment_origin_mm, dtype=np.float64)[seg]
+    return Receiver(origin_mm=org if origin is None else origin,
+                    m2_contra_shift_mm=params.m2_shift_mm * m2c,
+                    m4_strength=m4k)
+
+
+def coordinate(params: Params, receiver: Receiver, rostral: Senders, caudal: Senders,
+               contra: Senders) -> Influences:
+    """Return the receiver's mechanism shifts and effective thresholds for this tick."""
+    p = params
+    amp = p.amplitude_mm
+    zero = 0.0
+    # From the caudal neighbour: mechanisms 1 and 2 (rostrally directed).
+    m1_c = np.where(caudal.present, mech.inhibition_during_swing(caudal.swing, p.m1_shift_mm),
+                    zero)
+    m2_c = np.where(caudal.present, mech.excitation_at_stance_start(
+        caudal.swing, caudal.retracted_mm, p.m2_onset_mm, p.m2_width_mm, p.m2_shift_mm), zero)
+    # From the rostral neighbour: mechanism 3 (caudally directed) and targeting.
+    u_r = mech.normalised_position(rostral.position_mm, p.pep_mm, amp)
+    m3_r = np.where(rostral.present, mech.position_dependent_excitation(
+        rostral.swing, u_r, mech.neutral_position(rostral.speed_ratio),
+        p.m3_ipsi_gain * amp, p.m3_width, p.m3_inhibition), zero)
+    if p.targeting:
+        target = mech.aep_target(rostral.swing, u_r, rostral.position_mm, rostral.origin_mm,
+                                 receiver.origin_mm, p.target_gap_mm, p.target_fixed_mm)
+        aep = np.where(rostral.present, target, p.aep_mm)
+    else:
+        aep = np.where(rostral.present, p.aep_mm, p.aep_mm)
+    # From the contralateral partner: mechanisms 1, 2 (contralateral versions) and 4.
+    u_x = mech.normalised_position(contra.position_mm, p.pep_mm, amp)
+    m1_x = np.where(contra.present, mech.inhibition_during_swing(
+        contra.swing, p.m1_contra_shift_mm), zero)
+    m2_x = np.where(contra.present, mech.excitation_at_stance_start(
+        contra.swing, contra.retracted_mm, p.m2_onset_mm, p.m2_width_mm,
+        receiver.m2_contra_shift_mm), zero)
+    m4_x = np.where(contra.present, mech.contralateral_excitation(
+        contra.swing, u_x, mech.contra_po_position(contra.speed_ratio, p.contra_po_floor),
+        receiver.m4_strength, amp), zero)
+    pep_unclamped, pep = mech.effective_pep(p.pep_mm, m1_c, m2_c, m3_r, m1_x, m2_x, m4_x,
+                                            p.pep_cap_mm)
+    return Influences(m1_c, m2_c, m3_r, m1_x, m2_x, m4_x, pep_unclamped, pep, aep)

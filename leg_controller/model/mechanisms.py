@@ -1,0 +1,194 @@
+# Copyright 2026 The leg_controller Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""The coordination mechanisms, one small pure function each (MODEL.md, "Mechanisms").
+
+Every function works on Python/NumPy scalars and on NumPy arrays of any shape alike (the
+arguments broadcast), and uses only IEEE-754 basic operations (``+ - * /``, comparisons,
+``minimum``/``maximum``/``where``, exact scaling by powers of two). That makes one and the
+same expression give bit-identical results on the scalar path of a leg node and on the
+vectorised path of the batch simulator, on every CPU: the only transcendental function the
+model needs, ``tanh``, is therefore computed by :func:`portable_tanh` and not by
+``np.tanh``/``math.tanh`` (whose SIMD and scalar implementations differ in the last bit).
+
+Conventions: positions in mm in the leg's own frame, forward positive; ``u`` is a sender's
+normalised position ``(x - pep) / A`` (1 at its AEP, 0 at its PEP); ``q = vr / vp`` its speed
+ratio. A PEP shift is positive for excitation (earlier lift-off) and negative for inhibition.
+Functions that return a PEP shift are *sender signals*: they depend only on the sender's
+state and on parameters of the receiving segment, so a receiver adds them up locally.
+"""
+
+from typing import Any, Tuple, Union
+
+import numpy as np
+import numpy.typing as npt
+
+ArrayLike = Union[float, np.floating, npt.NDArray[np.float64]]
+BoolLike = Union[bool, np.bool_, npt.NDArray[np.bool_]]
+
+# ------------------------------------------------------------------ portable tanh
+_LN2_HI = 6.93147180369123816490e-01  # ln 2, upper bits (trailing zeros: k * hi is exact)
+_LN2_LO = 1.90821492927058770002e-10  # ln 2 - _LN2_HI
+_INV_LN2 = 1.44269504088896338700e+00
+# Taylor coefficients 1/n! of exp, n = 12 .. 2 (Horner order); |r| <= ln(2)/2 after the range
+# reduction, so the truncation error is below 0.347**13 / 13! ~ 1.6e-16 (relative).
+_EXP_COEFFS = tuple(1.0 / float(np.prod(np.arange(1, n + 1, dtype=np.float64)))
+                    for n in range(12, 1, -1))
+_TANH_SATURATION = 20.0  # tanh(20) = 1 - 8.5e-18 rounds to 1.0 in float64
+
+
+def portable_tanh(z: ArrayLike) -> Any:
+    """Return ``tanh(z)`` computed with basic IEEE operations only (bit-reproducible).
+
+    ``tanh(z) = sign(z) (1 - e) / (1 + e)`` with ``e = exp(-2|z|)``; ``exp`` by range
+    reduction ``y = k ln2 + r`` (``k`` integer, ``|r| <= ln2 / 2``), a degree-12 Taylor
+    polynomial for ``exp(r)`` and exact scaling by ``2**k``. Absolute error below 1e-15
+    against ``math.tanh``. Works on scalars (returns ``np.float64``) and arrays.
+    """
+    a = np.minimum(np.abs(z), _TANH_SATURATION)
+    y = a * -2.0
+    k = np.rint(y * _INV_LN2)
+    r = (y - k * _LN2_HI) - k * _LN2_LO
+    p = _EXP_COEFFS[0]
+    for c in _EXP_COEFFS[1:]:
+        p = p * r + c
+    p = (p * r + 1.0) * r + 1.0
+    e = np.ldexp(p, k.astype(np.int64))
+    return np.copysign((1.0 - e) / (1.0 + e), z)
+
+
+# ---------------------------------------------------------------- building blocks
+def normalised_position(position_mm: ArrayLike, pep_mm: float, amplitude_mm: float) -> Any:
+    """Return ``u = (x - pep) / A``: 1 at the intrinsic AEP, 0 at the intrinsic PEP."""
+    return (position_mm - pep_mm) / amplitude_mm
+
+
+def neutral_position(speed_ratio: ArrayLike) -> Any:
+    """Return ``uET = clamp(q, 0.05, 0.95)``: where mechanism 3 is neutral (Fig. 2, ET)."""
+    return np.minimum(np.maximum(speed_ratio, 0.05), 0.95)
+
+
+def contra_po_position(speed_ratio: ArrayLike, po_floor: float) -> Any:
+    """Return ``uPO = clamp(max(q, floor), 0.001, 1)``: the PO point of mechanism 4."""
+    return np.minimum(np.maximum(np.maximum(speed_ratio, po_floor), 0.001), 1.0)
+
+
+# ------------------------------------------------------------------- mechanisms
+def inhibition_during_swing(sender_swing: BoolLike, shift_mm: float) -> Any:
+    """Mechanism 1 (Fig. 1a): PEP shift ``-shift_mm`` while the sender swings, else 0.
+
+    Ipsilateral caudal -> rostral with ``m1_shift_mm``; contralateral with
+    ``m1_contra_shift_mm`` (0 = off).
+    """
+    return np.where(sender_swing, -shift_mm, 0.0)
+
+
+def excitation_at_stance_start(sender_swing: BoolLike, retracted_mm: ArrayLike,
+                               onset_mm: float, width_mm: float, shift_mm: ArrayLike) -> Any:
+    """Mechanism 2 (Fig. 1b): PEP shift ``+shift_mm`` early in the sender's stance.
+
+    Active while the sender is in stance with ``onset <= r <= onset + width`` (``r`` the
+    distance it retracted since touch-down, so the onset is a delay inversely proportional to
+    the retraction speed). Ipsilateral caudal -> rostral with ``m2_shift_mm``; contralateral
+    with ``m2_shift_mm * m2_contra_strength[segment]``.
+    """
+    active = (~np.asarray(sender_swing)) & (retracted_mm >= onset_mm) & (
+        retracted_mm <= onset_mm + width_mm)
+    return np.where(active, shift_mm, 0.0)
+
+
+def position_dependent_excitation(sender_swing: BoolLike, u: ArrayLike, u_et: ArrayLike,
+                                  gain_mm: float, width: float, inhibition: float) -> Any:
+    """Mechanism 3 (Fig. 1c): rostral -> caudal ipsilateral, sender in stance.
+
+    ``shift = gain_mm * max(tanh((uET - u) / width), -inhibition)`` with
+    ``gain_mm = m3_ipsi_gain * A``: excitation grows as the sender retracts past its neutral
+    position ET, a small inhibition while it is in front of it; 0 while the sender swings.
+    """
+    s = gain_mm * np.maximum(portable_tanh((u_et - u) / width), -inhibition)
+    return np.where(sender_swing, 0.0, s)
+
+
+def contralateral_excitation(sender_swing: BoolLike, u: ArrayLike, u_po: ArrayLike,
+                             strength: ArrayLike, amplitude_mm: float) -> Any:
+    """Mechanism 4 (Fig. 4 shaded triangles): each contralateral partner on the other.
+
+    For a sender in stance with ``0 <= u <= uPO``:
+    ``shift = k * min(A (uPO - u) / uPO, u A)``, else 0. The first term is the minimal line
+    through (AEP of receiver, PEP of sender) and (PEP of receiver, PO of sender); the cap
+    ``u A`` (never more than the sender's distance from its own PEP) makes the triangle, so
+    only the leading leg of the pair is excited. ``k`` is ``m3_contra_strength[segment]``.
+    """
+    tri = strength * np.minimum(amplitude_mm * (u_po - u) / u_po, u * amplitude_mm)
+    inside = (~np.asarray(sender_swing)) & (u >= 0.0) & (u <= u_po)
+    return np.where(inside, tri, 0.0)
+
+
+def aep_target(sender_swing: BoolLike, sender_u: ArrayLike, sender_position_mm: ArrayLike,
+               sender_origin_mm: ArrayLike, receiver_origin_mm: ArrayLike,
+               gap_mm: float, fixed_mm: float) -> Any:
+    """Mechanism 5 (targeting): the receiver's effective AEP from its rostral neighbour.
+
+    ``follow = (x_s + origin_s) - gap - origin_r`` puts the foot ``gap`` behind the rostral
+    foot (body frame); the weight ``w = clamp(u, 0, 1)`` in the sender's stance and 1 in its
+    swing blends it with the fixed forward target:
+    ``AEP' = min(w * fixed + (1 - w) * follow, fixed)``.
+    """
+    follow = ((sender_position_mm + sender_origin_mm) - gap_mm) - receiver_origin_mm
+    w = np.where(sender_swing, 1.0, np.minimum(np.maximum(sender_u, 0.0), 1.0))
+    return np.minimum(w * fixed_mm + (1.0 - w) * follow, fixed_mm)
+
+
+# --------------------------------------------------------- thresholds and the step
+def effective_pep(pep_mm: float, m1_caudal: ArrayLike, m2_caudal: ArrayLike,
+                  m3_rostral: ArrayLike, m1_contra: ArrayLike, m2_contra: ArrayLike,
+                  m4_contra: ArrayLike, cap_mm: float) -> Tuple[Any, Any]:
+    """Return ``(PEP' unclamped, PEP' clamped)``: the intrinsic PEP plus all shifts.
+
+    The sum is taken in this fixed order on every path (floating-point addition is not
+    associative); absent neighbours contribute 0. ``PEP'`` is clamped to at most
+    ``cap_mm = aep - min_stroke``: no influence may lift a leg right after touch-down.
+    """
+    total = pep_mm + m1_caudal + m2_caudal + m3_rostral + m1_contra + m2_contra + m4_contra
+    return total, np.minimum(total, cap_mm)
+
+
+def transition(swing: BoolLike, position_mm: ArrayLike, pep_eff_mm: ArrayLike,
+               aep_eff_mm: ArrayLike, pep_limit_mm: float) -> Any:
+    """Return the new phase (True = swing) after the threshold comparison of Box 2.
+
+    In stance: lift off when ``x < PEP'`` or ``x <= pep_limit`` (posterior mechanical
+    limit). In swing: touch down when ``x > AEP'``.
+    """
+    lift = (position_mm < pep_eff_mm) | (position_mm <= pep_limit_mm)
+    land = position_mm > aep_eff_mm
+    return np.where(swing, ~land, lift)
+
+
+def move(swing: BoolLike, position_mm: ArrayLike, retracted_mm: ArrayLike,
+         retraction_step_mm: ArrayLike, protraction_step_mm: ArrayLike) -> Tuple[Any, Any]:
+    """Return ``(x, r)`` after one tick of movement in the (new) phase.
+
+    Stance: ``x - vr dt`` and ``r + vr dt``; swing: ``x + vp dt`` and ``r = 0`` (so ``r`` is
+    0 at touch-down and counts the distance retracted since). The steps ``vr dt`` and
+    ``vp dt`` are computed once by the caller, identically on every path.
+    """
+    x = np.where(swing, position_mm + protraction_step_mm, position_mm - retraction_step_mm)
+    r = np.where(swing, 0.0, retracted_mm + retraction_step_mm)
+    return x, r
+
+
+def initial_retracted(phase_swing: BoolLike, position_mm: ArrayLike, aep_mm: float) -> Any:
+    """Return the initial ``r``: stance legs as if they touched down at the intrinsic AEP."""
+    return np.where(phase_swing, 0.0, np.maximum(aep_mm - position_mm, 0.0))

@@ -1,0 +1,168 @@
+# Copyright 2026 The leg_controller Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""The vectorised reference simulator: all six legs of N independent runs at once."""
+
+from typing import Optional
+
+import numpy as np
+import numpy.typing as npt
+
+from leg_controller.model import mechanisms as mech
+from leg_controller.model.coordination import coordinate, receiver_constants, Senders
+from leg_controller.model.params import ParameterError, Params
+from leg_controller.model.topology import (
+    CAUDAL_INDEX, CONTRA_INDEX, HAS_CAUDAL, HAS_CONTRA, HAS_ROSTRAL, NUM_LEGS, ROSTRAL_INDEX,
+    SEGMENT_OF_LEG)
+from leg_controller.model.trajectory import Trajectory
+
+_ROLE_GATHER = (
+    ('rostral', ROSTRAL_INDEX, HAS_ROSTRAL > 0.5),
+    ('caudal', CAUDAL_INDEX, HAS_CAUDAL > 0.5),
+    ('contra', CONTRA_INDEX, HAS_CONTRA > 0.5),
+)
+
+
+def random_initial_positions(params: Params, batch: int,
+                             seed: Optional[int] = None) -> npt.NDArray[np.float64]:
+    """Return ``batch`` random starts, shape (batch, 6), uniform in [pep_mm, aep_mm] (mm)."""
+    rng = np.random.default_rng(seed)
+    return rng.uniform(params.pep_mm, params.aep_mm, size=(batch, NUM_LEGS))
+
+
+def _as_starts(params: Params, initial_positions: Optional[npt.ArrayLike],
+               initial_phases: Optional[npt.ArrayLike], batch: Optional[int],
+               seed: Optional[int]) -> tuple:
+    if batch is not None and (isinstance(batch, bool) or not isinstance(batch, (int, np.integer))
+                              or batch < 1):
+        raise ParameterError(f'batch = {batch!r} must be a positive integer or None')
+    if initial_positions is None:
+        if batch is None:
+            raise ParameterError('simulate() needs initial_positions, or batch (with an '
+                                 'optional seed) for random starts')
+        x0 = random_initial_positions(params, int(batch), seed)
+        batched = True
+    else:
+        x0 = np.array(initial_positions, dtype=np.float64)
+        if x0.shape == (NUM_LEGS,):
+            batched = batch is not None
+            x0 = np.broadcast_to(x0, (int(batch) if batch else 1, NUM_LEGS)).copy()
+        elif x0.ndim == 2 and x0.shape[1] == NUM_LEGS:
+            if batch is not None and batch != x0.shape[0]:
+                raise ParameterError(f'batch = {batch} does not match initial_positions with '
+                                     f'{x0.shape[0]} rows')
+            batched = True
+        else:
+            raise ParameterError(f'initial_positions must have shape (6,) or (N, 6) in leg '
+                                 f'order L1 L2 L3 R1 R2 R3, got {x0.shape}')
+    if not np.all(np.isfinite(x0)):
+        raise ParameterError('initial_positions must be finite (mm)')
+    if initial_phases is None:
+        swing0 = np.zeros(x0.shape, dtype=bool)
+    else:
+        ph = np.asarray(initial_phases)
+        if ph.dtype.kind not in 'biu' or not np.all((ph == 0) | (ph == 1)):
+            raise ParameterError('initial_phases must be 0 (stance) or 1 (swing) per leg')
+        try:
+            swing0 = np.broadcast_to(ph.astype(bool), x0.shape).copy()
+        except ValueError:
+            raise ParameterError(f'initial_phases shape {ph.shape} does not match '
+                                 f'initial_positions shape {x0.shape}') from None
+    return x0, swing0, batched
+
+
+def simulate(params: Params, *, steps: int,
+             initial_positions: Optional[npt.ArrayLike] = None,
+             initial_phases: Optional[npt.ArrayLike] = None,
+             batch: Optional[int] = None, seed: Optional[int] = None) -> Trajectory:
+    """Run the model for ``steps`` ticks from given (or random) starts.
+
+    Args:
+        params: the model parameters (update order, speeds, mechanisms).
+        steps: number of model updates; the trajectory has ``steps + 1`` ticks (tick 0 is
+            the initial state, tick k the state after k updates, as in Box 2).
+        initial_positions: mm, leg frame, shape (6,) for one run or (N, 6) for N runs, leg
+            order L1 L2 L3 R1 R2 R3. ``None`` draws ``batch`` random starts uniformly in
+            [pep_mm, aep_mm] from ``np.random.default_rng(seed)``. A (6,) start with
+            ``batch=N`` is repeated N times.
+        initial_phases: 0 (stance) or 1 (swing) per leg, broadcastable to the positions;
+            default all stance. Stance legs start with ``r = max(aep - x, 0)`` (as if they
+            touched down at the intrinsic AEP).
+        batch: number of runs N (see above), or ``None``.
+        seed: seed of the random starts.
+
+    Returns:
+        A :class:`Trajectory` with arrays of shape (T, 6) for one run or (N, T, 6) for a
+        batch (``T = steps + 1``). Deterministic: equal inputs give bit-identical output.
+
+    """
+    if isinstance(steps, bool) or not isinstance(steps, (int, np.integer)) or steps < 0:
+        raise ParameterError(f'steps = {steps!r} must be a non-negative integer')
+    x, swing, batched = _as_starts(params, initial_positions, initial_phases, batch, seed)
+    n = x.shape[0]
+    t = int(steps) + 1
+    pos = np.empty((n, t, NUM_LEGS), dtype=np.float64)
+    phase = np.empty((n, t, NUM_LEGS), dtype=np.uint8)
+    pep_th = np.empty((n, t, NUM_LEGS), dtype=np.float64)
+    aep_th = np.empty((n, t, NUM_LEGS), dtype=np.float64)
+
+    vr = params.retraction_velocities_mm_s()
+    vr_step = vr * params.dt_s
+    vp_step = params.protraction_velocity_mm_s * params.dt_s
+    speed_ratio = vr / params.protraction_velocity_mm_s
+    origins = np.asarray(params.segment_origin_mm, dtype=np.float64)[SEGMENT_OF_LEG]
+    receiver = receiver_constants(params, SEGMENT_OF_LEG)
+    r = mech.initial_retracted(swing, x, params.aep_mm)
+
+    pos[:, 0] = x
+    phase[:, 0] = swing
+    pep_th[:, 0] = params.pep_mm
+    aep_th[:, 0] = params.aep_mm
+
+    def thresholds(x: npt.NDArray[np.float64], swing: npt.NDArray[np.bool_],
+                   r: npt.NDArray[np.float64]):  # noqa: ANN202
+        roles = {name: Senders(present=present, swing=swing[:, idx], position_mm=x[:, idx],
+                               retracted_mm=r[:, idx], speed_ratio=speed_ratio[idx],
+                               origin_mm=origins[idx])
+                 for name, idx, present in _ROLE_GATHER}
+        return coordinate(params, receiver, roles['rostral'], roles['caudal'], roles['contra'])
+
+    sequential = params.update_order == 'sequential'
+    for k in range(1, t):
+        if not sequential:
+            inf = thresholds(x, swing, r)
+            swing = mech.transition(swing, x, inf.pep_threshold_mm, inf.aep_threshold_mm,
+                                    params.pep_limit_mm)
+            x, r = mech.move(swing, x, r, vr_step, vp_step)
+            pep_th[:, k] = inf.pep_threshold_mm
+            aep_th[:, k] = inf.aep_threshold_mm
+        else:
+            x = x.copy()
+            r = r.copy()
+            swing = swing.copy()
+            for i in range(NUM_LEGS):
+                inf = thresholds(x, swing, r)
+                s_i = mech.transition(swing[:, i], x[:, i], inf.pep_threshold_mm[:, i],
+                                      inf.aep_threshold_mm[:, i], params.pep_limit_mm)
+                x_i, r_i = mech.move(s_i, x[:, i], r[:, i], vr_step[i], vp_step)
+                swing[:, i] = s_i
+                x[:, i] = x_i
+                r[:, i] = r_i
+                pep_th[:, k, i] = inf.pep_threshold_mm[:, i]
+                aep_th[:, k, i] = inf.aep_threshold_mm[:, i]
+        pos[:, k] = x
+        phase[:, k] = swing
+    if not batched:
+        return Trajectory(pos[0], phase[0], pep_th[0], aep_th[0], params.dt_s)
+    return Trajectory(pos, phase, pep_th, aep_th, params.dt_s)
