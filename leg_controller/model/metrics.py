@@ -269,7 +269,8 @@ def pair_phases(traj: Trajectory, after_s: float = 0.0,
 
 def legs_in_swing(traj: Trajectory) -> npt.NDArray[np.int64]:
     """Return the number of legs in swing per tick, shape (T,) or (N, T) for a batch."""
-    return np.count_nonzero(traj.phase != 0, axis=-1).astype(np.int64)
+    count: npt.NDArray[np.int64] = np.count_nonzero(traj.phase != 0, axis=-1).astype(np.int64)
+    return count
 
 
 def _run_lengths(mask: npt.NDArray[np.bool_]) -> Tuple[npt.NDArray[np.intp],
@@ -390,7 +391,7 @@ def gait_windows(traj: Trajectory, window_s: float = 2.0,
         raise ValueError(f'window_s must be a positive finite time in s, got {window_s}')
     k0 = _first_tick(traj, after_s)
     width = max(1, int(round(window_s / traj.dt)))
-    out = []
+    out: List[Tuple[float, float, str]] = []
     start = k0
     while start < traj.ticks:
         stop = min(start + width, traj.ticks)
@@ -497,7 +498,8 @@ class GaitMetrics:
 
     def to_dict(self) -> Dict[str, Any]:
         """Return a JSON-serialisable dict (non-finite floats become None)."""
-        return _jsonable(asdict(self))
+        out: Dict[str, Any] = _jsonable(asdict(self))
+        return out
 
 
 def _jsonable(obj: Any) -> Any:

@@ -135,7 +135,7 @@ def _margin_flat(feet: npt.NDArray[np.float64], stance: npt.NDArray[np.bool_],
     d_foot = np.where(stance, np.hypot(com[0] - feet[..., 0], com[1] - feet[..., 1]), np.inf)
     d_out = np.minimum(np.min(d_seg, axis=1), np.min(d_foot, axis=1))
     inside = solid & np.all(~edge | (d_line >= 0.0), axis=1)
-    out = np.where(inside, np.min(d_line, axis=1), -d_out)
+    out: npt.NDArray[np.float64] = np.where(inside, np.min(d_line, axis=1), -d_out)
     out[~np.any(stance, axis=1)] = -np.inf
     return out
 
@@ -173,7 +173,8 @@ def support_polygon_mm(feet_mm: npt.ArrayLike,
 
     For drawing; collinear boundary points are dropped (monotone chain).
     """
-    pts = np.asarray(feet_mm, dtype=np.float64)[np.asarray(stance, dtype=bool)]
+    pts: npt.NDArray[np.float64] = np.asarray(feet_mm, dtype=np.float64)[
+        np.asarray(stance, dtype=bool)]
     if pts.shape[0] <= 2:
         return pts
     order = np.lexsort((pts[:, 1], pts[:, 0]))
