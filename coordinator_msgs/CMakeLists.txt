@@ -1,0 +1,18 @@
+cmake_minimum_required(VERSION 3.8)
+project(coordinator_msgs)
+
+# Interface package of leg_controller: the state every leg publishes (LegState) and the
+# per-tick diagnostics of the coordination mechanisms it applied (Influence).
+
+find_package(ament_cmake REQUIRED)
+find_package(rosidl_default_generators REQUIRED)
+find_package(std_msgs REQUIRED)
+
+rosidl_generate_interfaces(${PROJECT_NAME}
+  "msg/LegState.msg"
+  "msg/Influence.msg"
+  DEPENDENCIES std_msgs
+)
+
+ament_export_dependencies(rosidl_default_runtime)
+ament_package()
