@@ -108,6 +108,17 @@ def test_gait_labels_of_ideal_patterns():
     # All six legs in phase: 6 or 0 legs swing, none of the rules holds.
     inphase = synthetic.ideal_gait(40, 20, {leg: 0 for leg in LEGS}, 400, DT)
     assert metrics.gait_label(inphase) == 'irregular'
+    # Left and right waves in step (L3 with R3, ...): two legs swing at a time, but on
+    # average one (duty 5/6) and never two ipsilateral neighbours: still a wave gait.
+    paired = synthetic.ideal_gait(120, 20, {'L3': 0, 'R3': 0, 'L2': 40, 'R2': 40, 'L1': 80,
+                                            'R1': 80}, 1200, DT)
+    assert set(metrics.legs_in_swing(paired).tolist()) == {0, 2}
+    assert metrics.gait_label(paired) == 'wave'
+    # The same duty with L2 swinging right after L3 overlapping it by 10 ticks per cycle
+    # (10 / 120 > 5 % of ticks): irregular.
+    overlapping = synthetic.ideal_gait(120, 20, {'L3': 0, 'R3': 60, 'L2': 10, 'R2': 80,
+                                                 'L1': 40, 'R1': 100}, 1200, DT)
+    assert metrics.gait_label(overlapping) == 'irregular'
     # Standing still is not a gait.
     standing = synthetic.from_swings({}, 200, DT)
     assert metrics.gait_label(standing) == 'irregular'

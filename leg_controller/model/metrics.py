@@ -71,12 +71,12 @@ GAIT_LABELS: Tuple[str, ...] = ('tripod', 'tetrapod', 'wave', 'irregular')
 
 TRIPOD_MIN_FRACTION = 0.5
 """Tripod: at least this fraction of ticks has exactly one tripod group in swing."""
-TETRAPOD_MIN_FRACTION = 0.5
-"""Tetrapod: at least this fraction of ticks has exactly two legs in swing ..."""
-TETRAPOD_MAX_THREE_FRACTION = 0.1
-"""... and at most this fraction has three or more legs in swing."""
-WAVE_MIN_FRACTION = 0.9
-"""Wave: at least this fraction of ticks has at most one leg in swing (and some swing)."""
+IPSI_OVERLAP_MAX_FRACTION = 0.05
+"""Wave / tetrapod: at most this fraction of ticks has two adjacent ipsilateral legs in swing."""
+WAVE_MAX_MEAN_SWING = 1.5
+"""Wave: fewer legs than this in swing on average (duty factor above 0.75 for equal legs)."""
+TETRAPOD_MAX_MEAN_SWING = 2.5
+"""Tetrapod: from WAVE_MAX_MEAN_SWING up to (excluding) this many legs in swing on average."""
 
 T = TypeVar('T')
 
@@ -339,15 +339,18 @@ def classify_swing_counts(phase: npt.NDArray[np.uint8]) -> str:
 
     1. ``tripod`` if at least 50 % of the ticks have exactly the legs of one tripod group
        (L1 R2 L3 or R1 L2 R3) in swing (this implies ipsilateral neighbours in antiphase);
-    2. ``wave`` if at least 90 % of the ticks have at most one leg in swing and some tick
-       has one;
-    3. ``tetrapod`` if at least 50 % of the ticks have exactly two legs in swing and at
-       most 10 % three or more;
-    4. ``irregular`` otherwise (also a block without any swing).
+    2. ``irregular`` if no leg swings at all, or if two adjacent ipsilateral legs swing
+       together in more than 5 % of the ticks (no metachronal order);
+    3. ``wave`` if on average fewer than 1.5 legs are in swing;
+    4. ``tetrapod`` if on average 1.5 to 2.5 legs are in swing;
+    5. ``irregular`` otherwise.
 
-    For ideal patterns of equal legs with swing fraction ``1 - beta`` (duty factor
-    ``beta``), the mean number of legs in swing is ``6 (1 - beta)``: 3 for the tripod
-    (beta 1/2), 2 for the tetrapod (beta 2/3), 1 for the wave gait (beta 5/6).
+    For ideal patterns of equal legs with duty factor ``beta`` the mean number of legs in
+    swing is ``6 (1 - beta)``: 3 for the tripod (beta 1/2), 2 for the tetrapod (beta 2/3)
+    and 1 for the wave gait (beta 5/6); the bounds 1.5 and 2.5 are the midpoints, i.e.
+    duty factors 0.75 and 0.58. The mean, not the maximum, is used because the left and the
+    right metachronal waves are not locked: in slow walking a left and a right leg often
+    swing together although each side steps one leg at a time.
     """
     if phase.ndim != 2 or phase.shape[1] != len(LEGS) or phase.shape[0] == 0:
         raise ValueError(f'phase block must have shape (T > 0, 6), got {phase.shape}')
@@ -361,11 +364,17 @@ def classify_swing_counts(phase: npt.NDArray[np.uint8]) -> str:
         tripod |= np.all(swing == want, axis=1)
     if np.count_nonzero(tripod) / ticks >= TRIPOD_MIN_FRACTION:
         return 'tripod'
-    if (np.count_nonzero(count <= 1) / ticks >= WAVE_MIN_FRACTION
-            and np.any(count == 1)):
+    if not np.any(count):
+        return 'irregular'
+    ipsi_both = np.zeros(count.shape, dtype=bool)
+    for a, b in IPSI_PAIRS:
+        ipsi_both |= swing[:, LEGS.index(a)] & swing[:, LEGS.index(b)]
+    if np.count_nonzero(ipsi_both) / ticks > IPSI_OVERLAP_MAX_FRACTION:
+        return 'irregular'
+    mean_swing = float(np.mean(count))
+    if mean_swing < WAVE_MAX_MEAN_SWING:
         return 'wave'
-    if (np.count_nonzero(count == 2) / ticks >= TETRAPOD_MIN_FRACTION
-            and np.count_nonzero(count >= 3) / ticks <= TETRAPOD_MAX_THREE_FRACTION):
+    if mean_swing < TETRAPOD_MAX_MEAN_SWING:
         return 'tetrapod'
     return 'irregular'
 
