@@ -102,33 +102,32 @@ def coordinate(params: Params, receiver: Receiver, rostral: Senders, caudal: Sen
     """Return the receiver's mechanism shifts and effective thresholds for this tick."""
     p = params
     amp = p.amplitude_mm
-    zero = 0.0
     # From the caudal neighbour: mechanisms 1 and 2 (rostrally directed).
-    m1_c = np.where(caudal.present, mech.inhibition_during_swing(caudal.swing, p.m1_shift_mm),
-                    zero)
-    m2_c = np.where(caudal.present, mech.excitation_at_stance_start(
-        caudal.swing, caudal.retracted_mm, p.m2_onset_mm, p.m2_width_mm, p.m2_shift_mm), zero)
+    m1_c = mech.inhibition_during_swing(caudal.swing, p.m1_shift_mm) * caudal.present
+    m2_c = mech.excitation_at_stance_start(
+        caudal.swing, caudal.retracted_mm, p.m2_onset_mm, p.m2_width_mm,
+        p.m2_shift_mm) * caudal.present
     # From the rostral neighbour: mechanism 3 (caudally directed) and targeting.
     u_r = mech.normalised_position(rostral.position_mm, p.pep_mm, amp)
-    m3_r = np.where(rostral.present, mech.position_dependent_excitation(
+    m3_r = mech.position_dependent_excitation(
         rostral.swing, u_r, mech.neutral_position(rostral.speed_ratio),
-        p.m3_ipsi_gain * amp, p.m3_width, p.m3_inhibition), zero)
+        p.m3_ipsi_gain * amp, p.m3_width, p.m3_inhibition) * rostral.present
     if p.targeting:
         target = mech.aep_target(rostral.swing, u_r, rostral.position_mm, rostral.origin_mm,
                                  receiver.origin_mm, p.target_gap_mm, p.target_fixed_mm)
-        aep = np.where(rostral.present, target, p.aep_mm)
+        # exact select: target where the rostral leg is present, else the intrinsic AEP
+        aep = target * rostral.present + p.aep_mm * np.logical_not(rostral.present)
     else:
-        aep = np.where(rostral.present, p.aep_mm, p.aep_mm)
+        aep = p.aep_mm + 0.0 * rostral.position_mm
     # From the contralateral partner: mechanisms 1, 2 (contralateral versions) and 4.
     u_x = mech.normalised_position(contra.position_mm, p.pep_mm, amp)
-    m1_x = np.where(contra.present, mech.inhibition_during_swing(
-        contra.swing, p.m1_contra_shift_mm), zero)
-    m2_x = np.where(contra.present, mech.excitation_at_stance_start(
+    m1_x = mech.inhibition_during_swing(contra.swing, p.m1_contra_shift_mm) * contra.present
+    m2_x = mech.excitation_at_stance_start(
         contra.swing, contra.retracted_mm, p.m2_onset_mm, p.m2_width_mm,
-        receiver.m2_contra_shift_mm), zero)
-    m4_x = np.where(contra.present, mech.contralateral_excitation(
+        receiver.m2_contra_shift_mm) * contra.present
+    m4_x = mech.contralateral_excitation(
         contra.swing, u_x, mech.contra_po_position(contra.speed_ratio, p.contra_po_floor),
-        receiver.m4_strength, amp), zero)
+        receiver.m4_strength, amp) * contra.present
     pep_unclamped, pep = mech.effective_pep(p.pep_mm, m1_c, m2_c, m3_r, m1_x, m2_x, m4_x,
                                             p.pep_cap_mm)
     return Influences(m1_c, m2_c, m3_r, m1_x, m2_x, m4_x, pep_unclamped, pep, aep)

@@ -16,8 +16,10 @@
 
 Every function works on Python/NumPy scalars and on NumPy arrays of any shape alike (the
 arguments broadcast), and uses only IEEE-754 basic operations (``+ - * /``, comparisons,
-``minimum``/``maximum``/``where``, exact scaling by powers of two). That makes one and the
-same expression give bit-identical results on the scalar path of a leg node and on the
+``minimum``/``maximum``, exact scaling by powers of two). Selections are written as exact
+arithmetic (``value * mask`` with a 0/1 mask: ``v * 1 == v`` and ``v * 0 == 0`` for finite
+``v``) rather than ``np.where``, which is several times slower on unpredictable masks.
+That makes one and the same expression give bit-identical results on the scalar path of a leg node and on the
 vectorised path of the batch simulator, on every CPU: the only transcendental function the
 model needs, ``tanh``, is therefore computed by :func:`portable_tanh` and not by
 ``np.tanh``/``math.tanh`` (whose SIMD and scalar implementations differ in the last bit).
@@ -53,9 +55,11 @@ def portable_tanh(z: ArrayLike) -> Any:
 
     ``tanh(z) = sign(z) (1 - e) / (1 + e)`` with ``e = exp(-2|z|)``; ``exp`` by range
     reduction ``y = k ln2 + r`` (``k`` integer, ``|r| <= ln2 / 2``), a degree-12 Taylor
-    polynomial for ``exp(r)`` and exact scaling by ``2**k``. Absolute error below 1e-15
+    polynomial for ``exp(r)`` and exact scaling by ``2**k`` (a power of two built from its
+    exponent bits: multiplying by it is exact). Absolute error below 1e-15
     against ``math.tanh``. Works on scalars (returns ``np.float64``) and arrays.
     """
+    z = np.asarray(z, dtype=np.float64)
     a = np.minimum(np.abs(z), _TANH_SATURATION)
     y = a * -2.0
     k = np.rint(y * _INV_LN2)
@@ -64,7 +68,9 @@ def portable_tanh(z: ArrayLike) -> Any:
     for c in _EXP_COEFFS[1:]:
         p = p * r + c
     p = (p * r + 1.0) * r + 1.0
-    e = np.ldexp(p, k.astype(np.int64))
+    # 2**k for integer k in [-58, 0], built from its IEEE-754 exponent bits (exact).
+    scale = ((k.astype(np.int64) + 1023) << 52).view(np.float64)
+    e = p * scale
     return np.copysign((1.0 - e) / (1.0 + e), z)
 
 
@@ -91,7 +97,7 @@ def inhibition_during_swing(sender_swing: BoolLike, shift_mm: float) -> Any:
     Ipsilateral caudal -> rostral with ``m1_shift_mm``; contralateral with
     ``m1_contra_shift_mm`` (0 = off).
     """
-    return np.where(sender_swing, -shift_mm, 0.0)
+    return np.asarray(sender_swing) * -shift_mm
 
 
 def excitation_at_stance_start(sender_swing: BoolLike, retracted_mm: ArrayLike,
@@ -103,9 +109,9 @@ def excitation_at_stance_start(sender_swing: BoolLike, retracted_mm: ArrayLike,
     the retraction speed). Ipsilateral caudal -> rostral with ``m2_shift_mm``; contralateral
     with ``m2_shift_mm * m2_contra_strength[segment]``.
     """
-    active = (~np.asarray(sender_swing)) & (retracted_mm >= onset_mm) & (
+    active = np.logical_not(sender_swing) & (retracted_mm >= onset_mm) & (
         retracted_mm <= onset_mm + width_mm)
-    return np.where(active, shift_mm, 0.0)
+    return active * shift_mm
 
 
 def position_dependent_excitation(sender_swing: BoolLike, u: ArrayLike, u_et: ArrayLike,
@@ -117,7 +123,7 @@ def position_dependent_excitation(sender_swing: BoolLike, u: ArrayLike, u_et: Ar
     position ET, a small inhibition while it is in front of it; 0 while the sender swings.
     """
     s = gain_mm * np.maximum(portable_tanh((u_et - u) / width), -inhibition)
-    return np.where(sender_swing, 0.0, s)
+    return s * np.logical_not(sender_swing)
 
 
 def contralateral_excitation(sender_swing: BoolLike, u: ArrayLike, u_po: ArrayLike,
@@ -131,8 +137,8 @@ def contralateral_excitation(sender_swing: BoolLike, u: ArrayLike, u_po: ArrayLi
     only the leading leg of the pair is excited. ``k`` is ``m3_contra_strength[segment]``.
     """
     tri = strength * np.minimum(amplitude_mm * (u_po - u) / u_po, u * amplitude_mm)
-    inside = (~np.asarray(sender_swing)) & (u >= 0.0) & (u <= u_po)
-    return np.where(inside, tri, 0.0)
+    inside = np.logical_not(sender_swing) & (u >= 0.0) & (u <= u_po)
+    return tri * inside
 
 
 def aep_target(sender_swing: BoolLike, sender_u: ArrayLike, sender_position_mm: ArrayLike,
@@ -146,7 +152,8 @@ def aep_target(sender_swing: BoolLike, sender_u: ArrayLike, sender_position_mm: 
     ``AEP' = min(w * fixed + (1 - w) * follow, fixed)``.
     """
     follow = ((sender_position_mm + sender_origin_mm) - gap_mm) - receiver_origin_mm
-    w = np.where(sender_swing, 1.0, np.minimum(np.maximum(sender_u, 0.0), 1.0))
+    # max(clamp(u, 0, 1), swing) is 1 in swing and clamp(u, 0, 1) in stance.
+    w = np.maximum(np.minimum(np.maximum(sender_u, 0.0), 1.0), sender_swing)
     return np.minimum(w * fixed_mm + (1.0 - w) * follow, fixed_mm)
 
 
@@ -173,7 +180,8 @@ def transition(swing: BoolLike, position_mm: ArrayLike, pep_eff_mm: ArrayLike,
     """
     lift = (position_mm < pep_eff_mm) | (position_mm <= pep_limit_mm)
     land = position_mm > aep_eff_mm
-    return np.where(swing, ~land, lift)
+    swing = np.asarray(swing)
+    return (swing & np.logical_not(land)) | (np.logical_not(swing) & lift)
 
 
 def move(swing: BoolLike, position_mm: ArrayLike, retracted_mm: ArrayLike,
@@ -184,11 +192,13 @@ def move(swing: BoolLike, position_mm: ArrayLike, retracted_mm: ArrayLike,
     0 at touch-down and counts the distance retracted since). The steps ``vr dt`` and
     ``vp dt`` are computed once by the caller, identically on every path.
     """
-    x = np.where(swing, position_mm + protraction_step_mm, position_mm - retraction_step_mm)
-    r = np.where(swing, 0.0, retracted_mm + retraction_step_mm)
+    stance = np.logical_not(swing)
+    # (vp dt * swing - vr dt * stance) is exactly +vp dt or -vr dt, and x + (-a) == x - a.
+    x = position_mm + (protraction_step_mm * swing - retraction_step_mm * stance)
+    r = (retracted_mm + retraction_step_mm) * stance
     return x, r
 
 
 def initial_retracted(phase_swing: BoolLike, position_mm: ArrayLike, aep_mm: float) -> Any:
     """Return the initial ``r``: stance legs as if they touched down at the intrinsic AEP."""
-    return np.where(phase_swing, 0.0, np.maximum(aep_mm - position_mm, 0.0))
+    return np.maximum(aep_mm - position_mm, 0.0) * np.logical_not(phase_swing)

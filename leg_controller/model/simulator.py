@@ -20,7 +20,8 @@ import numpy as np
 import numpy.typing as npt
 
 from leg_controller.model import mechanisms as mech
-from leg_controller.model.coordination import coordinate, receiver_constants, Senders
+from leg_controller.model.coordination import (
+    coordinate, Influences, Receiver, receiver_constants, Senders)
 from leg_controller.model.params import ParameterError, Params
 from leg_controller.model.topology import (
     CAUDAL_INDEX, CONTRA_INDEX, HAS_CAUDAL, HAS_CONTRA, HAS_ROSTRAL, NUM_LEGS, ROSTRAL_INDEX,
@@ -105,6 +106,8 @@ def simulate(params: Params, *, steps: int,
     Returns:
         A :class:`Trajectory` with arrays of shape (T, 6) for one run or (N, T, 6) for a
         batch (``T = steps + 1``). Deterministic: equal inputs give bit-identical output.
+        The arrays are views of one (T, 6, N) block per field (tick-major storage, which
+        keeps the simulation cache-friendly); use ``np.ascontiguousarray`` if needed.
 
     """
     if isinstance(steps, bool) or not isinstance(steps, (int, np.integer)) or steps < 0:
@@ -112,30 +115,39 @@ def simulate(params: Params, *, steps: int,
     x, swing, batched = _as_starts(params, initial_positions, initial_phases, batch, seed)
     n = x.shape[0]
     t = int(steps) + 1
-    pos = np.empty((n, t, NUM_LEGS), dtype=np.float64)
-    phase = np.empty((n, t, NUM_LEGS), dtype=np.uint8)
-    pep_th = np.empty((n, t, NUM_LEGS), dtype=np.float64)
-    aep_th = np.empty((n, t, NUM_LEGS), dtype=np.float64)
+    # Internal layout (T, 6, N): a tick is one contiguous block and gathering a role's
+    # senders is a copy of whole rows. The returned arrays are (N, T, 6) views of it.
+    pos = np.empty((t, NUM_LEGS, n), dtype=np.float64)
+    phase = np.empty((t, NUM_LEGS, n), dtype=np.uint8)
+    pep_th = np.empty((t, NUM_LEGS, n), dtype=np.float64)
+    aep_th = np.empty((t, NUM_LEGS, n), dtype=np.float64)
 
+    col = (slice(None), None)  # per-leg constants as (6, 1) columns
     vr = params.retraction_velocities_mm_s()
-    vr_step = vr * params.dt_s
+    vr_step = (vr * params.dt_s)[col]
     vp_step = params.protraction_velocity_mm_s * params.dt_s
-    speed_ratio = vr / params.protraction_velocity_mm_s
-    origins = np.asarray(params.segment_origin_mm, dtype=np.float64)[SEGMENT_OF_LEG]
-    receiver = receiver_constants(params, SEGMENT_OF_LEG)
-    r = mech.initial_retracted(swing, x, params.aep_mm)
+    speed_ratio = (vr / params.protraction_velocity_mm_s)[col]
+    origins = np.asarray(params.segment_origin_mm, dtype=np.float64)[SEGMENT_OF_LEG][col]
+    rec = receiver_constants(params, SEGMENT_OF_LEG)
+    receiver = Receiver(rec.origin_mm[col], rec.m2_contra_shift_mm[col], rec.m4_strength[col])
+    gathers = [(name, idx, present[col], speed_ratio[idx], origins[idx])
+               for name, idx, present in _ROLE_GATHER]
 
-    pos[:, 0] = x
-    phase[:, 0] = swing
-    pep_th[:, 0] = params.pep_mm
-    aep_th[:, 0] = params.aep_mm
+    x = np.ascontiguousarray(x.T)
+    swing = np.ascontiguousarray(swing.T)
+    r = mech.initial_retracted(swing, x, params.aep_mm)
+    pos[0] = x
+    phase[0] = swing
+    pep_th[0] = params.pep_mm
+    aep_th[0] = params.aep_mm
 
     def thresholds(x: npt.NDArray[np.float64], swing: npt.NDArray[np.bool_],
-                   r: npt.NDArray[np.float64]):  # noqa: ANN202
-        roles = {name: Senders(present=present, swing=swing[:, idx], position_mm=x[:, idx],
-                               retracted_mm=r[:, idx], speed_ratio=speed_ratio[idx],
-                               origin_mm=origins[idx])
-                 for name, idx, present in _ROLE_GATHER}
+                   r: npt.NDArray[np.float64]) -> Influences:
+        roles = {name: Senders(present=present, swing=swing.take(idx, axis=0),
+                               position_mm=x.take(idx, axis=0),
+                               retracted_mm=r.take(idx, axis=0), speed_ratio=q,
+                               origin_mm=origin)
+                 for name, idx, present, q, origin in gathers}
         return coordinate(params, receiver, roles['rostral'], roles['caudal'], roles['contra'])
 
     sequential = params.update_order == 'sequential'
@@ -145,24 +157,25 @@ def simulate(params: Params, *, steps: int,
             swing = mech.transition(swing, x, inf.pep_threshold_mm, inf.aep_threshold_mm,
                                     params.pep_limit_mm)
             x, r = mech.move(swing, x, r, vr_step, vp_step)
-            pep_th[:, k] = inf.pep_threshold_mm
-            aep_th[:, k] = inf.aep_threshold_mm
+            pep_th[k] = inf.pep_threshold_mm
+            aep_th[k] = inf.aep_threshold_mm
         else:
             x = x.copy()
             r = r.copy()
             swing = swing.copy()
             for i in range(NUM_LEGS):
                 inf = thresholds(x, swing, r)
-                s_i = mech.transition(swing[:, i], x[:, i], inf.pep_threshold_mm[:, i],
-                                      inf.aep_threshold_mm[:, i], params.pep_limit_mm)
-                x_i, r_i = mech.move(s_i, x[:, i], r[:, i], vr_step[i], vp_step)
-                swing[:, i] = s_i
-                x[:, i] = x_i
-                r[:, i] = r_i
-                pep_th[:, k, i] = inf.pep_threshold_mm[:, i]
-                aep_th[:, k, i] = inf.aep_threshold_mm[:, i]
-        pos[:, k] = x
-        phase[:, k] = swing
+                s_i = mech.transition(swing[i], x[i], inf.pep_threshold_mm[i],
+                                      inf.aep_threshold_mm[i], params.pep_limit_mm)
+                x_i, r_i = mech.move(s_i, x[i], r[i], vr_step[i], vp_step)
+                swing[i] = s_i
+                x[i] = x_i
+                r[i] = r_i
+                pep_th[k, i] = inf.pep_threshold_mm[i]
+                aep_th[k, i] = inf.aep_threshold_mm[i]
+        pos[k] = x
+        phase[k] = swing
+    pos_v, phase_v, pep_v, aep_v = (np.moveaxis(a, 2, 0) for a in (pos, phase, pep_th, aep_th))
     if not batched:
-        return Trajectory(pos[0], phase[0], pep_th[0], aep_th[0], params.dt_s)
-    return Trajectory(pos, phase, pep_th, aep_th, params.dt_s)
+        return Trajectory(pos_v[0], phase_v[0], pep_v[0], aep_v[0], params.dt_s)
+    return Trajectory(pos_v, phase_v, pep_v, aep_v, params.dt_s)
