@@ -38,10 +38,10 @@ needs no YAML library; strings are quoted whenever a plain scalar would read bac
 something else.
 """
 
-import os
-import re
 from dataclasses import dataclass, field
+import os
 from pathlib import Path
+import re
 from typing import Dict, List, Sequence
 
 from leg_controller.bag.qos_yaml import qos_lines, QosDict

@@ -30,9 +30,9 @@ prefix (a venv with the ROS wheels is such a prefix).
 import functools
 import json
 import os
+from pathlib import Path
 import re
 import sys
-from pathlib import Path
 from typing import Dict, List, Optional, Set, Tuple
 
 PRIMITIVE_TYPES = frozenset((

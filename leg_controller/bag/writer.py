@@ -35,8 +35,8 @@ still tells its readers what was recorded and with which settings (``custom_data
 ``recover`` keeps that ``custom_data``.
 """
 
-import os
 from dataclasses import dataclass
+import os
 from pathlib import Path
 from typing import Any, Dict, List, Mapping, Optional, Union
 
@@ -226,9 +226,10 @@ class BagWriter:
             publish_time=int(log_time_ns if publish_time_ns is None else publish_time_ns),
             sequence=entry.count)
         self._chunk_bytes += len(data) + _RECORD_OVERHEAD_BYTES
-        self._start_ns = log_time_ns if self._start_ns is None else min(self._start_ns,
-                                                                         log_time_ns)
-        self._end_ns = log_time_ns if self._end_ns is None else max(self._end_ns, log_time_ns)
+        if self._start_ns is None or log_time_ns < self._start_ns:
+            self._start_ns = log_time_ns
+        if self._end_ns is None or log_time_ns > self._end_ns:
+            self._end_ns = log_time_ns
 
     def poll(self, now_ns: int) -> bool:
         """Close the current chunk if it began ``chunk_duration_s`` or more before ``now_ns``.
