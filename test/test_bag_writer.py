@@ -26,7 +26,6 @@ import sys
 import textwrap
 import time
 
-from coordinator_msgs.msg import LegState
 from mcap.reader import make_reader, NonSeekingReader
 import numpy as np
 import pytest
@@ -35,6 +34,7 @@ from rosbags.highlevel import AnyReader
 from std_msgs.msg import String
 import yaml
 
+from coordinator_msgs.msg import LegState
 from leg_controller.bag import msgdefs
 from leg_controller.bag.qos_yaml import default_offer, dump_qos_string, parse_qos_string
 from leg_controller.bag.reader import read_bag
@@ -247,7 +247,7 @@ def test_writer_refuses_bad_arguments(tmp_path):
             writer.write('/u', b'', 0)
 
 
-KILLED_WRITER = textwrap.dedent('''
+KILLED_WRITER = textwrap.dedent("""
     import sys
     from rclpy.serialization import serialize_message
     from std_msgs.msg import String
@@ -259,7 +259,7 @@ KILLED_WRITER = textwrap.dedent('''
     while True:  # 1 ms of log time per message: a chunk every 50 messages
         writer.write('/chatter', serialize_message(String(data=f'm{i}')), i * 1_000_000)
         i += 1
-''')
+""")
 
 
 def count_readable(path: Path) -> int:
