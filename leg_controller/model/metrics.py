@@ -273,8 +273,8 @@ def legs_in_swing(traj: Trajectory) -> npt.NDArray[np.int64]:
     return count
 
 
-def _run_lengths(mask: npt.NDArray[np.bool_]) -> Tuple[npt.NDArray[np.intp],
-                                                       npt.NDArray[np.intp]]:
+def run_lengths(mask: npt.NDArray[np.bool_],
+                ) -> Tuple[npt.NDArray[np.intp], npt.NDArray[np.intp]]:
     """Return (start, length) of the maximal True runs of a 1-D mask."""
     m = np.concatenate(([False], mask.astype(bool), [False]))
     d = np.diff(m.astype(np.int8))
@@ -296,7 +296,7 @@ def overlap_episodes(traj: Trajectory, a: str, b: str, min_ticks: int = 3,
     k0 = _first_tick(traj, after_s)
     both = (traj.phase[:, LEGS.index(a)] != 0) & (traj.phase[:, LEGS.index(b)] != 0)
     both[:k0] = False
-    starts, lengths = _run_lengths(both)
+    starts, lengths = run_lengths(both)
     keep = lengths >= min_ticks
     return [(int(s), int(n)) for s, n in zip(starts[keep], lengths[keep])]
 

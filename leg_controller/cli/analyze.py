@@ -1,0 +1,68 @@
+# Copyright 2026 The leg_controller Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""``hexapod analyze BAG [--json FILE]``: the gait metrics of a recorded (or simulated) run."""
+
+import argparse
+import json
+from pathlib import Path
+from typing import Any
+
+from leg_controller.analysis import cliutil
+
+
+def register(subparsers: Any) -> None:
+    """Add the ``analyze`` subcommand."""
+    parser = subparsers.add_parser(
+        'analyze', help='print the gait metrics of a bag (or a simulation)',
+        description='Gait metrics of a run: per-leg period, swing, stance and duty factor, '
+                    'phases of adjacent pairs (circular mean and spread), overlapping swings, '
+                    'gait label over time, static stability margin, ipsilateral lag against '
+                    'period.')
+    cliutil.add_source_arguments(parser)
+    parser.add_argument('--params', metavar='PARAMS', default=None,
+                        help='params YAML giving the body geometry for the stability margin '
+                             'of a bag (default: built-in defaults)')
+    parser.add_argument('--after', type=float, default=0.0, metavar='S',
+                        help='ignore the first S seconds (transient; default 0)')
+    parser.add_argument('--min-ticks', type=int, default=3, metavar='N',
+                        help='shortest overlapping-swing episode counted (default 3 ticks)')
+    parser.add_argument('--window', type=float, default=2.0, metavar='S',
+                        help='window of the gait labels over time (default 2 s)')
+    parser.add_argument('--json', metavar='FILE', default=None,
+                        help='also write the numbers as JSON to FILE')
+    parser.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run ``hexapod analyze``."""
+    return cliutil.run_reporting_errors('analyze', lambda: _analyze(args))
+
+
+def _analyze(args: argparse.Namespace) -> int:
+    from leg_controller.analysis import summary
+    from leg_controller.model import metrics
+    traj, _, source, params = cliutil.load_source(args)
+    gm = metrics.compute_gait_metrics(traj, after_s=float(args.after),
+                                      min_ticks=int(args.min_ticks),
+                                      window_s=float(args.window), geometry=params)
+    print(summary.format_summary(gm, source))
+    if args.json:
+        out = Path(args.json)
+        out.parent.mkdir(parents=True, exist_ok=True)
+        with open(out, 'w', encoding='utf-8') as handle:
+            json.dump(summary.metrics_json(gm, source), handle, indent=1, allow_nan=False)
+            handle.write('\n')
+        print(f'wrote {out}')
+    return 0
