@@ -23,7 +23,7 @@ from leg_controller.model import metrics, Params
 
 
 def assert_picture(path, size):
-    """The PNG exists, has ``size`` pixels and is not blank (grey-level variance)."""
+    """Check that the PNG exists, has ``size`` pixels and is not blank (grey variance)."""
     assert path.is_file()
     with Image.open(path) as image:
         assert image.size == size
