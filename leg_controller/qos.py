@@ -28,7 +28,7 @@ LEG_STATE_QOS = QoSProfile(
     reliability=ReliabilityPolicy.RELIABLE,
     durability=DurabilityPolicy.VOLATILE,
 )
-"""``/legs/<ID>/state``: reliable and deep, in both modes (a lockstep node waits for every tick)."""
+"""``/legs/<ID>/state``: reliable and deep in both modes (lockstep nodes wait for every tick)."""
 
 INFLUENCE_QOS = LEG_STATE_QOS
 """``/legs/<ID>/influence``: same as the state so the recorder never drops a diagnostic."""

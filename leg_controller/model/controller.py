@@ -17,7 +17,8 @@
 A :class:`LegController` knows only its own leg, the model parameters and the latest states
 of its neighbours, handed in by the caller; it computes with exactly the functions the
 batch simulator uses (:func:`leg_controller.model.coordination.coordinate`,
-:func:`~leg_controller.model.mechanisms.transition`, :func:`~leg_controller.model.mechanisms.move`),
+:func:`~leg_controller.model.mechanisms.transition` and
+:func:`~leg_controller.model.mechanisms.move`),
 so a graph of six controllers fed each other's previous states equals
 :func:`leg_controller.model.simulate` with the ``synchronous`` order bit for bit.
 """
@@ -137,7 +138,7 @@ class LegController:
 
     @property
     def state(self) -> LegSnapshot:
-        """Return the current state (the last computed tick)."""
+        """Return the newest snapshot of this leg, i.e. the last computed tick."""
         return self._state
 
     def neighbour(self, role: str) -> Optional[str]:

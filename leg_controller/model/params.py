@@ -92,7 +92,8 @@ def _fs(default: Tuple[float, ...], description: str, low: Optional[float] = Non
 
 SPECS: Dict[str, Spec] = {
     'dt_s': _f(0.005, 'tick length in s (200 Hz)', 0.0, 1.0, low_open=True),
-    'aep_mm': _f(10.0, 'intrinsic anterior extreme position (AEP) in mm, leg frame', -100.0, 100.0),
+    'aep_mm': _f(10.0, 'intrinsic anterior extreme position (AEP) in mm, leg frame',
+                 -100.0, 100.0),
     'pep_mm': _f(-10.0, 'intrinsic posterior extreme position (PEP) in mm, leg frame',
                  -100.0, 100.0),
     'pep_limit_mm': _f(-18.0, 'posterior mechanical limit in mm: a leg here must swing',
@@ -141,8 +142,7 @@ SPECS: Dict[str, Spec] = {
 
 NODE_KEYS = frozenset({
     'leg', 'mode', 'rate_hz', 'neighbour_timeout_s', 'initial_position', 'initial_phase',
-    'max_ticks', 'use_sim_time', 'cmd_vel_timeout_s', 'max_speed_scale', 'max_turn',
-    'start_delay_s',
+    'max_ticks', 'start_subscribers', 'min_speed_ratio', 'max_speed_ratio', 'use_sim_time',
 })
 """Keys of a params file that belong to the leg node, not to the model (ignored here)."""
 
@@ -229,15 +229,15 @@ class Params:
             object.__setattr__(self, f.name, _check(f.name, getattr(self, f.name)))
         if not self.pep_mm < self.aep_mm:
             raise ParameterError(
-                f'parameter \'pep_mm\' = {self.pep_mm!r} must be below '
-                f'\'aep_mm\' = {self.aep_mm!r} (iPEP < iAEP)')
+                f"parameter 'pep_mm' = {self.pep_mm!r} must be below "
+                f"'aep_mm' = {self.aep_mm!r} (iPEP < iAEP)")
         if not self.pep_limit_mm < self.pep_mm:
             raise ParameterError(
-                f'parameter \'pep_limit_mm\' = {self.pep_limit_mm!r} must be below '
-                f'\'pep_mm\' = {self.pep_mm!r} (the mechanical limit lies behind the PEP)')
+                f"parameter 'pep_limit_mm' = {self.pep_limit_mm!r} must be below "
+                f"'pep_mm' = {self.pep_mm!r} (the mechanical limit lies behind the PEP)")
         if self.min_stroke_mm > self.aep_mm - self.pep_mm:
             raise ParameterError(
-                f'parameter \'min_stroke_mm\' = {self.min_stroke_mm!r} must be at most the '
+                f"parameter 'min_stroke_mm' = {self.min_stroke_mm!r} must be at most the "
                 f'step amplitude aep_mm - pep_mm = {self.aep_mm - self.pep_mm!r}')
 
     # ----------------------------------------------------------------- construction
@@ -332,6 +332,11 @@ def read_params_file(path: Union[str, Path], node: Optional[str] = None) -> Dict
         merged.update(section.get('ros__parameters') or {})
     if '/**' not in doc and '**' not in doc and not (node and (node in doc or '/' + node in doc)):
         raise ParameterError(
-            f'params file {str(p)!r} has no \'/**\' section'
+            f"params file {str(p)!r} has no '/**' section"
             + (f' and no {node!r} section' if node else ''))
     return merged
+
+
+DEFAULT_INITIAL_POSITIONS_MM: Tuple[float, ...] = (6.0, -1.0, -8.0, -4.0, 3.0, 9.0)
+"""Default start of the leg nodes (mm, L1..R3): left and right sides out of phase, so the
+graph walks at once (an exactly symmetric start would stay symmetric, see MODEL.md)."""

@@ -1,0 +1,137 @@
+# Copyright 2026 The leg_controller Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""Pure bookkeeping of a leg node: the lockstep inbox and neighbour liveness.
+
+No rclpy here, so the rules a leg node follows are unit-tested without a ROS graph:
+
+- :class:`LockstepInbox`: in ``lockstep`` mode a node computes tick k as soon as it holds
+  the states of tick k-1 of all its neighbours; states arrive in any order and early.
+- :class:`NeighbourWatch`: in ``realtime`` mode a neighbour not heard from for
+  ``timeout_s`` is absent (its influences neutral) until it is heard from again.
+"""
+
+from dataclasses import dataclass
+from typing import Dict, List, Mapping, Optional, Tuple
+
+from leg_controller.model.controller import LegSnapshot
+
+
+class LockstepInbox:
+    """Neighbour states of a lockstep leg, buffered by tick until all of one tick are in.
+
+    Args:
+        roles: ``{role: neighbour leg}`` of the roles the receiver has a neighbour in.
+        max_buffered: most ticks held per role; more means a neighbour ran impossibly far
+            ahead (lockstep keeps neighbours within a few ticks), so :meth:`offer` refuses.
+
+    """
+
+    def __init__(self, roles: Mapping[str, str], max_buffered: int = 10_000) -> None:
+        self._roles = dict(roles)
+        self._by_role: Dict[str, Dict[int, LegSnapshot]] = {r: {} for r in self._roles}
+        self._max = max_buffered
+        self.duplicates = 0
+        self.stale = 0
+
+    def offer(self, role: str, snapshot: LegSnapshot, next_needed_tick: int) -> bool:
+        """Store a neighbour's state; return False (and count it) when it is not needed.
+
+        ``next_needed_tick`` is the tick the receiver needs next; older states are stale.
+        """
+        if role not in self._roles:
+            raise ValueError(f'no neighbour in role {role!r}; roles: {sorted(self._roles)}')
+        if snapshot.leg != self._roles[role]:
+            raise ValueError(f'state of {snapshot.leg} offered as {role}, expected '
+                             f'{self._roles[role]}')
+        box = self._by_role[role]
+        if snapshot.tick < next_needed_tick:
+            self.stale += 1
+            return False
+        if snapshot.tick in box:
+            self.duplicates += 1
+            return False
+        if len(box) >= self._max:
+            raise OverflowError(f'{role} neighbour {snapshot.leg} is more than {self._max} '
+                                f'ticks ahead')
+        box[snapshot.tick] = snapshot
+        return True
+
+    def take(self, tick: int) -> Optional[Dict[str, LegSnapshot]]:
+        """Return and remove ``{role: state of tick}`` if every neighbour's is in, else None."""
+        if any(tick not in box for box in self._by_role.values()):
+            return None
+        return {role: box.pop(tick) for role, box in self._by_role.items()}
+
+    def buffered(self) -> Dict[str, int]:
+        """Return the number of buffered states per role."""
+        return {role: len(box) for role, box in self._by_role.items()}
+
+
+@dataclass
+class _Seen:
+    last_s: Optional[float] = None
+    present: bool = False
+    snapshot: Optional[LegSnapshot] = None
+
+
+class NeighbourWatch:
+    """Latest states of a realtime leg's neighbours, and who counts as absent.
+
+    Args:
+        roles: ``{role: neighbour leg}``.
+        timeout_s: a neighbour not heard from for longer than this is absent.
+
+    """
+
+    def __init__(self, roles: Mapping[str, str], timeout_s: float) -> None:
+        if not timeout_s > 0.0:
+            raise ValueError(f'neighbour timeout {timeout_s!r} s must be > 0')
+        self._roles = dict(roles)
+        self._timeout = float(timeout_s)
+        self._seen = {role: _Seen() for role in self._roles}
+
+    @property
+    def timeout_s(self) -> float:
+        """Return the timeout in s."""
+        return self._timeout
+
+    def heard(self, role: str, snapshot: LegSnapshot, now_s: float) -> None:
+        """Record a state received at ``now_s`` (s, node clock)."""
+        seen = self._seen[role]
+        seen.last_s = now_s
+        seen.snapshot = snapshot
+
+    def update(self, now_s: float) -> List[Tuple[str, bool]]:
+        """Re-evaluate presence at ``now_s``; return ``[(role, now_present)]`` that changed."""
+        changes = []
+        for role, seen in self._seen.items():
+            present = seen.last_s is not None and now_s - seen.last_s <= self._timeout
+            if present != seen.present:
+                seen.present = present
+                changes.append((role, present))
+        return changes
+
+    def states(self) -> Dict[str, Optional[LegSnapshot]]:
+        """Return ``{role: latest state, or None while absent}`` (after :meth:`update`)."""
+        return {role: (s.snapshot if s.present else None) for role, s in self._seen.items()}
+
+    def age_s(self, role: str, now_s: float) -> Optional[float]:
+        """Return how old the latest state of ``role`` is (s), or None if never heard."""
+        last = self._seen[role].last_s
+        return None if last is None else now_s - last
+
+    def absent(self) -> List[str]:
+        """Return the roles currently absent."""
+        return [role for role, s in self._seen.items() if not s.present]

@@ -1,0 +1,94 @@
+# Copyright 2026 The leg_controller Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""Conversions between ROS messages and the model core's values (no logic beyond that)."""
+
+import math
+from typing import Mapping
+
+from builtin_interfaces.msg import Time
+
+from coordinator_msgs.msg import Influence, LegState
+from leg_controller.model.controller import LegSnapshot, StepResult
+from leg_controller.model.topology import LEGS
+
+
+def stamp_from_ns(ns: int) -> Time:
+    """Return a ``builtin_interfaces/Time`` for ``ns`` nanoseconds."""
+    return Time(sec=int(ns // 1_000_000_000), nanosec=int(ns % 1_000_000_000))
+
+
+def snapshot_to_msg(s: LegSnapshot, stamp: Time) -> LegState:
+    """Return the ``LegState`` message of a leg's state."""
+    msg = LegState()
+    msg.header.stamp = stamp
+    msg.header.frame_id = f'leg_{s.leg}'
+    msg.leg = s.leg
+    msg.tick = int(s.tick)
+    msg.phase = LegState.SWING if s.swing else LegState.STANCE
+    msg.position = s.position_mm
+    msg.velocity = s.velocity_mm_s
+    msg.retraction_velocity = s.retraction_velocity_mm_s
+    msg.protraction_velocity = s.protraction_velocity_mm_s
+    msg.retracted_distance = s.retracted_mm
+    msg.pep_threshold = s.pep_threshold_mm
+    msg.aep_threshold = s.aep_threshold_mm
+    return msg
+
+
+def msg_to_snapshot(msg: LegState) -> LegSnapshot:
+    """Return the state carried by a ``LegState``; raise ``ValueError`` naming a bad field."""
+    if msg.leg not in LEGS:
+        raise ValueError(f'LegState.leg = {msg.leg!r} is not one of {", ".join(LEGS)}')
+    if msg.phase not in (LegState.STANCE, LegState.SWING):
+        raise ValueError(f'LegState.phase = {msg.phase} of {msg.leg} is not STANCE (0) or '
+                         f'SWING (1)')
+    for name in ('pep_threshold', 'aep_threshold'):
+        if not math.isfinite(getattr(msg, name)):
+            raise ValueError(f'LegState.{name} of {msg.leg} is not finite')
+    snap = LegSnapshot(
+        leg=msg.leg, tick=int(msg.tick), swing=msg.phase == LegState.SWING,
+        position_mm=float(msg.position), retracted_mm=float(msg.retracted_distance),
+        retraction_velocity_mm_s=float(msg.retraction_velocity),
+        protraction_velocity_mm_s=float(msg.protraction_velocity),
+        pep_threshold_mm=float(msg.pep_threshold), aep_threshold_mm=float(msg.aep_threshold))
+    snap.validate()
+    return snap
+
+
+def influence_to_msg(result: StepResult, senders: Mapping[str, str], stamp: Time) -> Influence:
+    """Return the ``Influence`` diagnostics message of one step of a leg."""
+    s = result.state
+    inf = result.influences
+    msg = Influence()
+    msg.header.stamp = stamp
+    msg.header.frame_id = f'leg_{s.leg}'
+    msg.leg = s.leg
+    msg.tick = int(s.tick)
+    msg.rostral_leg = senders.get('rostral') or ''
+    msg.caudal_leg = senders.get('caudal') or ''
+    msg.contra_leg = senders.get('contra') or ''
+    msg.rostral_present = bool(result.present['rostral'])
+    msg.caudal_present = bool(result.present['caudal'])
+    msg.contra_present = bool(result.present['contra'])
+    msg.m1_caudal_mm = inf.m1_caudal_mm
+    msg.m2_caudal_mm = inf.m2_caudal_mm
+    msg.m3_rostral_mm = inf.m3_rostral_mm
+    msg.m1_contra_mm = inf.m1_contra_mm
+    msg.m2_contra_mm = inf.m2_contra_mm
+    msg.m4_contra_mm = inf.m4_contra_mm
+    msg.pep_unclamped_mm = inf.pep_unclamped_mm
+    msg.pep_threshold = inf.pep_threshold_mm
+    msg.aep_threshold = inf.aep_threshold_mm
+    return msg

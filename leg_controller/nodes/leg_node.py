@@ -1,0 +1,381 @@
+# Copyright 2026 The leg_controller Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""``leg_node``: one leg of the hexapod, one relaxation oscillator, one ROS 2 node.
+
+The node ``leg_<ID>`` publishes its state on ``/legs/<ID>/state``
+(``coordinator_msgs/msg/LegState``) and the mechanism shifts it applied on
+``/legs/<ID>/influence`` (``coordinator_msgs/msg/Influence``), and subscribes only to the
+state topics of its (at most three) neighbours. All computing is done by
+:class:`leg_controller.model.LegController`; the callbacks here convert, call, publish.
+
+Modes (parameter ``mode``):
+
+- ``lockstep``: no clock. Tick k is computed as soon as the neighbours' states of tick k-1
+  are in; a graph of six lockstep nodes equals :func:`leg_controller.model.simulate`
+  (``synchronous`` order) bit for bit. Header stamps are simulated time ``tick * dt_s``.
+- ``realtime``: a timer at ``rate_hz`` on the node's clock (``use_sim_time`` works), each
+  tick with the latest neighbour states; ``dt_s`` is ``1 / rate_hz``. A neighbour not heard
+  from for ``neighbour_timeout_s`` is absent (neutral) and reported on ``/diagnostics``.
+
+Walking speed: ``geometry_msgs/Twist`` on ``/cmd_vel`` (see
+:mod:`leg_controller.model.command` for the mapping and limits).
+"""
+
+import sys
+from typing import Any, Dict, List, Optional
+
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from geometry_msgs.msg import Twist
+from rcl_interfaces.msg import (
+    FloatingPointRange, IntegerRange, ParameterDescriptor, SetParametersResult)
+import rclpy
+from rclpy.exceptions import (
+    InvalidParameterTypeException, InvalidParameterValueException,
+    ParameterUninitializedException)
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+
+from coordinator_msgs.msg import Influence, LegState
+from leg_controller.model.command import MAX_RATIO, MIN_RATIO, retraction_from_twist
+from leg_controller.model.controller import LegController, LegSnapshot, StepResult
+from leg_controller.model.params import (
+    DEFAULT_INITIAL_POSITIONS_MM, ParameterError, Params, SPECS)
+from leg_controller.model.scheduling import LockstepInbox, NeighbourWatch
+from leg_controller.model.topology import LEGS, neighbours
+from leg_controller.nodes.conversions import (
+    influence_to_msg, msg_to_snapshot, snapshot_to_msg, stamp_from_ns)
+from leg_controller.qos import COMMAND_QOS, DIAGNOSTICS_QOS, INFLUENCE_QOS, LEG_STATE_QOS
+
+MODES = ('lockstep', 'realtime')
+READ_ONLY = ('leg', 'mode', 'rate_hz', 'initial_position', 'initial_phase', 'dt_s',
+             'update_order')
+
+
+def state_topic(leg: str) -> str:
+    """Return the state topic of ``leg``."""
+    return f'/legs/{leg}/state'
+
+
+def influence_topic(leg: str) -> str:
+    """Return the influence topic of ``leg``."""
+    return f'/legs/{leg}/influence'
+
+
+def _descriptor(description: str, low: Optional[float] = None, high: Optional[float] = None,
+                integer: bool = False, read_only: bool = False,
+                constraints: str = '') -> ParameterDescriptor:
+    d = ParameterDescriptor(description=description, read_only=False,
+                            additional_constraints=constraints)
+    if low is not None and high is not None:
+        if integer:
+            d.integer_range = [IntegerRange(from_value=int(low), to_value=int(high), step=1)]
+        else:
+            d.floating_point_range = [FloatingPointRange(from_value=float(low),
+                                                         to_value=float(high), step=0.0)]
+    return d
+
+
+def _node_name(leg: str) -> str:
+    return f'leg_{leg}'
+
+
+class LegControllerNode(Node):
+    """One leg controller node (see the module docstring).
+
+    Args:
+        leg: which leg; default from the ``leg`` parameter (``--ros-args -p leg:=L1``).
+        **kwargs: passed to ``rclpy.node.Node`` (e.g. ``parameter_overrides``, ``context``).
+
+    Raises:
+        ParameterError: a parameter value is invalid (names the parameter and the range).
+
+    """
+
+    def __init__(self, leg: Optional[str] = None, **kwargs: Any) -> None:
+        name = _node_name(leg) if leg else 'leg_node'
+        super().__init__(name, **kwargs)
+        self._declare_and_read(leg)
+        leg = self._leg
+        self._roles = {r: n for r, n in neighbours(leg).items() if n is not None}
+        self._controller = LegController(leg, self._params, self._initial_position,
+                                         self._initial_phase == 1)
+        self._bad_messages = 0
+        self._speed_clamped = False
+        self._started = False
+
+        self._state_pub = self.create_publisher(LegState, state_topic(leg), LEG_STATE_QOS)
+        self._influence_pub = self.create_publisher(Influence, influence_topic(leg),
+                                                    INFLUENCE_QOS)
+        self._diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics',
+                                               DIAGNOSTICS_QOS)
+        self._subs = [
+            self.create_subscription(LegState, state_topic(n),
+                                     lambda msg, role=role: self._on_neighbour(role, msg),
+                                     LEG_STATE_QOS)
+            for role, n in self._roles.items()]
+        self._cmd_sub = self.create_subscription(Twist, '/cmd_vel', self._on_cmd_vel,
+                                                 COMMAND_QOS)
+        self._inbox = LockstepInbox(self._roles)
+        self._watch = NeighbourWatch(self._roles, self._neighbour_timeout_s)
+        if self._mode == 'lockstep':
+            self._tick_timer = None
+            self._start_timer = self.create_timer(0.02, self._try_start)
+        else:
+            self._start_timer = None
+            self._tick_timer = self.create_timer(1.0 / self._rate_hz, self._on_tick)
+        self._diag_timer = self.create_timer(1.0, self._publish_diagnostics)
+        self.add_on_set_parameters_callback(self._on_set_parameters)
+        self.get_logger().info(
+            f'leg {leg} ({self._mode}), neighbours '
+            f'{", ".join(f"{r}={n}" for r, n in self._roles.items())}, start at '
+            f'{self._initial_position:.3f} mm {"swing" if self._initial_phase else "stance"}')
+
+    # ------------------------------------------------------------------ parameters
+    def _declare(self, name: str, default: Any, descriptor: ParameterDescriptor) -> Any:
+        try:
+            return self.declare_parameter(name, default, descriptor).value
+        except InvalidParameterValueException as exc:
+            raise ParameterError(f'parameter {name!r}: {exc}; allowed: '
+                                 f'{descriptor.description}') from None
+        except InvalidParameterTypeException as exc:
+            kind = type(default).__name__
+            raise ParameterError(
+                f'parameter {name!r} has the wrong type ({exc}); expected {kind}'
+                + (' (write e.g. 10.0, not 10)' if isinstance(default, float) else '')
+            ) from None
+
+    def _declare_and_read(self, leg: Optional[str]) -> None:
+        leg_value = self._declare('leg', leg or '', _descriptor(
+            'which leg this node controls', constraints='one of ' + ' '.join(LEGS)))
+        if leg_value not in LEGS:
+            raise ParameterError(f"parameter 'leg' = {leg_value!r} is invalid; allowed: one "
+                                 f'of {", ".join(LEGS)}')
+        if leg and leg_value != leg:
+            raise ParameterError(f"parameter 'leg' = {leg_value!r} contradicts the node "
+                                 f'created for {leg}')
+        self._leg = str(leg_value)
+        mode = self._declare('mode', 'lockstep', _descriptor(
+            'lockstep (deterministic, no clock) or realtime (timer at rate_hz)',
+            constraints='one of lockstep realtime'))
+        if mode not in MODES:
+            raise ParameterError(f"parameter 'mode' = {mode!r} is invalid; allowed: "
+                                 f'{", ".join(MODES)}')
+        self._mode = str(mode)
+        self._rate_hz = float(self._declare('rate_hz', 200.0, _descriptor(
+            'realtime tick rate in Hz', 1.0, 5000.0)))
+        self._neighbour_timeout_s = float(self._declare('neighbour_timeout_s', 0.1, _descriptor(
+            'realtime: a neighbour silent for longer is absent (s)', 0.001, 60.0)))
+        i = LEGS.index(self._leg)
+        self._initial_position = float(self._declare(
+            'initial_position', DEFAULT_INITIAL_POSITIONS_MM[i], _descriptor(
+                'position at tick 0 in mm (leg frame)', -1000.0, 1000.0)))
+        self._initial_phase = int(self._declare('initial_phase', 0, _descriptor(
+            'phase at tick 0: 0 stance, 1 swing', 0, 1, integer=True)))
+        self._max_ticks = int(self._declare('max_ticks', 0, _descriptor(
+            'lockstep: stop computing after this tick (0 = never)', 0, 2**62, integer=True)))
+        self._start_subscribers = int(self._declare('start_subscribers', 0, _descriptor(
+            'lockstep: also wait for this many subscribers of the state topic beyond the '
+            'neighbours before tick 0 (e.g. recorder and monitor)', 0, 100, integer=True)))
+        self._min_ratio = float(self._declare('min_speed_ratio', MIN_RATIO, _descriptor(
+            'cmd_vel: smallest commanded vr / vp', 0.001, 10.0)))
+        self._max_ratio = float(self._declare('max_speed_ratio', MAX_RATIO, _descriptor(
+            'cmd_vel: largest commanded vr / vp', 0.001, 10.0)))
+        values: Dict[str, Any] = {}
+        for pname, spec in SPECS.items():
+            default = list(spec.default) if spec.kind == 'floats' else spec.default
+            desc = _descriptor(f'{spec.description}; allowed: {spec.allowed()}',
+                               spec.low if spec.kind == 'float' else None,
+                               spec.high if spec.kind == 'float' else None)
+            v = self._declare(pname, default, desc)
+            values[pname] = tuple(v) if spec.kind == 'floats' else v
+        if self._mode == 'realtime':
+            values['dt_s'] = 1.0 / self._rate_hz
+        self._params = Params.from_mapping(values)
+
+    def _on_set_parameters(self, params: List[Parameter]) -> SetParametersResult:
+        changes: Dict[str, Any] = {}
+        for p in params:
+            if p.name in READ_ONLY:
+                return SetParametersResult(
+                    successful=False, reason=f'parameter {p.name!r} cannot change at run time')
+            if p.name in SPECS:
+                v = p.value
+                changes[p.name] = tuple(v) if SPECS[p.name].kind == 'floats' else v
+        try:
+            candidate = self._params.replace(**changes) if changes else self._params
+        except ParameterError as exc:
+            return SetParametersResult(successful=False, reason=str(exc))
+        if changes:
+            self._params = candidate
+            self._controller.set_params(candidate)
+            if 'retraction_ratio' in changes or 'retraction_scale' in changes:
+                self._controller.set_retraction_velocity(
+                    candidate.retraction_velocity_mm_s(self._leg))
+            self.get_logger().info(f'parameters changed: {changes}')
+        return SetParametersResult(successful=True)
+
+    # -------------------------------------------------------------------- topics
+    @property
+    def controller(self) -> LegController:
+        """Return this leg's model-core controller."""
+        return self._controller
+
+    def _stamp(self, tick: int):  # noqa: ANN202
+        if self._mode == 'lockstep':
+            return stamp_from_ns(int(round(tick * self._params.dt_s * 1e9)))
+        return self.get_clock().now().to_msg()
+
+    def _publish(self, snapshot: LegSnapshot, result: Optional[StepResult]) -> None:
+        stamp = self._stamp(snapshot.tick)
+        self._state_pub.publish(snapshot_to_msg(snapshot, stamp))
+        if result is not None:
+            self._influence_pub.publish(influence_to_msg(result, self._roles, stamp))
+
+    def _on_neighbour(self, role: str, msg: LegState) -> None:
+        try:
+            snap = msg_to_snapshot(msg)
+            if snap.leg != self._roles[role]:
+                raise ValueError(f'LegState of {snap.leg} on the topic of {self._roles[role]}')
+        except ValueError as exc:
+            self._bad_messages += 1
+            self.get_logger().warning(f'ignored a bad neighbour state: {exc}',
+                                      throttle_duration_sec=5.0)
+            return
+        if self._mode == 'realtime':
+            self._watch.heard(role, snap, self._now_s())
+            return
+        try:
+            self._inbox.offer(role, snap, self._controller.state.tick)
+        except (ValueError, OverflowError) as exc:
+            self._bad_messages += 1
+            self.get_logger().warning(f'ignored a neighbour state: {exc}',
+                                      throttle_duration_sec=5.0)
+            return
+        self._advance()
+
+    def _try_start(self) -> None:
+        """Lockstep: publish tick 0 once every neighbour (and extra subscriber) is matched."""
+        if self._started:
+            return
+        wanted = len(self._roles) + self._start_subscribers
+        if self._state_pub.get_subscription_count() < wanted:
+            return
+        if any(s.get_publisher_count() < 1 for s in self._subs):
+            return
+        self._started = True
+        self._start_timer.cancel()
+        self._publish(self._controller.state, None)
+        self._advance()
+
+    def _advance(self) -> None:
+        """Lockstep: compute every tick whose neighbour states are all in."""
+        if not self._started:
+            return
+        while self._max_ticks == 0 or self._controller.state.tick < self._max_ticks:
+            states = self._inbox.take(self._controller.state.tick)
+            if states is None:
+                return
+            result = self._controller.step(states)
+            self._publish(result.state, result)
+
+    def _now_s(self) -> float:
+        return self.get_clock().now().nanoseconds * 1e-9
+
+    def _on_tick(self) -> None:
+        """Realtime: one model tick with the latest neighbour states."""
+        if not self._started:
+            self._started = True
+            self._publish(self._controller.state, None)
+            return
+        for role, present in self._watch.update(self._now_s()):
+            leg = self._roles[role]
+            if present:
+                self.get_logger().info(f'{role} neighbour {leg} is back')
+            elif self._watch.age_s(role, self._now_s()) is not None:
+                self.get_logger().warning(
+                    f'{role} neighbour {leg} not heard from for more than '
+                    f'{self._watch.timeout_s:.3f} s: treated as absent (neutral)')
+        result = self._controller.step(self._watch.states())
+        self._publish(result.state, result)
+
+    def _on_cmd_vel(self, msg: Twist) -> None:
+        try:
+            cmd = retraction_from_twist(self._params, self._leg, float(msg.linear.x),
+                                        float(msg.angular.z), self._min_ratio, self._max_ratio)
+        except ParameterError as exc:
+            self._bad_messages += 1
+            self.get_logger().warning(f'ignored cmd_vel: {exc}', throttle_duration_sec=5.0)
+            return
+        if cmd.clamped:
+            self.get_logger().warning(
+                f'cmd_vel asks {cmd.requested_mm_s:.1f} mm/s for {self._leg}; limited to '
+                f'{cmd.retraction_velocity_mm_s:.1f} mm/s (speed ratio '
+                f'{self._min_ratio}..{self._max_ratio})', throttle_duration_sec=5.0)
+        self._speed_clamped = cmd.clamped
+        self._controller.set_retraction_velocity(cmd.retraction_velocity_mm_s)
+
+    def _publish_diagnostics(self) -> None:
+        now = self._now_s()
+        status = DiagnosticStatus()
+        status.name = f'leg_controller: leg_{self._leg}'
+        status.hardware_id = f'leg_{self._leg}'
+        absent = self._watch.absent() if self._mode == 'realtime' else []
+        if absent:
+            status.level = DiagnosticStatus.WARN
+            status.message = 'absent neighbour(s): ' + ', '.join(
+                f'{self._roles[r]} ({r})' for r in absent)
+        else:
+            status.level = DiagnosticStatus.OK
+            status.message = 'all neighbours present' if self._started else 'waiting to start'
+        s = self._controller.state
+        values = [('mode', self._mode), ('tick', str(s.tick)),
+                  ('retraction_velocity_mm_s', f'{s.retraction_velocity_mm_s:.3f}'),
+                  ('speed_limited', str(self._speed_clamped).lower()),
+                  ('bad_messages', str(self._bad_messages))]
+        for role, leg in self._roles.items():
+            age = self._watch.age_s(role, now) if self._mode == 'realtime' else None
+            values.append((f'{role}', leg))
+            values.append((f'{role}_present', str(role not in absent).lower()))
+            if age is not None:
+                values.append((f'{role}_age_ms', f'{age * 1e3:.1f}'))
+        status.values = [KeyValue(key=k, value=v) for k, v in values]
+        arr = DiagnosticArray()
+        arr.header.stamp = self.get_clock().now().to_msg()
+        arr.status = [status]
+        self._diag_pub.publish(arr)
+
+
+def main(args: Optional[List[str]] = None) -> int:
+    """Run one leg node until Ctrl-C; exit 1 with a message on an invalid parameter."""
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = LegControllerNode()
+        rclpy.spin(node)
+    except (ParameterError, ParameterUninitializedException) as exc:
+        print(f'leg_node: {exc}', file=sys.stderr)
+        return 1
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
