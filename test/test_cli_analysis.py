@@ -108,3 +108,52 @@ def test_cli_does_not_import_matplotlib():
     out = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
                          check=True, timeout=60)
     assert out.stdout.strip() == 'False'
+
+
+def write_trajectory_bag(directory, traj, ratio):
+    """Write ``traj`` as the six /legs/<ID>/state topics of a lockstep bag."""
+    from coordinator_msgs.msg import LegState
+    from rclpy.serialization import serialize_message
+
+    from leg_controller.bag.qos_yaml import default_offer, dump_qos_string
+    from leg_controller.bag.writer import BagWriter
+    from leg_controller.model.topology import LEGS
+    dt_ns = int(round(traj.dt * 1e9))
+    custom = {'mode': 'lockstep', 'dt_s': repr(traj.dt), 'retraction_ratio': repr(ratio)}
+    with BagWriter(directory, custom_data=custom) as writer:
+        for leg in LEGS:
+            writer.add_topic(f'/legs/{leg}/state', 'coordinator_msgs/msg/LegState',
+                             dump_qos_string([default_offer(depth=1000)]))
+        for tick in range(traj.ticks):
+            for j, leg in enumerate(LEGS):
+                msg = LegState()
+                stamp = tick * dt_ns
+                msg.header.stamp.sec = stamp // 1_000_000_000
+                msg.header.stamp.nanosec = stamp % 1_000_000_000
+                msg.leg = leg
+                msg.tick = tick
+                msg.phase = int(traj.phase[tick, j])
+                msg.position = float(traj.position[tick, j])
+                msg.pep_threshold = float(traj.pep_threshold[tick, j])
+                msg.aep_threshold = float(traj.aep_threshold[tick, j])
+                writer.write(f'/legs/{leg}/state', serialize_message(msg), stamp, stamp)
+
+
+def test_analyze_and_plot_a_bag(tmp_path, capsys):
+    pytest.importorskip('coordinator_msgs.msg')
+    params = Params().replace(retraction_ratio=0.4)
+    traj = summary.simulate_run(params, steps=500, seed=5)
+    bag = tmp_path / 'run'
+    write_trajectory_bag(bag, traj, 0.4)
+    out = tmp_path / 'bag.json'
+    assert cli.main(['analyze', str(bag), '--after', '0.5', '--json', str(out)]) == 0
+    doc = json.loads(out.read_text(encoding='utf-8'))
+    assert doc.pop('source') == str(bag)
+    # The bag holds exactly the simulated run, so the numbers are those of the run itself.
+    direct = metrics.compute_gait_metrics(traj, after_s=0.5, geometry=Params()).to_dict()
+    assert doc == direct
+    png = tmp_path / 'bag.png'
+    assert cli.main(['plot', str(bag), '-o', str(png)]) == 0
+    not_blank(png, style.figure_size_px(steps.WIDTH_IN, steps.HEIGHT_IN))
+    # The speed ratio comes from the bag's custom_data.
+    assert 'vr/vp = 0.4' in capsys.readouterr().out
