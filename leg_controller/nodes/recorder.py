@@ -1,0 +1,295 @@
+# Copyright 2026 The leg_controller Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""The ``recorder`` node: serialized messages of the graph into a rosbag2-compatible bag.
+
+Topics whose names match one of the ``topics`` glob patterns (``*`` matches within one name
+segment, ``**`` across segments) are found by a discovery timer and subscribed with raw
+(serialized) callbacks and :data:`leg_controller.qos.RECORDER_QOS`. Each callback hands the
+bytes, the receive time on the node's clock (log time; ``use_sim_time`` works) and the
+publisher's source timestamp (publish time) to a
+:class:`~leg_controller.bag.writer.BagWriter`; a failure is logged and counted, never raised.
+The offered QoS of the publishers present when a topic is first subscribed is stored in the
+bag, in rosbag2's format.
+
+Status: a ``diagnostic_msgs/DiagnosticArray`` on ``/diagnostics`` every
+:data:`STATUS_PERIOD_S` with one ``DiagnosticStatus`` named ``recorder`` (hardware_id = the
+node's full name) whose key/values are: one entry per recorded topic (key = topic name,
+value = messages written), ``total``, ``errors``, ``bag`` (the bag directory). The recorder
+does not record its own status messages (``/diagnostics`` messages whose statuses all come
+from this node are skipped). Tools wait on these counts before stopping the recorder.
+
+Stopping: SIGINT and SIGTERM (rclpy's signal handlers shut the context down, ``spin``
+returns) both end in :meth:`Recorder.destroy_node`, which closes the bag (last chunk,
+summary, footer, final ``metadata.yaml``). After SIGKILL the bag holds every chunk closed
+until then (at most ``chunk_duration_s + flush_period_s`` of data is lost); repair it with
+``hexapod recover``.
+"""
+
+from datetime import datetime
+import importlib
+import re
+import signal
+import sys
+from typing import Any, Dict, List, Optional, Pattern, Sequence
+
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, ParameterType
+import rclpy
+from rclpy.clock import Clock, ClockType
+from rclpy.exceptions import InvalidParameterValueException
+from rclpy.exceptions import ParameterUninitializedException
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.serialization import deserialize_message
+
+from leg_controller.bag.qos_yaml import profile_to_dict
+from leg_controller.bag.writer import BagWriter
+from leg_controller.qos import DIAGNOSTICS_QOS, RECORDER_QOS
+
+DEFAULT_TOPICS = ['/legs/*/state', '/legs/*/influence', '/cmd_vel', '/diagnostics',
+                  '/hexapod/**']
+"""Topics recorded by default (glob patterns)."""
+
+STATUS_NAME = 'recorder'
+"""Name of the recorder's DiagnosticStatus."""
+
+STATUS_PERIOD_S = 0.5
+"""Period of the status on ``/diagnostics`` (s)."""
+
+DISCOVERY_PERIOD_S = 0.2
+"""Period of the topic discovery timer (s)."""
+
+
+def glob_to_regex(pattern: str) -> Pattern[str]:
+    """Return the regex of a topic glob: ``*`` within a segment, ``**`` any, ``?`` one char."""
+    out = []
+    i = 0
+    while i < len(pattern):
+        if pattern.startswith('**', i):
+            out.append('.*')
+            i += 2
+        elif pattern[i] == '*':
+            out.append('[^/]*')
+            i += 1
+        elif pattern[i] == '?':
+            out.append('[^/]')
+            i += 1
+        else:
+            out.append(re.escape(pattern[i]))
+            i += 1
+    return re.compile('^' + ''.join(out) + '$')
+
+
+def parse_custom_data(entries: Sequence[str]) -> Dict[str, str]:
+    """Return ``key=value`` strings as a dict; raise ``ValueError`` naming a bad entry."""
+    result: Dict[str, str] = {}
+    for entry in entries:
+        key, sep, value = entry.partition('=')
+        if not sep or not key.strip():
+            raise ValueError(f'custom_data entry {entry!r} is not of the form key=value')
+        result[key.strip()] = value
+    return result
+
+
+class Recorder(Node):
+    """Record matching topics into a bag directory (see the module docstring)."""
+
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__('recorder', **kwargs)
+        self.declare_parameter('output', '', ParameterDescriptor(
+            description='bag directory to create (must not exist or be empty); '
+                        "'' = bags/<YYYYmmdd-HHMMSS> from the system clock"))
+        self.declare_parameter('topics', list(DEFAULT_TOPICS), ParameterDescriptor(
+            type=ParameterType.PARAMETER_STRING_ARRAY,
+            description="topic glob patterns to record ('*' within a name segment, '**' "
+                        'across segments)'))
+        self.declare_parameter('chunk_duration_s', 1.0, ParameterDescriptor(
+            description='close an MCAP chunk when it spans this much log time (s)',
+            floating_point_range=[FloatingPointRange(from_value=0.001, to_value=3600.0)]))
+        self.declare_parameter('flush_period_s', 0.5, ParameterDescriptor(
+            description='how often to hand an overdue chunk and metadata.yaml to the file (s)',
+            floating_point_range=[FloatingPointRange(from_value=0.01, to_value=3600.0)]))
+        self.declare_parameter('custom_data', Parameter.Type.STRING_ARRAY, ParameterDescriptor(
+            type=ParameterType.PARAMETER_STRING_ARRAY,
+            description='key=value strings written to custom_data of metadata.yaml'))
+        output = str(self.get_parameter('output').value)
+        patterns = [str(p) for p in (self.get_parameter('topics').value or [])]
+        chunk_duration_s = float(self.get_parameter('chunk_duration_s').value)
+        flush_period_s = float(self.get_parameter('flush_period_s').value)
+        try:
+            custom_value = self.get_parameter('custom_data').value
+        except ParameterUninitializedException:  # not given: no custom data
+            custom_value = []
+        custom = parse_custom_data([str(e) for e in (custom_value or [])])
+        if not patterns:
+            raise ValueError('topics must list at least one topic pattern')
+        if not output:
+            stamp = datetime.fromtimestamp(
+                Clock(clock_type=ClockType.SYSTEM_TIME).now().nanoseconds / 1e9)
+            output = f'bags/{stamp:%Y%m%d-%H%M%S}'
+        self._patterns = [glob_to_regex(p) for p in patterns]
+        self._writer = BagWriter(output, chunk_duration_s=chunk_duration_s, custom_data=custom)
+        self.bag_path = str(self._writer.directory)
+        self._recorded: Dict[str, Any] = {}
+        self._errors = 0
+        self._skipped_types: Dict[str, str] = {}
+        self._status_pub = self.create_publisher(DiagnosticArray, '/diagnostics',
+                                                 DIAGNOSTICS_QOS)
+        self._discovery_timer = self.create_timer(DISCOVERY_PERIOD_S, self._discover)
+        self._flush_timer = self.create_timer(flush_period_s, self._flush)
+        self._status_timer = self.create_timer(STATUS_PERIOD_S, self._publish_status)
+        self.get_logger().info(f'recording {", ".join(patterns)} into {self.bag_path}')
+        self._discover()
+
+    # -- discovery ----------------------------------------------------------------------
+    def _wanted(self, topic: str) -> bool:
+        return any(p.match(topic) for p in self._patterns)
+
+    def _discover(self) -> None:
+        for topic, types in self.get_topic_names_and_types():
+            if topic in self._recorded or topic in self._skipped_types \
+                    or not self._wanted(topic):
+                continue
+            if len(types) != 1:
+                self._skipped_types[topic] = ', '.join(types)
+                self.get_logger().warning(
+                    f'not recording {topic}: it has {len(types)} types ({", ".join(types)})')
+                continue
+            try:
+                self._subscribe(topic, types[0])
+            except Exception as exc:  # noqa: B902 - an unknown type must not stop recording
+                self._skipped_types[topic] = types[0]
+                self._errors += 1
+                self.get_logger().error(f'cannot record {topic} ({types[0]}): {exc}')
+
+    def _subscribe(self, topic: str, type_name: str) -> None:
+        package, _, base = type_name.partition('/msg/')
+        if not base:
+            raise ValueError(f'{type_name} is not a message type (pkg/msg/Type)')
+        msg_class = getattr(importlib.import_module(f'{package}.msg'), base)
+        offers = [info for info in self.get_publishers_info_by_topic(topic)
+                  if not self._is_self(info.node_name, info.node_namespace)]
+        type_hash = next((str(info.topic_type_hash) for info in offers
+                          if str(info.topic_type_hash).startswith('RIHS')), None)
+        self._writer.add_topic(topic, type_name, [profile_to_dict(i.qos_profile) for i in offers],
+                               type_description_hash=type_hash)
+        is_diagnostics = type_name == 'diagnostic_msgs/msg/DiagnosticArray'
+
+        def callback(data: bytes, info: Any) -> None:
+            self._on_message(topic, data, info, is_diagnostics)
+
+        self._recorded[topic] = self.create_subscription(
+            msg_class, topic, callback, RECORDER_QOS, raw=True)
+        self.get_logger().info(f'recording {topic} ({type_name})')
+
+    def _is_self(self, name: str, namespace: str) -> bool:
+        return name == self.get_name() and namespace == self.get_namespace()
+
+    # -- messages -----------------------------------------------------------------------
+    def _is_own_status(self, data: bytes) -> bool:
+        msg = deserialize_message(data, DiagnosticArray)
+        own = self.get_fully_qualified_name()
+        return bool(msg.status) and all(
+            s.name == STATUS_NAME and s.hardware_id == own for s in msg.status)
+
+    def _on_message(self, topic: str, data: bytes, info: Any, is_diagnostics: bool) -> None:
+        try:
+            if is_diagnostics and self._is_own_status(data):
+                return
+            log_time_ns = self.get_clock().now().nanoseconds
+            publish_time_ns: Optional[int] = None
+            if isinstance(info, dict):
+                publish_time_ns = info.get('source_timestamp')
+            self._writer.write(topic, data, log_time_ns, publish_time_ns)
+        except Exception as exc:  # noqa: B902 - a bad message must not stop recording
+            self._errors += 1
+            self.get_logger().error(f'failed to record a message on {topic}: {exc}',
+                                    throttle_duration_sec=1.0)
+
+    def _flush(self) -> None:
+        try:
+            self._writer.poll(self.get_clock().now().nanoseconds)
+        except Exception as exc:  # noqa: B902 - keep recording; the error is counted
+            self._errors += 1
+            self.get_logger().error(f'failed to flush the bag: {exc}',
+                                    throttle_duration_sec=1.0)
+
+    # -- status -------------------------------------------------------------------------
+    @property
+    def message_counts(self) -> Dict[str, int]:
+        """Return the messages written per topic."""
+        return self._writer.message_counts
+
+    def status(self) -> DiagnosticStatus:
+        """Return the recorder's DiagnosticStatus (counts per topic, total, errors, bag)."""
+        counts = self._writer.message_counts
+        values: List[KeyValue] = [KeyValue(key=t, value=str(c)) for t, c in sorted(
+            counts.items())]
+        values += [KeyValue(key='total', value=str(sum(counts.values()))),
+                   KeyValue(key='errors', value=str(self._errors)),
+                   KeyValue(key='bag', value=self.bag_path)]
+        level = DiagnosticStatus.OK if self._errors == 0 else DiagnosticStatus.WARN
+        message = f'recording {len(counts)} topics' if self._errors == 0 \
+            else f'recording {len(counts)} topics, {self._errors} errors'
+        return DiagnosticStatus(level=level, name=STATUS_NAME, message=message,
+                                hardware_id=self.get_fully_qualified_name(), values=values)
+
+    def _publish_status(self) -> None:
+        array = DiagnosticArray()
+        array.header.stamp = self.get_clock().now().to_msg()
+        array.status = [self.status()]
+        self._status_pub.publish(array)
+
+    def close_bag(self) -> None:
+        """Close the bag (idempotent)."""
+        if not self._writer.closed:
+            self._writer.close()
+            total = sum(self._writer.message_counts.values())
+            if self.context.ok():
+                self.get_logger().info(f'bag closed: {self.bag_path} ({total} messages)')
+            else:  # after shutdown rosout is gone; say it on stderr
+                print(f'[recorder] bag closed: {self.bag_path} ({total} messages)',
+                      file=sys.stderr)
+
+    def destroy_node(self) -> None:
+        """Close the bag, then destroy the node."""
+        self.close_bag()
+        super().destroy_node()
+
+
+def main(args: Optional[List[str]] = None) -> None:
+    """Run the recorder until SIGINT or SIGTERM, then close the bag."""
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = Recorder()
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except (ValueError, InvalidParameterValueException) as exc:  # bad parameters or output
+        print(f'recorder: {exc}', file=sys.stderr)
+        sys.exit(2)
+    finally:
+        # A second SIGTERM/SIGINT while closing must not cut the bag short.
+        signal.signal(signal.SIGTERM, signal.SIG_IGN)
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+
+
+if __name__ == '__main__':
+    main()
