@@ -19,10 +19,11 @@ arguments broadcast), and uses only IEEE-754 basic operations (``+ - * /``, comp
 ``minimum``/``maximum``, exact scaling by powers of two). Selections are written as exact
 arithmetic (``value * mask`` with a 0/1 mask: ``v * 1 == v`` and ``v * 0 == 0`` for finite
 ``v``) rather than ``np.where``, which is several times slower on unpredictable masks.
-That makes one and the same expression give bit-identical results on the scalar path of a leg node and on the
-vectorised path of the batch simulator, on every CPU: the only transcendental function the
-model needs, ``tanh``, is therefore computed by :func:`portable_tanh` and not by
-``np.tanh``/``math.tanh`` (whose SIMD and scalar implementations differ in the last bit).
+That makes one and the same expression give bit-identical results on the scalar path of
+a leg node and on the vectorised path of the batch simulator, on every CPU: the only
+transcendental function the model needs, ``tanh``, is therefore computed by
+:func:`portable_tanh` and not by ``np.tanh``/``math.tanh`` (whose SIMD and scalar
+implementations differ in the last bit).
 
 Conventions: positions in mm in the leg's own frame, forward positive; ``u`` is a sender's
 normalised position ``(x - pep) / A`` (1 at its AEP, 0 at its PEP); ``q = vr / vp`` its speed
@@ -31,6 +32,7 @@ Functions that return a PEP shift are *sender signals*: they depend only on the 
 state and on parameters of the receiving segment, so a receiver adds them up locally.
 """
 
+from decimal import Decimal, localcontext
 from typing import Any, Tuple, Union
 
 import numpy as np
@@ -40,38 +42,54 @@ ArrayLike = Union[float, np.floating, npt.NDArray[np.float64]]
 BoolLike = Union[bool, np.bool_, npt.NDArray[np.bool_]]
 
 # ------------------------------------------------------------------ portable tanh
-_LN2_HI = 6.93147180369123816490e-01  # ln 2, upper bits (trailing zeros: k * hi is exact)
-_LN2_LO = 1.90821492927058770002e-10  # ln 2 - _LN2_HI
-_INV_LN2 = 1.44269504088896338700e+00
-# Taylor coefficients 1/n! of exp, n = 12 .. 2 (Horner order); |r| <= ln(2)/2 after the range
-# reduction, so the truncation error is below 0.347**13 / 13! ~ 1.6e-16 (relative).
-_EXP_COEFFS = tuple(1.0 / float(np.prod(np.arange(1, n + 1, dtype=np.float64)))
-                    for n in range(12, 1, -1))
+_TANH_STEPS_PER_UNIT = 128  # table spacing h = 1/128 (a power of two: j * h is exact)
 _TANH_SATURATION = 20.0  # tanh(20) = 1 - 8.5e-18 rounds to 1.0 in float64
+# Taylor coefficients of tanh(r) = r - r**3/3 + 2 r**5/15 - ...; for |r| <= h/2 = 1/256 the
+# first omitted term, 17 r**7 / 315, is below 8e-19.
+_TANH_C3 = -1.0 / 3.0
+_TANH_C5 = 2.0 / 15.0
+
+
+def _tanh_table() -> npt.NDArray[np.float64]:
+    """Return ``tanh(j / 128)`` for ``j = 0 .. 2560``, each correctly rounded to float64.
+
+    Computed with :mod:`decimal` (software arithmetic, 40 significant digits), so the table is
+    the same on every machine; ~30 ms at import.
+    """
+    n = int(_TANH_SATURATION * _TANH_STEPS_PER_UNIT) + 1
+    values = []
+    with localcontext() as ctx:
+        ctx.prec = 40
+        for j in range(n):
+            e = (Decimal(2 * j) / _TANH_STEPS_PER_UNIT).exp()
+            values.append(float((e - 1) / (e + 1)))
+    table = np.array(values, dtype=np.float64)
+    table.flags.writeable = False
+    return table
+
+
+_TANH_TABLE = _tanh_table()
 
 
 def portable_tanh(z: ArrayLike) -> Any:
     """Return ``tanh(z)`` computed with basic IEEE operations only (bit-reproducible).
 
-    ``tanh(z) = sign(z) (1 - e) / (1 + e)`` with ``e = exp(-2|z|)``; ``exp`` by range
-    reduction ``y = k ln2 + r`` (``k`` integer, ``|r| <= ln2 / 2``), a degree-12 Taylor
-    polynomial for ``exp(r)`` and exact scaling by ``2**k`` (a power of two built from its
-    exponent bits: multiplying by it is exact). Absolute error below 1e-15
-    against ``math.tanh``. Works on scalars (returns ``np.float64``) and arrays.
+    Range reduction ``|z| = j h + r`` with ``h = 1/128``, integer ``j = rint(|z| / h)`` and
+    ``|r| <= h / 2`` (both steps exact, as ``h`` is a power of two), then the addition theorem
+    ``tanh(j h + r) = (T_j + t) / (1 + T_j t)`` with ``T_j = tanh(j h)`` from a correctly
+    rounded table and ``t = tanh(r)`` from its degree-5 Taylor polynomial; the sign is
+    restored with ``copysign``. ``|z|`` is saturated at 20 (where tanh is 1.0 in float64).
+    Absolute error below 1e-15 against ``math.tanh`` (about 4 units in the last place at
+    most). Works on scalars (returns ``np.float64``) and arrays; 19 elementwise operations.
     """
     z = np.asarray(z, dtype=np.float64)
     a = np.minimum(np.abs(z), _TANH_SATURATION)
-    y = a * -2.0
-    k = np.rint(y * _INV_LN2)
-    r = (y - k * _LN2_HI) - k * _LN2_LO
-    p = _EXP_COEFFS[0]
-    for c in _EXP_COEFFS[1:]:
-        p = p * r + c
-    p = (p * r + 1.0) * r + 1.0
-    # 2**k for integer k in [-58, 0], built from its IEEE-754 exponent bits (exact).
-    scale = ((k.astype(np.int64) + 1023) << 52).view(np.float64)
-    e = p * scale
-    return np.copysign((1.0 - e) / (1.0 + e), z)
+    j = np.rint(a * float(_TANH_STEPS_PER_UNIT))
+    r = a - j * (1.0 / _TANH_STEPS_PER_UNIT)
+    big_t = _TANH_TABLE.take(j.astype(np.intp))
+    s = r * r
+    t = r + (r * s) * (_TANH_C3 + _TANH_C5 * s)
+    return np.copysign((big_t + t) / (1.0 + big_t * t), z)
 
 
 # ---------------------------------------------------------------- building blocks
