@@ -98,3 +98,12 @@ def test_fig5_and_phases(tmp_path):
     assert_picture(tmp_path / 'phases.png', style.figure_size_px(11.0, 4.6))
     assert set(ph['pairs']) == {metrics.pair_key(a, b) for a, b in metrics.ADJACENT_PAIRS}
     assert all(0.0 <= v['mean'] < 1.0 for v in ph['pairs'].values())
+
+
+def test_lag_figure(tmp_path):
+    out = figures.lag(Params(), tmp_path / 'lag.png', ratios=(0.2, 1.0), starts=2,
+                      duration_s=6.0, transient_s=2.0)
+    assert_picture(tmp_path / 'lag.png', style.figure_size_px(7.5, 5.2))
+    # A slower retraction gives a longer step period (stance lasts A / vr).
+    assert out['period_mean_s'][0] > out['period_mean_s'][1]
+    assert np.isfinite(out['slope'])

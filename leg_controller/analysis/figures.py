@@ -30,8 +30,10 @@ test or a script can check them without reading pixels.
   inhibition, with the in-phase (overlapping contralateral) swings marked.
 - :func:`phases`: histograms of the ipsilateral and contralateral phases over many random
   starts (batch simulator), after a transient.
+- :func:`lag`: the ipsilateral lag against the period over several speeds (section 5.1).
 """
 
+import math
 from pathlib import Path
 from typing import Any, Callable, Dict, List, Sequence, Tuple, Union
 
@@ -299,6 +301,61 @@ def phases(params: Params, path: PathLike, *, starts: int = 200, duration_s: flo
     return out
 
 
+LAG_RATIOS: Tuple[float, ...] = (0.1, 0.15, 0.2, 0.3, 0.4, 0.5, 0.7, 1.0)
+"""Speed ratios of the lag-against-period figure."""
+
+
+def lag(params: Params, path: PathLike, *, ratios: Sequence[float] = LAG_RATIOS,
+        starts: int = 10, duration_s: float = 15.0, transient_s: float = 5.0,
+        seed: int = 0) -> Dict[str, Any]:
+    """Draw the ipsilateral lag against the caudal leg's period over several speeds.
+
+    Section 5.1 of the paper: in the animal the speed dependence of the lag lies between
+    constant lag (slope 0) and constant phase (lag proportional to period); the model's lag
+    "does not increase sufficiently for slow speeds". Each point is one step of one
+    ipsilateral pair after the transient; the line is the least-squares fit over all.
+    Returns the fitted slope and intercept and the mean period and lag per ratio.
+    """
+    fig = style.new_figure(7.5, 5.2)
+    fig.subplots_adjust(left=0.11, right=0.97, top=0.9, bottom=0.12)
+    ax = fig.add_subplot(1, 1, 1)
+    import matplotlib
+    cmap = matplotlib.colormaps['viridis']
+    lags: List[npt.NDArray[np.float64]] = []
+    pers: List[npt.NDArray[np.float64]] = []
+    out: Dict[str, Any] = {'ratio': [], 'period_mean_s': [], 'lag_mean_s': []}
+    for i, ratio in enumerate(ratios):
+        p = params.replace(retraction_ratio=float(ratio))
+        traj = simulate(p, steps=int(round(duration_s / p.dt_s)), batch=int(starts),
+                        seed=seed)
+        fits = metrics.map_runs(lambda r: metrics.ipsilateral_lag(r, transient_s)[0], traj)
+        lag_s = np.concatenate([f.lag_s for f in fits])
+        per_s = np.concatenate([f.period_s for f in fits])
+        lags.append(lag_s)
+        pers.append(per_s)
+        colour = cmap(i / max(len(ratios) - 1, 1))
+        ax.plot(per_s, lag_s, '.', ms=3, alpha=0.4, color=colour, label=f'vr/vp = {ratio:g}')
+        out['ratio'].append(float(ratio))
+        out['period_mean_s'].append(float(np.mean(per_s)) if per_s.size else math.nan)
+        out['lag_mean_s'].append(float(np.mean(lag_s)) if lag_s.size else math.nan)
+    fit = metrics.fit_lag(np.concatenate(lags), np.concatenate(pers))
+    xs = np.linspace(0.0, max(float(np.max(np.concatenate(pers))), 0.1) * 1.05, 50)
+    ax.plot(xs, fit.intercept_s + fit.slope * xs, color='k', lw=1.2,
+            label=f'fit: lag = {fit.intercept_s:.3f} s + {fit.slope:.3f} period')
+    ax.set_xlim(0.0, float(xs[-1]))
+    ax.set_ylim(0.0, None)
+    ax.set_xlabel('period of the caudal leg (s)')
+    ax.set_ylabel('lag: caudal swing onset to rostral swing onset (s)')
+    ax.set_title('Ipsilateral lag against step period (slope 0 = constant lag, slope = '
+                 'phase for constant phase)', fontsize=9)
+    ax.grid(True, lw=0.3, alpha=0.5)
+    ax.legend(fontsize=7, loc='upper left', markerscale=3)
+    style.save_figure(fig, path)
+    out['slope'] = fit.slope
+    out['intercept_s'] = fit.intercept_s
+    return out
+
+
 FIGURES: Dict[str, Callable[..., Dict[str, Any]]] = {
-    'fig3': fig3, 'fig4': fig4, 'fig5': fig5, 'phases': phases}
+    'fig3': fig3, 'fig4': fig4, 'fig5': fig5, 'phases': phases, 'lag': lag}
 """Figure name -> function(params, path) -> dict of the drawn numbers."""

@@ -12,7 +12,7 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""``hexapod figure fig3|fig4|fig5|phases|all [-o DIR]``: the paper's figures."""
+"""``hexapod figure fig3|fig4|fig5|phases|lag|all [-o DIR]``: the paper's figures."""
 
 import argparse
 import json
@@ -21,7 +21,7 @@ from typing import Any
 
 from leg_controller.analysis import cliutil
 
-NAMES = ('fig3', 'fig4', 'fig5', 'phases')
+NAMES = ('fig3', 'fig4', 'fig5', 'phases', 'lag')
 
 
 def register(subparsers: Any) -> None:
@@ -31,7 +31,8 @@ def register(subparsers: Any) -> None:
         description='fig3: step patterns for vr/vp 0.1, 0.2, 0.5, 1; fig4: phase plane of '
                     'the front contralateral pair alone (strength 1, 0.5, 0.25, without and '
                     'with contralateral inhibition); fig5: recoveries from bilaterally '
-                    'symmetric starts; phases: phase histograms over many random starts.')
+                    'symmetric starts; phases: phase histograms over many random starts; lag: '
+                    'ipsilateral lag against step period over several speeds.')
     parser.add_argument('name', choices=NAMES + ('all',), help='which figure')
     parser.add_argument('-o', '--output-dir', default='.', metavar='DIR',
                         help='directory for NAME.png (default: current directory)')
@@ -67,6 +68,8 @@ def _figure(args: argparse.Namespace) -> int:
         path = out_dir / f'{name}.{args.format}'
         if name == 'phases':
             numbers = figures.phases(params, path, starts=int(args.starts))
+        elif name == 'lag':
+            numbers = figures.lag(params, path, starts=max(1, int(args.starts) // 20))
         else:
             numbers = figures.FIGURES[name](params, path)
         if args.json:
