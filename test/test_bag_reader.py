@@ -1,0 +1,199 @@
+# Copyright 2026 The leg_controller Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""The bag reader: a recorded bag back into the Trajectory, and clear errors for bad bags.
+
+Expected values are the messages the test wrote (tick alignment) or a direct loop over
+them (time alignment: the last state stamped at or before each grid time).
+"""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from rclpy.serialization import serialize_message
+from std_msgs.msg import String
+
+from coordinator_msgs.msg import Influence, LegState
+from leg_controller.bag.qos_yaml import default_offer
+from leg_controller.bag.reader import BagError, influences_from_bag, read_bag
+from leg_controller.bag.reader import trajectory_from_bag
+from leg_controller.bag.writer import BagWriter
+from leg_controller.model.topology import LEGS
+
+DT_NS = 5_000_000
+T0_NS = 1_000_000_000_000
+
+
+def state(leg, tick, stamp_ns, rng):
+    msg = LegState(leg=leg, tick=tick, phase=int(rng.integers(0, 2)),
+                   position=float(rng.normal(0, 10)), pep_threshold=float(rng.normal(-10, 1)),
+                   aep_threshold=float(rng.normal(10, 1)))
+    msg.header.stamp.sec = stamp_ns // 1_000_000_000
+    msg.header.stamp.nanosec = stamp_ns % 1_000_000_000
+    return msg
+
+
+def write_bag(directory: Path, ticks_per_leg, *, custom=None, stamp=None, skip=(),
+              types=None, influences=False, seed=3):
+    """Write LegStates; ticks_per_leg: leg -> list of ticks; stamp(leg, tick) -> ns."""
+    rng = np.random.default_rng(seed)
+    stamp = stamp or (lambda leg, tick: tick * DT_NS)
+    types = types or {}
+    sent = {leg: {} for leg in LEGS}
+    with BagWriter(directory, custom_data=custom if custom is not None else {}) as writer:
+        for leg in LEGS:
+            if leg in skip:
+                continue
+            writer.add_topic(f'/legs/{leg}/state',
+                             types.get(leg, 'coordinator_msgs/msg/LegState'), [default_offer()])
+            if influences:
+                writer.add_topic(f'/legs/{leg}/influence', 'coordinator_msgs/msg/Influence',
+                                 [default_offer()])
+        for leg in LEGS:
+            if leg in skip:
+                continue
+            for tick in ticks_per_leg[leg]:
+                stamp_ns = stamp(leg, tick)
+                if leg in types:
+                    data = serialize_message(String(data='not a leg state'))
+                else:
+                    msg = state(leg, tick, stamp_ns, rng)
+                    sent[leg].setdefault(tick, []).append(msg)
+                    data = serialize_message(msg)
+                writer.write(f'/legs/{leg}/state', data, T0_NS + stamp_ns)
+                if influences:
+                    inf = Influence(leg=leg, tick=tick, m1_caudal_mm=-8.0 * (tick % 2),
+                                    m2_contra_mm=0.5 * tick, caudal_present=bool(tick % 3))
+                    inf.header.stamp = msg.header.stamp
+                    writer.write(f'/legs/{leg}/influence', serialize_message(inf),
+                                 T0_NS + stamp_ns)
+    return sent
+
+
+def all_ticks(n):
+    return {leg: list(range(n)) for leg in LEGS}
+
+
+def test_lockstep_bag_gives_the_recorded_trajectory(tmp_path):
+    sent = write_bag(tmp_path / 'b', all_ticks(120), custom={'mode': 'lockstep', 'dt_s': '0.005'})
+    traj = trajectory_from_bag(tmp_path / 'b')
+    assert traj.position.shape == (120, 6)
+    assert traj.dt == 0.005
+    for i, leg in enumerate(LEGS):
+        for tick in range(120):
+            msg = sent[leg][tick][0]
+            assert traj.position[tick, i] == msg.position
+            assert traj.phase[tick, i] == msg.phase
+            assert traj.pep_threshold[tick, i] == msg.pep_threshold
+            assert traj.aep_threshold[tick, i] == msg.aep_threshold
+    assert traj.phase.dtype == np.uint8
+
+
+def test_tick_alignment_without_custom_data_takes_dt_from_stamps(tmp_path):
+    write_bag(tmp_path / 'b', all_ticks(50), stamp=lambda leg, tick: tick * 10_000_000)
+    traj = trajectory_from_bag(tmp_path / 'b')  # auto: identical tick sets from 0 -> ticks
+    assert traj.ticks == 50
+    assert traj.dt == pytest.approx(0.01, abs=1e-12)
+
+
+def test_interrupted_lockstep_run_stops_at_the_last_common_tick(tmp_path):
+    ticks = all_ticks(30)
+    ticks['R3'] = list(range(28))
+    write_bag(tmp_path / 'b', ticks, custom={'mode': 'lockstep', 'dt_s': '0.005'})
+    assert trajectory_from_bag(tmp_path / 'b').ticks == 28
+
+
+def test_duplicate_and_missing_ticks_name_leg_and_tick(tmp_path):
+    ticks = all_ticks(20)
+    ticks['L2'] = list(range(20)) + [7]
+    write_bag(tmp_path / 'dup', ticks, custom={'mode': 'lockstep', 'dt_s': '0.005'})
+    with pytest.raises(BagError, match=r'leg L2: tick 7 appears more than once'):
+        trajectory_from_bag(tmp_path / 'dup')
+    ticks = all_ticks(20)
+    ticks['R1'] = [t for t in range(20) if t != 12]
+    write_bag(tmp_path / 'gap', ticks, custom={'mode': 'lockstep', 'dt_s': '0.005'})
+    with pytest.raises(BagError, match=r'leg R1: tick 12 is missing'):
+        trajectory_from_bag(tmp_path / 'gap')
+
+
+def test_missing_leg_topics_are_named(tmp_path):
+    write_bag(tmp_path / 'b', all_ticks(5), skip=('L3', 'R2'))
+    with pytest.raises(BagError, match=r'legs L3, R2') as info:
+        trajectory_from_bag(tmp_path / 'b')
+    assert '/legs/L3/state' in str(info.value)
+
+
+def test_wrong_topic_type_names_topic_and_types(tmp_path):
+    write_bag(tmp_path / 'b', all_ticks(5), types={'R1': 'std_msgs/msg/String'})
+    with pytest.raises(BagError) as info:
+        trajectory_from_bag(tmp_path / 'b')
+    text = str(info.value)
+    assert '/legs/R1/state' in text and 'std_msgs/msg/String' in text
+    assert 'coordinator_msgs/msg/LegState' in text
+
+
+def test_truncated_and_foreign_files_give_clear_errors(tmp_path):
+    write_bag(tmp_path / 'b', all_ticks(200))
+    mcap = tmp_path / 'b' / 'b_0.mcap'
+    data = mcap.read_bytes()
+    mcap.write_bytes(data[:len(data) // 2])
+    with pytest.raises(BagError, match='truncated') as info:
+        read_bag(tmp_path / 'b')
+    assert 'hexapod recover' in str(info.value)
+    mcap.write_bytes(b'this is not a bag at all')
+    with pytest.raises(BagError, match='not an MCAP file'):
+        trajectory_from_bag(tmp_path / 'b')
+    with pytest.raises(BagError, match='no such bag'):
+        read_bag(tmp_path / 'nothing')
+    assert issubclass(BagError, ValueError)
+
+
+def test_realtime_bag_is_aligned_on_a_time_grid(tmp_path):
+    rng = np.random.default_rng(11)
+    jitter = {(leg, t): int(rng.integers(-2_000_000, 2_000_000)) for leg in LEGS
+              for t in range(100)}
+    offsets = {leg: i * 700_000 for i, leg in enumerate(LEGS)}
+
+    def stamp(leg, tick):
+        return 10_000_000 + tick * DT_NS + offsets[leg] + jitter[(leg, tick)] // 2
+
+    sent = write_bag(tmp_path / 'b', all_ticks(100), stamp=stamp,
+                     custom={'mode': 'realtime', 'rate_hz': '200'})
+    traj = trajectory_from_bag(tmp_path / 'b')
+    assert traj.dt == 0.005
+    start = max(stamp(leg, 0) for leg in LEGS)
+    end = min(stamp(leg, 99) for leg in LEGS)
+    grid = [start + k * DT_NS for k in range((end - start) // DT_NS + 1)]
+    assert traj.ticks == len(grid)
+    for i, leg in enumerate(LEGS):
+        for k, t in enumerate(grid):
+            last = max((tick for tick in range(100) if stamp(leg, tick) <= t),
+                       key=lambda tick: stamp(leg, tick))
+            assert traj.position[k, i] == sent[leg][last][0].position, (leg, k)
+            assert traj.phase[k, i] == sent[leg][last][0].phase
+
+
+def test_influences_are_read_per_leg(tmp_path):
+    write_bag(tmp_path / 'b', all_ticks(10), influences=True)
+    inf = influences_from_bag(tmp_path / 'b')
+    assert sorted(inf) == sorted(LEGS)
+    np.testing.assert_array_equal(inf['L1']['tick'], np.arange(10))
+    np.testing.assert_array_equal(inf['R2']['m1_caudal_mm'], -8.0 * (np.arange(10) % 2))
+    np.testing.assert_array_equal(inf['R2']['m2_contra_mm'], 0.5 * np.arange(10))
+    np.testing.assert_array_equal(inf['L3']['caudal_present'], np.arange(10) % 3 != 0)
+    np.testing.assert_array_equal(inf['L1']['stamp_ns'], np.arange(10) * DT_NS)
+    write_bag(tmp_path / 'c', all_ticks(3))
+    with pytest.raises(BagError, match='no influence topic for legs L1, L2, L3, R1, R2, R3'):
+        influences_from_bag(tmp_path / 'c')
