@@ -197,3 +197,25 @@ def test_influences_are_read_per_leg(tmp_path):
     write_bag(tmp_path / 'c', all_ticks(3))
     with pytest.raises(BagError, match='no influence topic for legs L1, L2, L3, R1, R2, R3'):
         influences_from_bag(tmp_path / 'c')
+
+
+def test_recover_cli_repairs_a_truncated_bag(tmp_path, capsys):
+    import argparse
+
+    from leg_controller.cli import recover as recover_cli
+
+    parser = argparse.ArgumentParser()
+    recover_cli.register(parser.add_subparsers())
+    write_bag(tmp_path / 'b', all_ticks(600), custom={'mode': 'lockstep', 'dt_s': '0.005'})
+    mcap = tmp_path / 'b' / 'b_0.mcap'
+    data = mcap.read_bytes()
+    mcap.write_bytes(data[:len(data) * 2 // 3])  # cut inside a later chunk
+    args = parser.parse_args(['recover', str(tmp_path / 'b')])
+    assert args.func(args) == 0
+    bag = read_bag(tmp_path / 'b')
+    assert 0 < bag.message_count < 6 * 600  # the complete chunks, not the cut one
+    assert bag.custom_data['mode'] == 'lockstep'
+    assert f'recovered {bag.message_count} messages' in capsys.readouterr().out
+    args = parser.parse_args(['recover', str(tmp_path / 'missing')])
+    assert args.func(args) == 1
+    assert 'no such bag' in capsys.readouterr().err
