@@ -12,8 +12,11 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""The reference simulator: shapes, determinism, update orders, and its bit-for-bit
-equality with six independent per-leg controllers (what the leg nodes run)."""
+"""The reference simulator: shapes, determinism, update orders, bit-equality.
+
+The strongest check: six independent per-leg controllers (what the leg nodes run), fed
+only their neighbours' previous states, equal the batch simulator bit for bit.
+"""
 
 from typing import Dict, Optional
 
@@ -21,7 +24,7 @@ import numpy as np
 import pytest
 
 from leg_controller.model import (
-    LegController, LegSnapshot, LEGS, neighbours, ParameterError, Params,
+    LegController, LEGS, LegSnapshot, neighbours, ParameterError, Params,
     random_initial_positions, simulate, Trajectory)
 
 

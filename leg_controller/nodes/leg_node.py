@@ -34,7 +34,7 @@ Walking speed: ``geometry_msgs/Twist`` on ``/cmd_vel`` (see
 """
 
 import sys
-from typing import Any, Dict, List, Optional
+from typing import Any, Dict, List, Optional, Sequence
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import Twist
@@ -358,12 +358,34 @@ class LegControllerNode(Node):
         self._diag_pub.publish(arr)
 
 
+def leg_from_arguments(argv: Sequence[str]) -> Optional[str]:
+    """Return the leg given as ``-p leg:=ID`` (or ``--param leg:=ID``) in ``argv``, if any.
+
+    The node is named ``leg_<ID>`` from its creation on (so params-file sections and
+    ``ros2 node list`` use that name); a ``-r __node:=...`` remap still wins.
+    """
+    for i, arg in enumerate(argv):
+        value = None
+        if arg in ('-p', '--param') and i + 1 < len(argv):
+            value = argv[i + 1]
+        elif arg.startswith('-pleg:='):
+            value = arg[2:]
+        if value is not None and value.startswith('leg:='):
+            return value[len('leg:='):]
+    return None
+
+
 def main(args: Optional[List[str]] = None) -> int:
     """Run one leg node until Ctrl-C; exit 1 with a message on an invalid parameter."""
+    argv = list(sys.argv if args is None else args)
     rclpy.init(args=args)
     node = None
     try:
-        node = LegControllerNode()
+        leg = leg_from_arguments(argv)
+        if leg is not None and leg not in LEGS:
+            raise ParameterError(f"parameter 'leg' = {leg!r} is invalid; allowed: one of "
+                                 f'{", ".join(LEGS)}')
+        node = LegControllerNode(leg)
         rclpy.spin(node)
     except (ParameterError, ParameterUninitializedException) as exc:
         print(f'leg_node: {exc}', file=sys.stderr)

@@ -1,0 +1,130 @@
+# Copyright 2026 The leg_controller Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""``hexapod run``: start the six legs and the recorder, walk, stop, summarise."""
+
+import argparse
+from pathlib import Path
+import sys
+from typing import Any, List
+
+from leg_controller.model.params import DEFAULT_INITIAL_POSITIONS_MM, ParameterError
+
+
+def _floats6(text: str) -> List[float]:
+    try:
+        values = [float(v) for v in text.split(',')]
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f'{text!r}: expected 6 comma-separated numbers (mm), order L1,L2,L3,R1,R2,R3'
+        ) from None
+    if len(values) != 6:
+        raise argparse.ArgumentTypeError(
+            f'{text!r}: expected 6 values (L1,L2,L3,R1,R2,R3), got {len(values)}')
+    return values
+
+
+def _phases6(text: str) -> List[int]:
+    parts = text.split(',')
+    if len(parts) != 6 or any(p.strip() not in ('0', '1') for p in parts):
+        raise argparse.ArgumentTypeError(
+            f'{text!r}: expected 6 comma-separated phases, 0 stance or 1 swing')
+    return [int(p) for p in parts]
+
+
+def _positive_int(text: str) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        v = 0
+    if v < 1:
+        raise argparse.ArgumentTypeError(f'{text!r}: expected a positive whole number')
+    return v
+
+
+def _positive_float(text: str) -> float:
+    try:
+        v = float(text)
+    except ValueError:
+        v = float('nan')
+    if not v > 0.0 or v == float('inf'):
+        raise argparse.ArgumentTypeError(f'{text!r}: expected a positive number')
+    return v
+
+
+def register(subparsers: Any) -> None:
+    """Add ``hexapod run``."""
+    p = subparsers.add_parser(
+        'run', help='run the six leg nodes and the recorder, then summarise the gait',
+        description='Start six leg_node processes (or six nodes in one process) and the '
+                    'recorder, walk, stop cleanly and print where the bag is and a summary.')
+    p.add_argument('--params', type=Path, help='ROS 2 params file (default: the model '
+                   'defaults, as in config/stick_insect.yaml)')
+    p.add_argument('--mode', choices=('lockstep', 'realtime'), default='lockstep')
+    g = p.add_mutually_exclusive_group()
+    g.add_argument('--ticks', type=_positive_int, help='number of model ticks')
+    g.add_argument('--duration', type=_positive_float, metavar='S',
+                   help='walking time in s (lockstep: simulated, realtime: wall clock)')
+    p.add_argument('--rate-hz', type=_positive_float, default=200.0,
+                   help='realtime tick rate (default 200)')
+    p.add_argument('--initial', type=_floats6, metavar='x1,..,x6',
+                   default=list(DEFAULT_INITIAL_POSITIONS_MM),
+                   help='initial positions in mm, L1,L2,L3,R1,R2,R3')
+    p.add_argument('--initial-phase', type=_phases6, metavar='p1,..,p6',
+                   default=[0] * 6, help='initial phases, 0 stance / 1 swing')
+    p.add_argument('--out', type=Path, help='bag directory (default bags/run_<date>_<time>)')
+    p.add_argument('--domain-id', type=int, help='ROS_DOMAIN_ID for the whole graph')
+    p.add_argument('--single-process', action='store_true',
+                   help='six nodes on one executor in this process instead of six processes')
+    p.add_argument('--no-record', action='store_true', help='do not start the recorder')
+    p.add_argument('--no-summary', action='store_true', help='skip the gait summary')
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the graph; print the bag location and the summary."""
+    from leg_controller.bringup import RunError, run_graph, RunOptions
+
+    if args.ticks is None and args.duration is None:
+        args.duration = 20.0
+    opts = RunOptions(params_file=args.params, mode=args.mode, ticks=args.ticks,
+                      duration_s=args.duration, rate_hz=args.rate_hz,
+                      initial_positions_mm=args.initial, initial_phases=args.initial_phase,
+                      out_dir=args.out, domain_id=args.domain_id,
+                      single_process=args.single_process, record=not args.no_record)
+    try:
+        result = run_graph(opts)
+    except (RunError, ParameterError) as exc:
+        print(f'hexapod run: {exc}', file=sys.stderr)
+        return 2
+    print(f'ticks reached: {", ".join(f"{k} {v}" for k, v in sorted(result.ticks.items()))}')
+    if result.bag_dir is None:
+        return 130 if result.interrupted else 0
+    print(f'bag: {result.bag_dir}')
+    if result.recorder_counts:
+        total = sum(result.recorder_counts.values())
+        print(f'recorded {total} messages on {len(result.recorder_counts)} topics')
+    if not args.no_summary:
+        try:
+            from leg_controller.analysis.summary import format_summary, load_bag
+            from leg_controller.model.metrics import compute_gait_metrics
+            from leg_controller.model.params import Params
+            traj, _ = load_bag(result.bag_dir)
+            params = Params.from_yaml(args.params) if args.params else Params()
+            gm = compute_gait_metrics(traj, geometry=params, after_s=min(
+                5.0, 0.25 * traj.ticks * traj.dt))
+            print(format_summary(gm, str(result.bag_dir)))
+        except Exception as exc:  # noqa: BLE001 - the run itself succeeded; say why not
+            print(f'hexapod run: no summary: {exc}', file=sys.stderr)
+    return 130 if result.interrupted else 0

@@ -1,0 +1,149 @@
+# Copyright 2026 The leg_controller Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""The monitor of ``hexapod run``: watches the graph, never takes part in it.
+
+It subscribes to every leg's state and influence topic and to ``/diagnostics`` (the legs'
+and the recorder's status), and answers the bring-up's questions: has every leg started,
+how far is the slowest leg, what is the recent swing pattern, has the recorder stored what
+was published.
+"""
+
+import time
+from typing import Dict, List, Optional, Set
+
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+import numpy as np
+import numpy.typing as npt
+from rclpy.node import Node
+
+from coordinator_msgs.msg import Influence, LegState
+from leg_controller.model.topology import LEGS
+from leg_controller.qos import DIAGNOSTICS_QOS, INFLUENCE_QOS, LEG_STATE_QOS
+
+RECENT_TICKS = 400
+"""How many recent ticks of the swing pattern are kept for the live gait label."""
+
+
+class Monitor(Node):
+    """Passive observer of the six legs and the recorder (node ``hexapod_monitor``)."""
+
+    def __init__(self) -> None:
+        super().__init__('hexapod_monitor')
+        self._last_tick: Dict[str, int] = {}
+        self._phase: Dict[str, int] = {}
+        self._by_tick: Dict[int, Dict[str, int]] = {}
+        self._rows: List[List[int]] = []
+        self._counts: Dict[str, int] = {}
+        self._recorder: Optional[Dict[str, str]] = None
+        self._recorder_changed = time.monotonic()
+        self._absent: Dict[str, str] = {}
+        self._subs = []
+        for leg in LEGS:
+            self._subs.append(self.create_subscription(
+                LegState, f'/legs/{leg}/state', self._on_state, LEG_STATE_QOS))
+            self._subs.append(self.create_subscription(
+                Influence, f'/legs/{leg}/influence',
+                lambda _m, t=f'/legs/{leg}/influence': self._count(t), INFLUENCE_QOS))
+        self._diag = self.create_subscription(DiagnosticArray, '/diagnostics',
+                                              self._on_diagnostics, DIAGNOSTICS_QOS)
+
+    def _count(self, topic: str) -> None:
+        self._counts[topic] = self._counts.get(topic, 0) + 1
+
+    def _on_state(self, msg: LegState) -> None:
+        leg = msg.leg
+        if leg not in LEGS:
+            return
+        self._count(f'/legs/{leg}/state')
+        tick = int(msg.tick)
+        self._last_tick[leg] = max(tick, self._last_tick.get(leg, -1))
+        self._phase[leg] = int(msg.phase)
+        row = self._by_tick.setdefault(tick, {})
+        row[leg] = int(msg.phase)
+        if len(row) == len(LEGS):
+            self._rows.append([row[g] for g in LEGS])
+            del self._by_tick[tick]
+            if len(self._rows) > RECENT_TICKS:
+                del self._rows[:len(self._rows) - RECENT_TICKS]
+        if len(self._by_tick) > 4 * RECENT_TICKS:  # realtime: ticks of legs do not align
+            self._by_tick.clear()
+            if len(self._phase) == len(LEGS):
+                self._rows.append([self._phase[g] for g in LEGS])
+
+    def _on_diagnostics(self, msg: DiagnosticArray) -> None:
+        for status in msg.status:
+            if status.name == 'recorder':
+                values = {kv.key: kv.value for kv in status.values}
+                if values != self._recorder:
+                    self._recorder_changed = time.monotonic()
+                self._recorder = values
+            elif status.name.startswith('leg_controller: leg_'):
+                leg = status.name.rsplit('_', 1)[-1]
+                if status.level == DiagnosticStatus.OK:
+                    self._absent.pop(leg, None)
+                else:
+                    self._absent[leg] = status.message
+
+    # ------------------------------------------------------------------ answers
+    def heard(self) -> Set[str]:
+        """Return the legs heard from."""
+        return set(self._last_tick)
+
+    def all_connected(self) -> bool:
+        """Return True once every leg has published."""
+        return len(self._last_tick) == len(LEGS)
+
+    def min_tick(self) -> int:
+        """Return the newest tick that every leg has reached (-1 before all started)."""
+        return min(self._last_tick.values()) if self.all_connected() else -1
+
+    def ticks(self) -> Dict[str, int]:
+        """Return the newest tick of each leg heard from."""
+        return dict(self._last_tick)
+
+    def recent_phases(self) -> npt.NDArray[np.uint8]:
+        """Return the recent swing pattern, shape (K, 6), 1 = swing."""
+        return np.array(self._rows, dtype=np.uint8).reshape(-1, len(LEGS))
+
+    def recorder_ready(self) -> bool:
+        """Return True once the recorder has reported its status."""
+        return self._recorder is not None
+
+    def recorder_counts(self) -> Dict[str, int]:
+        """Return the recorder's message count per topic (from its latest status)."""
+        out = {}
+        for k, v in (self._recorder or {}).items():
+            if k.startswith('/') and v.isdigit():
+                out[k] = int(v)
+        return out
+
+    def expected_counts(self) -> Dict[str, int]:
+        """Return how many messages this monitor received per leg topic."""
+        return dict(self._counts)
+
+    def recorder_has(self, expected: Dict[str, int], settle_s: float = 3.0) -> bool:
+        """Return True when the recorder holds ``expected`` (or its counts stopped moving).
+
+        The fallback covers realtime runs, where the recorder may have subscribed to a
+        topic a few messages after the monitor did.
+        """
+        counts = self.recorder_counts()
+        if all(counts.get(t, 0) >= n for t, n in expected.items()):
+            return True
+        return self._recorder is not None and time.monotonic() - self._recorder_changed > settle_s
+
+    def absent_summary(self) -> str:
+        """Return which legs report absent neighbours (empty when none)."""
+        return '; '.join(f'{leg}: {m}' for leg, m in sorted(self._absent.items()))
