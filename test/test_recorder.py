@@ -42,8 +42,8 @@ DEADLINE_S = 30.0
 
 
 def domain_id() -> int:
-    # A domain of its own per test process, so parallel test runs do not cross-talk.
-    return 120 + os.getpid() % 100
+    # conftest.py gives every pytest run a domain of its own.
+    return int(os.environ['ROS_DOMAIN_ID'])
 
 
 def start_recorder(bag_dir: Path, domain: int, extra=()) -> subprocess.Popen:
