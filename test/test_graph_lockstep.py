@@ -1,0 +1,109 @@
+# Copyright 2026 The leg_controller Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""Multi-process graph: six leg processes in lockstep equal the reference simulator.
+
+``hexapod run --mode lockstep`` starts six ``leg_node`` processes and the recorder; the bag
+is read with the independent ``rosbags`` library (not the project's reader) and every
+LegState of every tick 0..2000 must equal ``simulate(...)`` bit for bit.
+"""
+
+from pathlib import Path
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from rosbags.highlevel import AnyReader
+
+from leg_controller.model import LEGS, Params, random_initial_positions, simulate
+
+TICKS = 2000
+
+
+def read_states_with_rosbags(bag: Path) -> dict:
+    """Return ``{leg: {tick: message}}`` of every /legs/<ID>/state in the bag."""
+    out = {leg: {} for leg in LEGS}
+    with AnyReader([bag]) as reader:
+        conns = [c for c in reader.connections if c.topic.endswith('/state')]
+        assert len(conns) == 6, [c.topic for c in reader.connections]
+        for conn, _t, raw in reader.messages(connections=conns):
+            msg = reader.deserialize(raw, conn.msgtype)
+            assert msg.tick not in out[msg.leg], f'duplicate tick {msg.tick} of {msg.leg}'
+            out[msg.leg][msg.tick] = msg
+    return out
+
+
+def run_lockstep(tmp_path: Path, x0: np.ndarray, extra: tuple = ()) -> Path:
+    out = tmp_path / 'bag'
+    cmd = [sys.executable, '-m', 'leg_controller.cli', 'run', '--mode', 'lockstep',
+           '--ticks', str(TICKS), '--initial=' + ','.join(repr(float(v)) for v in x0),
+           '--out', str(out), '--no-summary', *extra]
+    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert f'bag: {out}' in proc.stdout
+    return out
+
+
+def assert_bag_equals_simulation(bag: Path, x0: np.ndarray) -> None:
+    states = read_states_with_rosbags(bag)
+    ref = simulate(Params(), steps=TICKS, initial_positions=x0)
+    for i, leg in enumerate(LEGS):
+        ticks = sorted(states[leg])
+        assert ticks == list(range(TICKS + 1)), f'{leg}: ticks missing or extra'
+        msgs = [states[leg][k] for k in ticks]
+        pos = np.array([m.position for m in msgs])
+        phase = np.array([m.phase for m in msgs])
+        pep = np.array([m.pep_threshold for m in msgs])
+        aep = np.array([m.aep_threshold for m in msgs])
+        for name, got, want in (('position', pos, ref.position[:, i]),
+                                ('phase', phase, ref.phase[:, i]),
+                                ('pep_threshold', pep, ref.pep_threshold[:, i]),
+                                ('aep_threshold', aep, ref.aep_threshold[:, i])):
+            bad = np.flatnonzero(got != want)
+            assert bad.size == 0, f'{leg} {name} differs first at tick {bad[:1]}'
+        # the other fields follow the model too
+        assert all(m.header.frame_id == f'leg_{leg}' for m in msgs[:3])
+        assert msgs[5].protraction_velocity == Params().protraction_velocity_mm_s
+        assert msgs[5].velocity == (msgs[5].protraction_velocity if msgs[5].phase
+                                    else -msgs[5].retraction_velocity)
+    with AnyReader([bag]) as reader:
+        counts = {c.topic: c.msgcount for c in reader.connections}
+    for leg in LEGS:
+        assert counts[f'/legs/{leg}/influence'] == TICKS  # one per update
+
+
+def test_six_processes_equal_simulator_from_random_start(tmp_path):
+    x0 = random_initial_positions(Params(), 1, seed=2026)[0]
+    assert_bag_equals_simulation(run_lockstep(tmp_path, x0), x0)
+
+
+def test_single_process_equals_simulator_from_fig5_start(tmp_path):
+    x0 = np.array([6.0, -1.0, -8.0, 5.8, -1.2, -8.2])  # right legs 0.2 mm behind the left
+    assert_bag_equals_simulation(run_lockstep(tmp_path, x0, ('--single-process',)), x0)
+
+
+@pytest.mark.parametrize('args, words', [
+    (['--ticks', '0'], ['--ticks', 'positive whole number']),
+    (['--initial', '1,2,3'], ['--initial', 'expected 6 values']),
+    (['--params', 'no/such.yaml', '--ticks', '5'], ['cannot read params file']),
+])
+def test_run_rejects_bad_options(tmp_path, args, words):
+    proc = subprocess.run([sys.executable, '-m', 'leg_controller.cli', 'run', *args,
+                           '--out', str(tmp_path / 'b')], capture_output=True, text=True,
+                          timeout=60)
+    assert proc.returncode == 2
+    assert 'Traceback' not in proc.stderr
+    for w in words:
+        assert w in proc.stderr
