@@ -1,0 +1,157 @@
+# Copyright 2026 The leg_controller Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""In-process tests of one leg node: parameters, run-time changes, cmd_vel, bad messages."""
+
+import subprocess
+import sys
+import time
+
+import pytest
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.parameter import Parameter
+
+from coordinator_msgs.msg import LegState
+from leg_controller.model import ParameterError
+from leg_controller.nodes.leg_node import leg_from_arguments, LegControllerNode
+
+
+@pytest.fixture
+def context():
+    ctx = rclpy.context.Context()
+    rclpy.init(context=ctx)
+    yield ctx
+    rclpy.try_shutdown(context=ctx)
+
+
+def make_node(context, leg='L2', **overrides):
+    params = [Parameter(k, value=v) for k, v in overrides.items()]
+    return LegControllerNode(leg, parameter_overrides=params, context=context)
+
+
+def test_declares_every_model_parameter_with_description_and_range(context):
+    node = make_node(context)
+    try:
+        from leg_controller.model import SPECS
+        for name, spec in SPECS.items():
+            assert node.has_parameter(name), name
+            desc = node.describe_parameter(name)
+            assert desc.description, name
+            if spec.kind == 'float' and spec.low is not None:
+                assert desc.floating_point_range[0].from_value == spec.low, name
+        assert node.get_name() == 'leg_L2'
+        assert node.get_parameter('m1_shift_mm').type_ == Parameter.Type.DOUBLE
+    finally:
+        node.destroy_node()
+
+
+def test_bad_runtime_change_is_refused_and_old_value_kept(context):
+    node = make_node(context)
+    try:
+        res = node.set_parameters([Parameter('m1_shift_mm', value=-3.0)])[0]
+        assert not res.successful
+        assert 'm1_shift_mm' in res.reason
+        assert node.get_parameter('m1_shift_mm').value == 8.0
+        assert node.controller.params.m1_shift_mm == 8.0
+        # a cross-parameter rule of the model: PEP must stay behind AEP
+        res = node.set_parameters([Parameter('pep_mm', value=11.0)])[0]
+        assert not res.successful and 'aep_mm' in res.reason
+        assert node.controller.params.pep_mm == -10.0
+        # read-only at run time
+        res = node.set_parameters([Parameter('leg', value='R1')])[0]
+        assert not res.successful and 'cannot change at run time' in res.reason
+        # a good change is applied to the controller
+        assert node.set_parameters([Parameter('m2_shift_mm', value=3.0)])[0].successful
+        assert node.controller.params.m2_shift_mm == 3.0
+        assert node.set_parameters([Parameter('retraction_ratio', value=0.3)])[0].successful
+        assert node.controller.state.retraction_velocity_mm_s == pytest.approx(30.0)
+    finally:
+        node.destroy_node()
+
+
+def test_invalid_value_at_start_names_the_parameter(context):
+    with pytest.raises(ParameterError, match='m3_width'):
+        make_node(context, m3_width=0.0)
+    with pytest.raises(ParameterError, match="'mode'"):
+        make_node(context, mode='fast')
+
+
+def test_out_of_range_params_file_exits_nonzero_naming_it(tmp_path):
+    f = tmp_path / 'bad.yaml'
+    f.write_text('/**:\n  ros__parameters:\n    m2_shift_mm: -4.0\n')
+    proc = subprocess.run(
+        [sys.executable, '-m', 'leg_controller.nodes.leg_node', '--ros-args', '-p',
+         'leg:=L1', '--params-file', str(f)], capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 1
+    assert 'm2_shift_mm' in proc.stderr and 'Traceback' not in proc.stderr
+    f.write_text('/**:\n  ros__parameters:\n    aep_mm: 10\n')  # int for a double
+    proc = subprocess.run(
+        [sys.executable, '-m', 'leg_controller.nodes.leg_node', '--ros-args', '-p',
+         'leg:=L1', '--params-file', str(f)], capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 1
+    assert 'aep_mm' in proc.stderr and '10.0' in proc.stderr
+
+
+def test_leg_from_arguments():
+    assert leg_from_arguments(['x', '--ros-args', '-p', 'leg:=R3']) == 'R3'
+    assert leg_from_arguments(['--ros-args', '--param', 'leg:=L1', '-p', 'mode:=x']) == 'L1'
+    assert leg_from_arguments(['--ros-args', '-p', 'mode:=realtime']) is None
+
+
+def spin_until(executor, condition, timeout_s=10.0):
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline and not condition():
+        executor.spin_once(timeout_sec=0.02)
+    return condition()
+
+
+def test_cmd_vel_sets_speed_with_limits_and_bad_messages_do_not_crash(context):
+    from geometry_msgs.msg import Twist
+
+    from leg_controller.qos import COMMAND_QOS, LEG_STATE_QOS
+    node = make_node(context, 'L1', mode='realtime', rate_hz=100.0)
+    peer = rclpy.create_node('peer', context=context)
+    ex = SingleThreadedExecutor(context=context)
+    ex.add_node(node)
+    ex.add_node(peer)
+    try:
+        cmd = peer.create_publisher(Twist, '/cmd_vel', COMMAND_QOS)
+        fake = peer.create_publisher(LegState, '/legs/L2/state', LEG_STATE_QOS)
+        assert spin_until(ex, lambda: cmd.get_subscription_count() > 0
+                          and fake.get_subscription_count() > 0)
+        t = Twist()
+        t.linear.x = 0.03  # 30 mm/s body speed -> vr = 30 mm/s
+        cmd.publish(t)
+        assert spin_until(ex, lambda: node.controller.state.retraction_velocity_mm_s == 30.0)
+        t.angular.z = 0.5  # turning left: the left legs slow down by 0.5 rad/s * 20 mm
+        cmd.publish(t)
+        assert spin_until(ex, lambda: node.controller.state.retraction_velocity_mm_s == 20.0)
+        t.linear.x, t.angular.z = 5.0, 0.0  # far too fast: limited to vr/vp = 1
+        cmd.publish(t)
+        assert spin_until(ex, lambda: node.controller.state.retraction_velocity_mm_s == 100.0)
+        t.linear.x = float('nan')  # ignored, node keeps the last good speed
+        cmd.publish(t)
+        bad = LegState()
+        bad.leg = 'L2'
+        bad.phase = 7  # not STANCE or SWING
+        fake.publish(bad)
+        assert spin_until(ex, lambda: node._bad_messages >= 2)
+        assert node.controller.state.retraction_velocity_mm_s == 100.0
+        tick = node.controller.state.tick
+        assert spin_until(ex, lambda: node.controller.state.tick > tick + 5)  # still ticking
+    finally:
+        ex.shutdown()
+        node.destroy_node()
+        peer.destroy_node()

@@ -1,0 +1,85 @@
+# Copyright 2026 The leg_controller Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""Pure rules of a leg node: the lockstep inbox, neighbour liveness, the Twist mapping."""
+
+import pytest
+
+from leg_controller.model import LegController, ParameterError, Params
+from leg_controller.model.command import retraction_from_twist
+from leg_controller.model.scheduling import LockstepInbox, NeighbourWatch
+
+
+def snap(leg, tick, x=0.0):
+    c = LegController(leg, Params(), x)
+    s = c.state
+    from dataclasses import replace
+    return replace(s, tick=tick)
+
+
+def test_inbox_releases_a_tick_only_when_every_neighbour_sent_it():
+    box = LockstepInbox({'caudal': 'L2', 'contra': 'R1'})
+    assert box.offer('caudal', snap('L2', 0), 0)
+    assert box.take(0) is None                 # contra's tick 0 still missing
+    assert box.offer('caudal', snap('L2', 1), 0)   # early states are buffered
+    assert box.offer('contra', snap('R1', 0), 0)
+    got = box.take(0)
+    assert got is not None and got['caudal'].tick == 0 and got['contra'].tick == 0
+    assert box.take(1) is None
+    assert box.buffered() == {'caudal': 1, 'contra': 0}
+    assert not box.offer('caudal', snap('L2', 1), 1)   # duplicate
+    assert not box.offer('contra', snap('R1', 0), 1)   # stale
+    assert (box.duplicates, box.stale) == (1, 1)
+    with pytest.raises(ValueError, match='offered as contra, expected R1'):
+        box.offer('contra', snap('L3', 2), 1)
+    with pytest.raises(ValueError, match="no neighbour in role 'rostral'"):
+        box.offer('rostral', snap('L1', 2), 1)
+
+
+def test_watch_marks_silent_neighbours_absent_and_back():
+    w = NeighbourWatch({'rostral': 'L1', 'contra': 'R2'}, timeout_s=0.1)
+    assert w.update(0.0) == []
+    assert w.states() == {'rostral': None, 'contra': None}
+    w.heard('rostral', snap('L1', 3), 1.0)
+    w.heard('contra', snap('R2', 3), 1.0)
+    assert sorted(w.update(1.05)) == [('contra', True), ('rostral', True)]
+    assert w.states()['rostral'].tick == 3
+    w.heard('contra', snap('R2', 4), 1.15)
+    assert w.update(1.2) == [('rostral', False)]   # silent for 0.2 s > 0.1 s
+    assert w.states()['rostral'] is None and w.absent() == ['rostral']
+    assert w.age_s('rostral', 1.2) == pytest.approx(0.2)
+    w.heard('rostral', snap('L1', 0), 1.3)         # a restarted leg rejoins
+    assert w.update(1.3) == [('rostral', True)]
+    with pytest.raises(ValueError, match='timeout'):
+        NeighbourWatch({}, 0.0)
+
+
+def test_twist_mapping_speed_turning_and_limits():
+    p = Params()
+    cmd = retraction_from_twist(p, 'L1', 0.04, 0.0)
+    assert cmd.retraction_velocity_mm_s == pytest.approx(40.0) and not cmd.clamped
+    left = retraction_from_twist(p, 'L2', 0.04, 0.5)
+    right = retraction_from_twist(p, 'R2', 0.04, 0.5)
+    assert left.retraction_velocity_mm_s == pytest.approx(30.0)   # 40 - 0.5 * 20
+    assert right.retraction_velocity_mm_s == pytest.approx(50.0)  # 40 + 0.5 * 20
+    fast = retraction_from_twist(p, 'R1', 2.0, 0.0)
+    assert fast.clamped and fast.retraction_velocity_mm_s == 100.0
+    back = retraction_from_twist(p, 'R1', -0.1, 0.0)
+    assert back.clamped and back.retraction_velocity_mm_s == pytest.approx(5.0)
+    scaled = retraction_from_twist(p.replace(retraction_scale=(1.1,) * 6), 'L3', 0.04, 0.0)
+    assert scaled.retraction_velocity_mm_s == pytest.approx(44.0)
+    with pytest.raises(ParameterError, match='linear.x'):
+        retraction_from_twist(p, 'L1', float('inf'), 0.0)
+    with pytest.raises(ValueError, match='unknown leg'):
+        retraction_from_twist(p, 'M1', 0.01, 0.0)
