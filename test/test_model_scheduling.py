@@ -60,6 +60,7 @@ def test_watch_marks_silent_neighbours_absent_and_back():
     assert w.states()['rostral'] is None and w.absent() == ['rostral']
     assert w.age_s('rostral', 1.2) == pytest.approx(0.2)
     w.heard('rostral', snap('L1', 0), 1.3)         # a restarted leg rejoins
+    w.heard('contra', snap('R2', 5), 1.25)
     assert w.update(1.3) == [('rostral', True)]
     with pytest.raises(ValueError, match='timeout'):
         NeighbourWatch({}, 0.0)
