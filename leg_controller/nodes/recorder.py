@@ -72,6 +72,9 @@ STATUS_PERIOD_S = 0.5
 DISCOVERY_PERIOD_S = 0.2
 """Period of the topic discovery timer (s)."""
 
+DRAIN_LIMIT = 200
+"""Most messages one callback takes from its subscription's queue besides its own."""
+
 
 def glob_to_regex(pattern: str) -> Pattern[str]:
     """Return the regex of a topic glob: ``*`` within a segment, ``**`` any, ``?`` one char."""
@@ -190,6 +193,7 @@ class Recorder(Node):
 
         def callback(data: bytes, info: Any) -> None:
             self._on_message(topic, data, info, is_diagnostics)
+            self._drain(topic, is_diagnostics)
 
         self._recorded[topic] = self.create_subscription(
             msg_class, topic, callback, RECORDER_QOS, raw=True)
@@ -218,6 +222,30 @@ class Recorder(Node):
             self._errors += 1
             self.get_logger().error(f'failed to record a message on {topic}: {exc}',
                                     throttle_duration_sec=1.0)
+
+    def _drain(self, topic: str, is_diagnostics: bool) -> None:
+        """Take up to :data:`DRAIN_LIMIT` more waiting messages of ``topic`` right away.
+
+        rclpy's executor rebuilds its wait set for every message it delivers, which limits a
+        callback-per-message recorder to a few thousand messages per second; taking what is
+        already queued in the same callback spreads that cost over many messages. The
+        limit keeps timers (flush, status) running under a flood.
+        """
+        subscription = self._recorded.get(topic)
+        if subscription is None:
+            return
+        for _ in range(DRAIN_LIMIT):
+            try:
+                with subscription.handle:
+                    taken = subscription.handle.take_message(subscription.msg_type, True)
+            except Exception as exc:  # noqa: B902 - e.g. the handle is being destroyed
+                self._errors += 1
+                self.get_logger().error(f'failed to take a message on {topic}: {exc}',
+                                        throttle_duration_sec=1.0)
+                return
+            if taken is None:
+                return
+            self._on_message(topic, taken[0], taken[1], is_diagnostics)
 
     def _flush(self) -> None:
         try:
