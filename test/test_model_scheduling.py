@@ -66,6 +66,17 @@ def test_watch_marks_silent_neighbours_absent_and_back():
         NeighbourWatch({}, 0.0)
 
 
+def test_watch_reports_the_age_of_used_states():
+    w = NeighbourWatch({'rostral': 'L1'}, timeout_s=1.0)
+    assert all(v != v for v in w.age_percentiles_ms(50.0))  # nan before any use
+    for i in range(100):
+        w.heard('rostral', snap('L1', i), i * 0.01)
+        w.update(i * 0.01 + 0.002)
+        w.states(i * 0.01 + 0.002 + (0.003 if i == 99 else 0.0))
+    p50, p100 = w.age_percentiles_ms(50.0, 100.0)
+    assert p50 == pytest.approx(2.0) and p100 == pytest.approx(5.0)
+
+
 def test_twist_mapping_speed_turning_and_limits():
     p = Params()
     cmd = retraction_from_twist(p, 'L1', 0.04, 0.0)

@@ -22,8 +22,9 @@ No rclpy here, so the rules a leg node follows are unit-tested without a ROS gra
   ``timeout_s`` is absent (its influences neutral) until it is heard from again.
 """
 
+from collections import deque
 from dataclasses import dataclass
-from typing import Dict, List, Mapping, Optional, Tuple
+from typing import Deque, Dict, List, Mapping, Optional, Tuple
 
 from leg_controller.model.controller import LegSnapshot
 
@@ -95,12 +96,14 @@ class NeighbourWatch:
 
     """
 
-    def __init__(self, roles: Mapping[str, str], timeout_s: float) -> None:
+    def __init__(self, roles: Mapping[str, str], timeout_s: float,
+                 age_window: int = 2000) -> None:
         if not timeout_s > 0.0:
             raise ValueError(f'neighbour timeout {timeout_s!r} s must be > 0')
         self._roles = dict(roles)
         self._timeout = float(timeout_s)
         self._seen = {role: _Seen() for role in self._roles}
+        self._ages: Deque[float] = deque(maxlen=age_window)
 
     @property
     def timeout_s(self) -> float:
@@ -123,9 +126,26 @@ class NeighbourWatch:
                 changes.append((role, present))
         return changes
 
-    def states(self) -> Dict[str, Optional[LegSnapshot]]:
-        """Return ``{role: latest state, or None while absent}`` (after :meth:`update`)."""
-        return {role: (s.snapshot if s.present else None) for role, s in self._seen.items()}
+    def states(self, now_s: Optional[float] = None) -> Dict[str, Optional[LegSnapshot]]:
+        """Return ``{role: latest state, or None while absent}`` (after :meth:`update`).
+
+        With ``now_s``, the ages of the states handed out are kept for
+        :meth:`age_percentiles_ms` (how old neighbour information is when it is used).
+        """
+        out = {role: (s.snapshot if s.present else None) for role, s in self._seen.items()}
+        if now_s is not None:
+            for s in self._seen.values():
+                if s.present and s.last_s is not None:
+                    self._ages.append(now_s - s.last_s)
+        return out
+
+    def age_percentiles_ms(self, *percentiles: float) -> List[float]:
+        """Return percentiles (0..100) of the ages of the states used recently, in ms."""
+        if not self._ages:
+            return [float('nan')] * len(percentiles)
+        ordered = sorted(self._ages)
+        n = len(ordered)
+        return [ordered[min(n - 1, int(round(p / 100.0 * (n - 1))))] * 1e3 for p in percentiles]
 
     def age_s(self, role: str, now_s: float) -> Optional[float]:
         """Return how old the latest state of ``role`` is (s), or None if never heard."""

@@ -176,7 +176,7 @@ class LegControllerNode(Node):
         self._mode = str(mode)
         self._rate_hz = float(self._declare('rate_hz', 200.0, _descriptor(
             'realtime tick rate in Hz', 1.0, 5000.0)))
-        self._neighbour_timeout_s = float(self._declare('neighbour_timeout_s', 0.1, _descriptor(
+        self._neighbour_timeout_s = float(self._declare('neighbour_timeout_s', 0.25, _descriptor(
             'realtime: a neighbour silent for longer is absent (s)', 0.001, 60.0)))
         i = LEGS.index(self._leg)
         self._initial_position = float(self._declare(
@@ -308,7 +308,7 @@ class LegControllerNode(Node):
                 self.get_logger().warning(
                     f'{role} neighbour {leg} not heard from for more than '
                     f'{self._watch.timeout_s:.3f} s: treated as absent (neutral)')
-        result = self._controller.step(self._watch.states())
+        result = self._controller.step(self._watch.states(self._now_s()))
         self._publish(result.state, result)
 
     def _on_cmd_vel(self, msg: Twist) -> None:
@@ -345,6 +345,10 @@ class LegControllerNode(Node):
                   ('retraction_velocity_mm_s', f'{s.retraction_velocity_mm_s:.3f}'),
                   ('speed_limited', str(self._speed_clamped).lower()),
                   ('bad_messages', str(self._bad_messages))]
+        if self._mode == 'realtime':
+            p50, p99 = self._watch.age_percentiles_ms(50.0, 99.0)
+            values += [('neighbour_age_p50_ms', f'{p50:.3f}'),
+                       ('neighbour_age_p99_ms', f'{p99:.3f}')]
         for role, leg in self._roles.items():
             age = self._watch.age_s(role, now) if self._mode == 'realtime' else None
             values.append((f'{role}', leg))

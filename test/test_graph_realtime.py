@@ -1,0 +1,175 @@
+# Copyright 2026 The leg_controller Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""Multi-process graph in realtime: walking, a killed leg, and its return.
+
+Six ``leg_node`` processes at 200 Hz: after the first 3 s no adjacent ipsilateral legs swing
+together; a leg killed with SIGKILL is reported absent by its neighbours within
+``neighbour_timeout_s`` (their Influence messages say so) while they keep walking; the
+restarted leg rejoins and coordination returns within 3 of its steps.
+"""
+
+import signal
+import subprocess
+import sys
+import time
+from typing import Dict, List, Tuple
+
+import numpy as np
+import pytest
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+
+from coordinator_msgs.msg import Influence, LegState
+from leg_controller.model import LEGS
+from leg_controller.qos import INFLUENCE_QOS, LEG_STATE_QOS
+
+RATE_HZ = 200.0
+TIMEOUT_S = 0.25
+IPSI = (('L1', 'L2'), ('L2', 'L3'), ('R1', 'R2'), ('R2', 'R3'))
+
+
+def start_leg(leg: str) -> subprocess.Popen:
+    return subprocess.Popen(
+        [sys.executable, '-m', 'leg_controller.nodes.leg_node', '--ros-args',
+         '-p', f'leg:={leg}', '-p', 'mode:=realtime', '-p', f'rate_hz:={RATE_HZ}',
+         '-p', f'neighbour_timeout_s:={TIMEOUT_S}'],
+        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+
+
+class Collector:
+    """Receive times, phases and presence flags of every leg (test-side observer)."""
+
+    def __init__(self, node) -> None:  # noqa: ANN001
+        self.states: Dict[str, List[Tuple[float, int, int]]] = {leg: [] for leg in LEGS}
+        self.presence: Dict[str, List[Tuple[float, bool, bool, bool]]] = {
+            leg: [] for leg in LEGS}
+        self._subs = []
+        for leg in LEGS:
+            self._subs.append(node.create_subscription(
+                LegState, f'/legs/{leg}/state', self._on_state, LEG_STATE_QOS))
+            self._subs.append(node.create_subscription(
+                Influence, f'/legs/{leg}/influence', self._on_influence, INFLUENCE_QOS))
+
+    def _on_state(self, msg: LegState) -> None:
+        self.states[msg.leg].append((time.monotonic(), int(msg.tick), int(msg.phase)))
+
+    def _on_influence(self, msg: Influence) -> None:
+        self.presence[msg.leg].append((time.monotonic(), msg.rostral_present,
+                                       msg.caudal_present, msg.contra_present))
+
+    def phases_on_grid(self, t0: float, t1: float, step: float) -> np.ndarray:
+        """Latest phase of each leg at each grid time, shape (K, 6)."""
+        grid = np.arange(t0, t1, step)
+        out = np.zeros((grid.size, 6), dtype=np.uint8)
+        for i, leg in enumerate(LEGS):
+            data = np.array(self.states[leg])
+            if data.size == 0:
+                continue
+            idx = np.searchsorted(data[:, 0], grid, side='right') - 1
+            ok = idx >= 0
+            out[ok, i] = data[idx[ok], 2].astype(np.uint8)
+        return out
+
+    def swing_onsets(self, leg: str, after: float) -> List[float]:
+        data = self.states[leg]
+        return [t for (t, _k, ph), (_t0, _k0, ph0) in zip(data[1:], data[:-1])
+                if ph == 1 and ph0 == 0 and t >= after]
+
+
+def overlaps(phases: np.ndarray, a: str, b: str, min_samples: int = 3) -> int:
+    both = (phases[:, LEGS.index(a)] == 1) & (phases[:, LEGS.index(b)] == 1)
+    padded = np.concatenate([[0], both.astype(np.int8), [0]])
+    d = np.diff(padded)
+    return int(np.sum((np.flatnonzero(d == -1) - np.flatnonzero(d == 1)) >= min_samples))
+
+
+@pytest.fixture
+def graph():
+    ctx = rclpy.context.Context()
+    rclpy.init(context=ctx)
+    node = rclpy.create_node('realtime_test_observer', context=ctx)
+    ex = SingleThreadedExecutor(context=ctx)
+    ex.add_node(node)
+    procs: Dict[str, subprocess.Popen] = {}
+    yield node, ex, procs
+    for p in procs.values():
+        if p.poll() is None:
+            p.send_signal(signal.SIGINT)
+    for p in procs.values():
+        try:
+            p.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            p.kill()
+    ex.shutdown()
+    node.destroy_node()
+    rclpy.try_shutdown(context=ctx)
+
+
+def spin_for(ex, seconds: float) -> None:  # noqa: ANN001
+    end = time.monotonic() + seconds
+    while time.monotonic() < end:
+        ex.spin_once(timeout_sec=0.01)
+
+
+def spin_until(ex, condition, timeout_s: float) -> bool:  # noqa: ANN001
+    end = time.monotonic() + timeout_s
+    while time.monotonic() < end and not condition():
+        ex.spin_once(timeout_sec=0.01)
+    return condition()
+
+
+def test_realtime_walk_kill_and_rejoin(graph):
+    node, ex, procs = graph
+    col = Collector(node)
+    for leg in LEGS:
+        procs[leg] = start_leg(leg)
+    assert spin_until(ex, lambda: all(col.states[leg] for leg in LEGS), 60.0), \
+        f'legs heard: {[leg for leg in LEGS if col.states[leg]]}'
+    t0 = time.monotonic()
+    spin_for(ex, 10.0)
+    walk = col.phases_on_grid(t0 + 3.0, t0 + 10.0, 1.0 / RATE_HZ)
+    for a, b in IPSI:
+        assert overlaps(walk, a, b) == 0, f'{a}-{b} overlap in steady realtime walking'
+    for leg in LEGS:
+        assert len(col.swing_onsets(leg, t0 + 3.0)) >= 8, f'{leg} is not stepping'
+
+    # --- kill L2: its neighbours L1 (caudal), L3 (rostral), R2 (contra) report it absent
+    procs['L2'].send_signal(signal.SIGKILL)
+    procs['L2'].wait(timeout=10)
+    t_kill = time.monotonic()
+    spin_for(ex, 2.0)
+    last_l2 = col.states['L2'][-1][0]
+    flag = {'L1': 2, 'L3': 1, 'R2': 3}  # index of caudal/rostral/contra_present in presence
+    for leg, k in flag.items():
+        absent_at = [t for (t, *f) in col.presence[leg] if t > last_l2 and not f[k - 1]]
+        assert absent_at, f'{leg} never reported L2 absent'
+        # reported within the timeout (plus one tick and delivery slack on a shared machine)
+        assert absent_at[0] - last_l2 <= TIMEOUT_S + 0.15, absent_at[0] - last_l2
+        assert len(col.swing_onsets(leg, t_kill + 0.5)) >= 2, f'{leg} stopped walking'
+
+    # --- restart L2: it rejoins, neighbours see it, coordination returns within 3 steps
+    n_before = len(col.states['L2'])
+    procs['L2'] = start_leg('L2')
+    assert spin_until(ex, lambda: len(col.states['L2']) > n_before, 60.0)
+    t_back = col.states['L2'][n_before][0]
+    spin_for(ex, 5.0)
+    for leg, k in flag.items():
+        recent = [f[k - 1] for (t, *f) in col.presence[leg] if t > t_back + 0.5]
+        assert recent and all(recent), f'{leg} does not see L2 again'
+    onsets = col.swing_onsets('L2', t_back)
+    assert len(onsets) >= 5, 'L2 does not step after its restart'
+    after = col.phases_on_grid(onsets[2], time.monotonic() - 0.1, 1.0 / RATE_HZ)
+    for a, b in IPSI:
+        assert overlaps(after, a, b) == 0, f'{a}-{b} overlap after the 3rd step of L2'
