@@ -44,6 +44,13 @@ class Senders:
         retracted_mm: distance it retracted since its last touch-down (mm).
         speed_ratio: its ``q = vr / vp``.
         origin_mm: its frame origin on the body axis (mm).
+        neutral_u: ``neutral_position(speed_ratio)`` if the caller has it already (the batch
+            simulator computes it once per run), else ``None`` (computed here).
+        po_u: ``contra_po_position(speed_ratio, contra_po_floor)`` likewise, or ``None``.
+
+    ``present`` may be the Python constant ``True`` (every receiver hears this role): then
+    the shifts are not multiplied by it, which is exact (``v * 1 == v``). ``swing`` may be
+    bool or 0/1 integers (``uint8``, as in a :class:`~leg_controller.model.Trajectory`).
 
     """
 
@@ -53,6 +60,8 @@ class Senders:
     retracted_mm: Any
     speed_ratio: Any
     origin_mm: Any
+    neutral_u: Any = None
+    po_u: Any = None
 
 
 @dataclass(frozen=True)
@@ -97,37 +106,58 @@ def receiver_constants(params: Params, segment: Any, origin: Any = None) -> Rece
                     m4_strength=m4k)
 
 
+def _heard(value: Any, present: Any) -> Any:
+    """Return ``value`` where the sender is present and 0 where it is not (exact)."""
+    return value if present is True else value * present
+
+
 def coordinate(params: Params, receiver: Receiver, rostral: Senders, caudal: Senders,
-               contra: Senders) -> Influences:
-    """Return the receiver's mechanism shifts and effective thresholds for this tick."""
+               contra: Senders, *, out_pep: Any = None, out_aep: Any = None) -> Influences:
+    """Return the receiver's mechanism shifts and effective thresholds for this tick.
+
+    ``out_pep`` / ``out_aep``: optional arrays (of the receivers' shape) that receive the
+    effective PEP and AEP, so that the batch simulator writes them straight into its
+    trajectory; the returned :class:`Influences` then holds these arrays.
+    """
     p = params
     amp = p.amplitude_mm
     # From the caudal neighbour: mechanisms 1 and 2 (rostrally directed).
-    m1_c = mech.inhibition_during_swing(caudal.swing, p.m1_shift_mm) * caudal.present
-    m2_c = mech.excitation_at_stance_start(
+    m1_c = _heard(mech.inhibition_during_swing(caudal.swing, p.m1_shift_mm), caudal.present)
+    m2_c = _heard(mech.excitation_at_stance_start(
         caudal.swing, caudal.retracted_mm, p.m2_onset_mm, p.m2_width_mm,
-        p.m2_shift_mm) * caudal.present
+        p.m2_shift_mm), caudal.present)
     # From the rostral neighbour: mechanism 3 (caudally directed) and targeting.
     u_r = mech.normalised_position(rostral.position_mm, p.pep_mm, amp)
-    m3_r = mech.position_dependent_excitation(
-        rostral.swing, u_r, mech.neutral_position(rostral.speed_ratio),
-        p.m3_ipsi_gain * amp, p.m3_width, p.m3_inhibition) * rostral.present
+    u_et = (mech.neutral_position(rostral.speed_ratio) if rostral.neutral_u is None
+            else rostral.neutral_u)
+    m3_r = _heard(mech.position_dependent_excitation(
+        rostral.swing, u_r, u_et, p.m3_ipsi_gain * amp, p.m3_width, p.m3_inhibition),
+        rostral.present)
     if p.targeting:
-        target = mech.aep_target(rostral.swing, u_r, rostral.position_mm, rostral.origin_mm,
-                                 receiver.origin_mm, p.target_gap_mm, p.target_fixed_mm)
-        # exact select: target where the rostral leg is present, else the intrinsic AEP
-        aep = target * rostral.present + p.aep_mm * np.logical_not(rostral.present)
+        present = rostral.present
+        if present is True:
+            aep = mech.aep_target(rostral.swing, u_r, rostral.position_mm, rostral.origin_mm,
+                                  receiver.origin_mm, p.target_gap_mm, p.target_fixed_mm,
+                                  out=out_aep)
+        else:
+            target = mech.aep_target(rostral.swing, u_r, rostral.position_mm,
+                                     rostral.origin_mm, receiver.origin_mm, p.target_gap_mm,
+                                     p.target_fixed_mm)
+            # exact select: target where the rostral leg is present, else the intrinsic AEP
+            aep = np.add(target * present, p.aep_mm * np.logical_not(present), out=out_aep)
     else:
-        aep = p.aep_mm + 0.0 * rostral.position_mm
+        aep = np.add(p.aep_mm, 0.0 * rostral.position_mm, out=out_aep)
     # From the contralateral partner: mechanisms 1, 2 (contralateral versions) and 4.
     u_x = mech.normalised_position(contra.position_mm, p.pep_mm, amp)
-    m1_x = mech.inhibition_during_swing(contra.swing, p.m1_contra_shift_mm) * contra.present
-    m2_x = mech.excitation_at_stance_start(
+    u_po = (mech.contra_po_position(contra.speed_ratio, p.contra_po_floor)
+            if contra.po_u is None else contra.po_u)
+    m1_x = _heard(mech.inhibition_during_swing(contra.swing, p.m1_contra_shift_mm),
+                  contra.present)
+    m2_x = _heard(mech.excitation_at_stance_start(
         contra.swing, contra.retracted_mm, p.m2_onset_mm, p.m2_width_mm,
-        receiver.m2_contra_shift_mm) * contra.present
-    m4_x = mech.contralateral_excitation(
-        contra.swing, u_x, mech.contra_po_position(contra.speed_ratio, p.contra_po_floor),
-        receiver.m4_strength, amp) * contra.present
+        receiver.m2_contra_shift_mm), contra.present)
+    m4_x = _heard(mech.contralateral_excitation(
+        contra.swing, u_x, u_po, receiver.m4_strength, amp), contra.present)
     pep_unclamped, pep = mech.effective_pep(p.pep_mm, m1_c, m2_c, m3_r, m1_x, m2_x, m4_x,
-                                            p.pep_cap_mm)
+                                            p.pep_cap_mm, out=out_pep)
     return Influences(m1_c, m2_c, m3_r, m1_x, m2_x, m4_x, pep_unclamped, pep, aep)

@@ -33,6 +33,7 @@ state and on parameters of the receiving segment, so a receiver adds them up loc
 """
 
 from decimal import Decimal, localcontext
+import math
 from typing import Any, Tuple, Union
 
 import numpy as np
@@ -153,67 +154,79 @@ def contralateral_excitation(sender_swing: BoolLike, u: ArrayLike, u_po: ArrayLi
     through (AEP of receiver, PEP of sender) and (PEP of receiver, PO of sender); the cap
     ``u A`` (never more than the sender's distance from its own PEP) makes the triangle, so
     only the leading leg of the pair is excited. ``k`` is ``m3_contra_strength[segment]``.
+
+    As ``A > 0`` and ``uPO > 0``, the smaller of the two lines is negative exactly when ``u``
+    is outside ``[0, uPO]`` (rounding keeps the signs), so the window is ``max(line, 0)``.
     """
-    tri = strength * np.minimum(amplitude_mm * (u_po - u) / u_po, u * amplitude_mm)
-    inside = np.logical_not(sender_swing) & (u >= 0.0) & (u <= u_po)
-    return tri * inside
+    line = np.minimum(amplitude_mm * (u_po - u) / u_po, u * amplitude_mm)
+    return strength * np.maximum(line, 0.0) * np.logical_not(sender_swing)
 
 
 def aep_target(sender_swing: BoolLike, sender_u: ArrayLike, sender_position_mm: ArrayLike,
                sender_origin_mm: ArrayLike, receiver_origin_mm: ArrayLike,
-               gap_mm: float, fixed_mm: float) -> Any:
+               gap_mm: float, fixed_mm: float, *, out: Any = None) -> Any:
     """Mechanism 5 (targeting): the receiver's effective AEP from its rostral neighbour.
 
     ``follow = (x_s + origin_s) - gap - origin_r`` puts the foot ``gap`` behind the rostral
     foot (body frame); the weight ``w = clamp(u, 0, 1)`` in the sender's stance and 1 in its
     swing blends it with the fixed forward target:
-    ``AEP' = min(w * fixed + (1 - w) * follow, fixed)``.
+    ``AEP' = min(w * fixed + (1 - w) * follow, fixed)``. ``out``: optional result array.
     """
     follow = ((sender_position_mm + sender_origin_mm) - gap_mm) - receiver_origin_mm
     # max(clamp(u, 0, 1), swing) is 1 in swing and clamp(u, 0, 1) in stance.
     w = np.maximum(np.minimum(np.maximum(sender_u, 0.0), 1.0), sender_swing)
-    return np.minimum(w * fixed_mm + (1.0 - w) * follow, fixed_mm)
+    return np.minimum(w * fixed_mm + (1.0 - w) * follow, fixed_mm, out=out)
 
 
 # --------------------------------------------------------- thresholds and the step
 def effective_pep(pep_mm: float, m1_caudal: ArrayLike, m2_caudal: ArrayLike,
                   m3_rostral: ArrayLike, m1_contra: ArrayLike, m2_contra: ArrayLike,
-                  m4_contra: ArrayLike, cap_mm: float) -> Tuple[Any, Any]:
+                  m4_contra: ArrayLike, cap_mm: float, *, out: Any = None) -> Tuple[Any, Any]:
     """Return ``(PEP' unclamped, PEP' clamped)``: the intrinsic PEP plus all shifts.
 
     The sum is taken in this fixed order on every path (floating-point addition is not
     associative); absent neighbours contribute 0. ``PEP'`` is clamped to at most
     ``cap_mm = aep - min_stroke``: no influence may lift a leg right after touch-down.
+    ``out``: optional array for the clamped PEP.
     """
     total = pep_mm + m1_caudal + m2_caudal + m3_rostral + m1_contra + m2_contra + m4_contra
-    return total, np.minimum(total, cap_mm)
+    return total, np.minimum(total, cap_mm, out=out)
 
 
 def transition(swing: BoolLike, position_mm: ArrayLike, pep_eff_mm: ArrayLike,
-               aep_eff_mm: ArrayLike, pep_limit_mm: float) -> Any:
+               aep_eff_mm: ArrayLike, pep_limit_mm: float, *, out: Any = None) -> Any:
     """Return the new phase (True = swing) after the threshold comparison of Box 2.
 
     In stance: lift off when ``x < PEP'`` or ``x <= pep_limit`` (posterior mechanical
-    limit). In swing: touch down when ``x > AEP'``.
+    limit). In swing: touch down when ``x > AEP'``. ``swing`` may be bool or 0/1 integers;
+    ``out``: optional result array (bool or ``uint8``).
+
+    Computed as ``x < max(PEP', next float above pep_limit)`` (for floats, ``x <= a`` is
+    ``x < nextafter(a, inf)`` and ``x < a or x < b`` is ``x < max(a, b)``) and
+    ``(lift | swing) ^ (swing & land)`` (``lift`` in stance, ``not land`` in swing).
     """
-    lift = (position_mm < pep_eff_mm) | (position_mm <= pep_limit_mm)
+    lift = position_mm < np.maximum(pep_eff_mm, math.nextafter(pep_limit_mm, math.inf))
     land = position_mm > aep_eff_mm
     swing = np.asarray(swing)
-    return (swing & np.logical_not(land)) | (np.logical_not(swing) & lift)
+    return np.bitwise_xor(lift | swing, swing & land, out=out)
 
 
 def move(swing: BoolLike, position_mm: ArrayLike, retracted_mm: ArrayLike,
-         retraction_step_mm: ArrayLike, protraction_step_mm: ArrayLike) -> Tuple[Any, Any]:
+         retraction_step_mm: ArrayLike, protraction_step_mm: ArrayLike, *,
+         out: Any = None) -> Tuple[Any, Any]:
     """Return ``(x, r)`` after one tick of movement in the (new) phase.
 
     Stance: ``x - vr dt`` and ``r + vr dt``; swing: ``x + vp dt`` and ``r = 0`` (so ``r`` is
     0 at touch-down and counts the distance retracted since). The steps ``vr dt`` and
-    ``vp dt`` are computed once by the caller, identically on every path.
+    ``vp dt`` are computed once by the caller, identically on every path. ``out``: optional
+    pair of arrays ``(x, r)`` for the results (``r`` may be ``retracted_mm`` itself).
     """
+    x_out, r_out = (None, None) if out is None else out
     stance = np.logical_not(swing)
     # (vp dt * swing - vr dt * stance) is exactly +vp dt or -vr dt, and x + (-a) == x - a.
-    x = position_mm + (protraction_step_mm * swing - retraction_step_mm * stance)
-    r = (retracted_mm + retraction_step_mm) * stance
+    x = np.add(position_mm, protraction_step_mm * swing - retraction_step_mm * stance,
+               out=x_out)
+    r = np.multiply(retracted_mm + retraction_step_mm, stance, out=r_out)
     return x, r
 
 

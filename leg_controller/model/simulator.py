@@ -20,8 +20,7 @@ import numpy as np
 import numpy.typing as npt
 
 from leg_controller.model import mechanisms as mech
-from leg_controller.model.coordination import (
-    coordinate, Influences, Receiver, receiver_constants, Senders)
+from leg_controller.model.coordination import coordinate, Receiver, receiver_constants, Senders
 from leg_controller.model.params import ParameterError, Params
 from leg_controller.model.topology import (
     CAUDAL_INDEX, CONTRA_INDEX, HAS_CAUDAL, HAS_CONTRA, HAS_ROSTRAL, NUM_LEGS, ROSTRAL_INDEX,
@@ -112,8 +111,8 @@ def simulate(params: Params, *, steps: int,
     """
     if isinstance(steps, bool) or not isinstance(steps, (int, np.integer)) or steps < 0:
         raise ParameterError(f'steps = {steps!r} must be a non-negative integer')
-    x, swing, batched = _as_starts(params, initial_positions, initial_phases, batch, seed)
-    n = x.shape[0]
+    x0, swing0, batched = _as_starts(params, initial_positions, initial_phases, batch, seed)
+    n = x0.shape[0]
     t = int(steps) + 1
     # Internal layout (T, 6, N): a tick is one contiguous block and gathering a role's
     # senders is a copy of whole rows. The returned arrays are (N, T, 6) views of it.
@@ -130,51 +129,66 @@ def simulate(params: Params, *, steps: int,
     origins = np.asarray(params.segment_origin_mm, dtype=np.float64)[SEGMENT_OF_LEG][col]
     rec = receiver_constants(params, SEGMENT_OF_LEG)
     receiver = Receiver(rec.origin_mm[col], rec.m2_contra_shift_mm[col], rec.m4_strength[col])
-    gathers = [(name, idx, present[col], speed_ratio[idx], origins[idx])
-               for name, idx, present in _ROLE_GATHER]
 
-    x = np.ascontiguousarray(x.T)
-    swing = np.ascontiguousarray(swing.T)
-    r = mech.initial_retracted(swing, x, params.aep_mm)
-    pos[0] = x
-    phase[0] = swing
+    pos[0] = x0.T
+    phase[0] = swing0.T
     pep_th[0] = params.pep_mm
     aep_th[0] = params.aep_mm
+    r = np.ascontiguousarray(mech.initial_retracted(swing0.T, x0.T, params.aep_mm))
 
-    def thresholds(x: npt.NDArray[np.float64], swing: npt.NDArray[np.bool_],
-                   r: npt.NDArray[np.float64]) -> Influences:
-        roles = {name: Senders(present=present, swing=swing.take(idx, axis=0),
-                               position_mm=x.take(idx, axis=0),
-                               retracted_mm=r.take(idx, axis=0), speed_ratio=q,
-                               origin_mm=origin)
-                 for name, idx, present, q, origin in gathers}
-        return coordinate(params, receiver, roles['rostral'], roles['caudal'], roles['contra'])
+    # The senders' state as each receiver sees it: one gather per field for all three roles
+    # (rows 0-5 rostral, 6-11 caudal, 12-17 contra) into buffers that the Senders of the
+    # three roles view, so they are built once. Constants of the senders (speed ratio,
+    # origin, and the two points derived from the speed ratio) are gathered once too.
+    index = np.concatenate([idx for _, idx, _ in _ROLE_GATHER])
+    g_x = np.empty((3 * NUM_LEGS, n), dtype=np.float64)
+    g_r = np.empty((3 * NUM_LEGS, n), dtype=np.float64)
+    g_s = np.empty((3 * NUM_LEGS, n), dtype=np.uint8)
+    roles = {}
+    for j, (name, idx, present) in enumerate(_ROLE_GATHER):
+        rows = slice(j * NUM_LEGS, (j + 1) * NUM_LEGS)
+        q = speed_ratio[idx]
+        roles[name] = Senders(
+            present=True if present.all() else present.astype(np.float64)[col],
+            swing=g_s[rows], position_mm=g_x[rows], retracted_mm=g_r[rows], speed_ratio=q,
+            origin_mm=origins[idx], neutral_u=mech.neutral_position(q),
+            po_u=mech.contra_po_position(q, params.contra_po_floor))
+    rostral, caudal, contra = roles['rostral'], roles['caudal'], roles['contra']
+    take = np.take
 
-    sequential = params.update_order == 'sequential'
-    for k in range(1, t):
-        if not sequential:
-            inf = thresholds(x, swing, r)
-            swing = mech.transition(swing, x, inf.pep_threshold_mm, inf.aep_threshold_mm,
-                                    params.pep_limit_mm)
-            x, r = mech.move(swing, x, r, vr_step, vp_step)
-            pep_th[k] = inf.pep_threshold_mm
-            aep_th[k] = inf.aep_threshold_mm
-        else:
-            x = x.copy()
-            r = r.copy()
-            swing = swing.copy()
+    def gather(x: npt.NDArray[np.float64], swing: npt.NDArray[np.uint8],
+               r: npt.NDArray[np.float64]) -> None:
+        take(x, index, axis=0, out=g_x)
+        take(r, index, axis=0, out=g_r)
+        take(swing, index, axis=0, out=g_s)
+
+    pep_limit = params.pep_limit_mm
+    if params.update_order != 'sequential':
+        for k in range(1, t):
+            x = pos[k - 1]
+            gather(x, phase[k - 1], r)
+            inf = coordinate(params, receiver, rostral, caudal, contra,
+                             out_pep=pep_th[k], out_aep=aep_th[k])
+            swing = mech.transition(phase[k - 1], x, inf.pep_threshold_mm,
+                                    inf.aep_threshold_mm, pep_limit, out=phase[k])
+            mech.move(swing, x, r, vr_step, vp_step, out=(pos[k], r))
+    else:
+        x = pos[0].copy()
+        swing = phase[0].copy()
+        for k in range(1, t):
             for i in range(NUM_LEGS):
-                inf = thresholds(x, swing, r)
+                gather(x, swing, r)
+                inf = coordinate(params, receiver, rostral, caudal, contra)
                 s_i = mech.transition(swing[i], x[i], inf.pep_threshold_mm[i],
-                                      inf.aep_threshold_mm[i], params.pep_limit_mm)
+                                      inf.aep_threshold_mm[i], pep_limit)
                 x_i, r_i = mech.move(s_i, x[i], r[i], vr_step[i], vp_step)
                 swing[i] = s_i
                 x[i] = x_i
                 r[i] = r_i
                 pep_th[k, i] = inf.pep_threshold_mm[i]
                 aep_th[k, i] = inf.aep_threshold_mm[i]
-        pos[k] = x
-        phase[k] = swing
+            pos[k] = x
+            phase[k] = swing
     pos_v, phase_v, pep_v, aep_v = (np.moveaxis(a, 2, 0) for a in (pos, phase, pep_th, aep_th))
     if not batched:
         return Trajectory(pos_v[0], phase_v[0], pep_v[0], aep_v[0], params.dt_s)
