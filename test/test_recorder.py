@@ -30,7 +30,9 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 import pytest
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
+from rclpy.qos import qos_profile_sensor_data
 from rosbags.highlevel import AnyReader
+from std_msgs.msg import String
 import yaml
 
 from coordinator_msgs.msg import LegState
@@ -86,8 +88,15 @@ def test_recorder_records_everything_and_closes_on_signal(tmp_path, stop_signal)
         node.create_subscription(DiagnosticArray, '/diagnostics', on_status, DIAGNOSTICS_QOS)
         state_pub = node.create_publisher(LegState, '/legs/L1/state', LEG_STATE_QOS)
         diag_pub = node.create_publisher(DiagnosticArray, '/diagnostics', DIAGNOSTICS_QOS)
+        # a best-effort publisher on a nested topic: matched by '/hexapod/**', and recorded
+        # because the recorder adapts its request to the offer
+        sensor_pub = node.create_publisher(String, '/hexapod/sensors/contact',
+                                           qos_profile_sensor_data)
         spin_until(executor, lambda: state_pub.get_subscription_count() > 0 and
-                   diag_pub.get_subscription_count() > 1, 'the recorder to subscribe', proc)
+                   diag_pub.get_subscription_count() > 1 and
+                   sensor_pub.get_subscription_count() > 0, 'the recorder to subscribe', proc)
+        for i in range(5):
+            sensor_pub.publish(String(data=f'contact {i}'))
         for tick in range(K):
             msg = LegState(leg='L1', tick=tick, position=0.25 * tick, phase=tick % 2)
             msg.header.stamp.nanosec = tick * 5_000_000 % 1_000_000_000
@@ -96,7 +105,9 @@ def test_recorder_records_everything_and_closes_on_signal(tmp_path, stop_signal)
         # another node's status is recorded; the recorder's own statuses are not
         diag_pub.publish(DiagnosticArray(status=[DiagnosticStatus(name='leg_L1')]))
         spin_until(executor, lambda: reported.get('/legs/L1/state') == str(K) and
-                   reported.get('/diagnostics') == '1', f'the recorder to report {K}', proc)
+                   reported.get('/diagnostics') == '1' and
+                   reported.get('/hexapod/sensors/contact') == '5',
+                   f'the recorder to report {K}', proc)
         assert reported['bag'] == str(bag_dir)
         assert reported['errors'] == '0'
         proc.send_signal(stop_signal)
@@ -117,6 +128,8 @@ def test_recorder_records_everything_and_closes_on_signal(tmp_path, stop_signal)
     offers = {t['topic_metadata']['name']: t['topic_metadata']['offered_qos_profiles']
               for t in info['topics_with_message_count']}
     assert offers['/legs/L1/state'][0]['reliability'] == 'reliable'
+    assert offers['/hexapod/sensors/contact'][0]['reliability'] == 'best_effort'
+    assert counts['/hexapod/sensors/contact'] == 5
     ticks = []
     with AnyReader([bag_dir]) as reader:
         for connection, _, raw in reader.messages():

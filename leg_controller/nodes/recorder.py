@@ -16,7 +16,9 @@
 
 Topics whose names match one of the ``topics`` glob patterns (``*`` matches within one name
 segment, ``**`` across segments) are found by a discovery timer and subscribed with raw
-(serialized) callbacks and :data:`leg_controller.qos.RECORDER_QOS`. Each callback hands the
+(serialized) callbacks, once the topic has a publisher, with the history of
+:data:`leg_controller.qos.RECORDER_QOS` and reliability and durability adapted to the
+publishers' offers as rosbag2 does (:func:`adapt_request_to_offers`). Each callback hands the
 bytes, the receive time on the node's clock (log time; ``use_sim_time`` works) and the
 publisher's source timestamp (publish time) to a
 :class:`~leg_controller.bag.writer.BagWriter`; a failure is logged and counted, never raised.
@@ -53,6 +55,7 @@ from rclpy.exceptions import ParameterUninitializedException
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
 
 from leg_controller.bag.qos_yaml import profile_to_dict
@@ -105,6 +108,25 @@ def parse_custom_data(entries: Sequence[str]) -> Dict[str, str]:
             raise ValueError(f'custom_data entry {entry!r} is not of the form key=value')
         result[key.strip()] = value
     return result
+
+
+def adapt_request_to_offers(offers: Sequence[QoSProfile]) -> QoSProfile:
+    """Return the QoS to subscribe with, given the publishers' offered profiles.
+
+    History and depth are those of :data:`RECORDER_QOS` (deep, so that nothing is dropped
+    while the recorder is busy). As rosbag2 does: reliable only if every publisher offers
+    reliable (a reliable request is incompatible with a best-effort offer), transient local
+    only if every publisher offers it (then the recorder also gets what was published
+    before it subscribed), else best effort and volatile.
+    """
+    reliable = bool(offers) and all(
+        o.reliability == ReliabilityPolicy.RELIABLE for o in offers)
+    transient = bool(offers) and all(
+        o.durability == DurabilityPolicy.TRANSIENT_LOCAL for o in offers)
+    return QoSProfile(
+        history=RECORDER_QOS.history, depth=RECORDER_QOS.depth,
+        reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
+        durability=DurabilityPolicy.TRANSIENT_LOCAL if transient else DurabilityPolicy.VOLATILE)
 
 
 class Recorder(Node):
@@ -182,9 +204,11 @@ class Recorder(Node):
         package, _, base = type_name.partition('/msg/')
         if not base:
             raise ValueError(f'{type_name} is not a message type (pkg/msg/Type)')
-        msg_class = getattr(importlib.import_module(f'{package}.msg'), base)
         offers = [info for info in self.get_publishers_info_by_topic(topic)
                   if not self._is_self(info.node_name, info.node_namespace)]
+        if not offers:
+            return  # no publisher yet (only subscribers): look again at the next discovery
+        msg_class = getattr(importlib.import_module(f'{package}.msg'), base)
         type_hash = next((str(info.topic_type_hash) for info in offers
                           if str(info.topic_type_hash).startswith('RIHS')), None)
         self._writer.add_topic(topic, type_name, [profile_to_dict(i.qos_profile) for i in offers],
@@ -195,9 +219,12 @@ class Recorder(Node):
             self._on_message(topic, data, info, is_diagnostics)
             self._drain(topic, is_diagnostics)
 
+        qos = adapt_request_to_offers([i.qos_profile for i in offers])
         self._recorded[topic] = self.create_subscription(
-            msg_class, topic, callback, RECORDER_QOS, raw=True)
-        self.get_logger().info(f'recording {topic} ({type_name})')
+            msg_class, topic, callback, qos, raw=True)
+        self.get_logger().info(
+            f'recording {topic} ({type_name}, {qos.reliability.name.lower()}, '
+            f'{qos.durability.name.lower()})')
 
     def _is_self(self, name: str, namespace: str) -> bool:
         return name == self.get_name() and namespace == self.get_namespace()
@@ -310,6 +337,11 @@ def main(args: Optional[List[str]] = None) -> None:
     except (ValueError, InvalidParameterValueException) as exc:  # bad parameters or output
         print(f'recorder: {exc}', file=sys.stderr)
         sys.exit(2)
+    except Exception:  # noqa: B902
+        # A signal that shuts the context down while the executor builds its wait set
+        # surfaces as an RCLError ("context is not valid"): that is a normal stop.
+        if node is None or node.context.ok():
+            raise
     finally:
         # A second SIGTERM/SIGINT while closing must not cut the bag short.
         signal.signal(signal.SIGTERM, signal.SIG_IGN)
