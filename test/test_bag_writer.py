@@ -307,3 +307,20 @@ def test_sigkilled_writer_leaves_closed_chunks_readable(tmp_path):
     assert data == [f'm{i}' for i in range(after)]
     assert (bag_dir / 'killed_0.mcap.damaged').exists()
     assert recover(bag_dir).was_complete  # a second recover has nothing to do
+
+
+def test_message_definition_follows_rosbag2_order():
+    # rosbag2: dependencies of each file in sorted order, depth first, each type once.
+    text = msgdefs.message_definition('diagnostic_msgs/msg/DiagnosticArray')
+    headers = [line for line in text.splitlines() if line.startswith('MSG: ')]
+    assert headers == ['MSG: diagnostic_msgs/DiagnosticStatus', 'MSG: diagnostic_msgs/KeyValue',
+                       'MSG: std_msgs/Header', 'MSG: builtin_interfaces/Time']
+    assert text.count('=' * 80) == 4
+    types = msgdefs.field_types(
+        'uint8 A=1  # constant\nHeader h\nPoint[] pts\nstring<=5 s\n'
+        'geometry_msgs/Vector3[3] v\nint32[<=4] i\n# Foo comment\n', 'pkg')
+    assert types == {'std_msgs/Header', 'pkg/Point', 'geometry_msgs/Vector3'}
+    with pytest.raises(msgdefs.MessageDefinitionError, match='no_such_pkg/msg/Nope'):
+        msgdefs.message_definition('no_such_pkg/msg/Nope')
+    with pytest.raises(msgdefs.MessageDefinitionError, match='not of the form'):
+        msgdefs.message_definition('bad name')
