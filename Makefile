@@ -18,8 +18,14 @@ export VENV
 
 PYTEST_ARGS ?=
 
-# The main job. For now a smoke run: two processes exchanging a LegState.
-DEMO_CMD = $(PY) $(REPO)/test/msgs_peer.py demo
+# The main job: six leg processes walk 20 s (lockstep, default config) with the recorder,
+# then the gait plot of the recorded bag. `make demo DEMO_ARGS='--mode realtime'` varies it.
+DEMO_BAG ?= $(BUILD)/demo/run_$(shell date +%Y%m%d_%H%M%S)
+DEMO_ARGS ?=
+DEMO_CMD = $(VENV)/bin/hexapod run --params $(REPO)/config/stick_insect.yaml --duration 20 \
+	--out $(DEMO_BAG) $(DEMO_ARGS) && \
+	$(VENV)/bin/hexapod plot $(DEMO_BAG) --after 2 -o $(DEMO_BAG)/step_pattern.png && \
+	echo "gait plot: $(DEMO_BAG)/step_pattern.png"
 
 .PHONY: help bootstrap test demo bench lint constraints clean distclean
 
