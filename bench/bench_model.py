@@ -143,14 +143,18 @@ def traced_peak_bytes(params: Params, n: int, steps: int) -> int:
 
 def rss_growth_bytes(n: int, steps: int) -> Optional[int]:
     """Return the peak-RSS growth (bytes) of ``simulate`` in a fresh child process."""
-    code = ('import resource, sys\n'
+    # VmHWM of /proc/self/status, not getrusage's ru_maxrss: Linux carries ru_maxrss over
+    # fork + exec, so a child of this (large) process would start at the parent's peak.
+    code = ('import sys\n'
             'from leg_controller.model import Params, random_initial_positions, simulate\n'
+            'def hwm():\n'
+            '    with open("/proc/self/status") as f:\n'
+            '        return [int(ln.split()[1]) * 1024 for ln in f if ln.startswith("VmHWM")][0]\n'
             'p = Params(); x0 = random_initial_positions(p, int(sys.argv[1]), seed=1)\n'
             'simulate(p, steps=5, initial_positions=x0[:1])\n'
-            'r0 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss\n'
+            'r0 = hwm()\n'
             'tr = simulate(p, steps=int(sys.argv[2]), initial_positions=x0)\n'
-            'r1 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss\n'
-            'print((r1 - r0) * 1024)\n')
+            'print(hwm() - r0)\n')
     try:
         res = subprocess.run([sys.executable, '-c', code, str(n), str(steps)],
                              capture_output=True, text=True, timeout=600, check=True)

@@ -158,9 +158,11 @@ def simulate(params: Params, *, steps: int,
 
     def gather(x: npt.NDArray[np.float64], swing: npt.NDArray[np.uint8],
                r: npt.NDArray[np.float64]) -> None:
-        take(x, index, axis=0, out=g_x)
-        take(r, index, axis=0, out=g_r)
-        take(swing, index, axis=0, out=g_s)
+        # mode='clip' (the indices are in range anyway): with out=, the default mode='raise'
+        # goes through a buffered copy that is ~5x slower.
+        take(x, index, axis=0, out=g_x, mode='clip')
+        take(r, index, axis=0, out=g_r, mode='clip')
+        take(swing, index, axis=0, out=g_s, mode='clip')
 
     pep_limit = params.pep_limit_mm
     if params.update_order != 'sequential':
