@@ -22,6 +22,7 @@ simulator calls it with arrays of shape (N, 6) gathered so that column ``i`` hol
 """
 
 from dataclasses import dataclass
+import math
 from typing import Any
 
 import numpy as np
@@ -151,8 +152,12 @@ def coordinate(params: Params, receiver: Receiver, rostral: Senders, caudal: Sen
     u_x = mech.normalised_position(contra.position_mm, p.pep_mm, amp)
     u_po = (mech.contra_po_position(contra.speed_ratio, p.contra_po_floor)
             if contra.po_u is None else contra.po_u)
-    m1_x = _heard(mech.inhibition_during_swing(contra.swing, p.m1_contra_shift_mm),
-                  contra.present)
+    shift = p.m1_contra_shift_mm
+    if shift == 0.0 and math.copysign(1.0, shift) > 0.0:
+        # off: swing * -0.0 is -0.0 whatever the sender does, heard or not
+        m1_x = mech.NO_SHIFT
+    else:
+        m1_x = _heard(mech.inhibition_during_swing(contra.swing, shift), contra.present)
     m2_x = _heard(mech.excitation_at_stance_start(
         contra.swing, contra.retracted_mm, p.m2_onset_mm, p.m2_width_mm,
         receiver.m2_contra_shift_mm), contra.present)

@@ -16,9 +16,10 @@
 
 Every function works on Python/NumPy scalars and on NumPy arrays of any shape alike (the
 arguments broadcast), and uses only IEEE-754 basic operations (``+ - * /``, comparisons,
-``minimum``/``maximum``, exact scaling by powers of two). Selections are written as exact
-arithmetic (``value * mask`` with a 0/1 mask: ``v * 1 == v`` and ``v * 0 == 0`` for finite
-``v``) rather than ``np.where``, which is several times slower on unpredictable masks.
+``minimum``/``maximum``/``clip``, ``rint``, exact scaling by powers of two, table lookups).
+Selections are written as exact arithmetic (``value * mask`` with a 0/1 mask: ``v * 1 == v``
+and ``v * 0 == 0`` for finite ``v``) rather than ``np.where``, which is several times slower
+on unpredictable masks.
 That makes one and the same expression give bit-identical results on the scalar path of
 a leg node and on the vectorised path of the batch simulator, on every CPU: the only
 transcendental function the model needs, ``tanh``, is therefore computed by
@@ -39,6 +40,11 @@ from typing import Any, Tuple, Union
 import numpy as np
 import numpy.typing as npt
 
+try:  # the clip ufunc itself: one pass, and without np.clip's Python-level overhead
+    from numpy._core.umath import clip as _clip
+except ImportError:  # pragma: no cover - NumPy < 2
+    from numpy.core.umath import clip as _clip
+
 ArrayLike = Union[float, np.floating, npt.NDArray[np.float64]]
 BoolLike = Union[bool, np.bool_, npt.NDArray[np.bool_]]
 
@@ -52,10 +58,11 @@ _TANH_C5 = 2.0 / 15.0
 
 
 def _tanh_table() -> npt.NDArray[np.float64]:
-    """Return ``tanh(j / 128)`` for ``j = 0 .. 2560``, each correctly rounded to float64.
+    """Return ``T`` with ``T[j + 2560] = tanh(j / 128)`` for ``j = -2560 .. 2560``.
 
-    Computed with :mod:`decimal` (software arithmetic, 40 significant digits), so the table is
-    the same on every machine; ~30 ms at import.
+    Odd-symmetric by construction (``T[2560 - j] = -T[2560 + j]`` exactly). Each value is
+    correctly rounded to float64, computed with :mod:`decimal` (software arithmetic, 40
+    significant digits), so the table is the same on every machine; ~30 ms at import.
     """
     n = int(_TANH_SATURATION * _TANH_STEPS_PER_UNIT) + 1
     values = []
@@ -64,33 +71,43 @@ def _tanh_table() -> npt.NDArray[np.float64]:
         for j in range(n):
             e = (Decimal(2 * j) / _TANH_STEPS_PER_UNIT).exp()
             values.append(float((e - 1) / (e + 1)))
-    table = np.array(values, dtype=np.float64)
+    positive = np.array(values, dtype=np.float64)
+    table = np.concatenate([-positive[:0:-1], positive])
     table.flags.writeable = False
     return table
 
 
 _TANH_TABLE = _tanh_table()
+_TANH_TABLE_OFFSET = int(_TANH_SATURATION * _TANH_STEPS_PER_UNIT)
 
 
 def portable_tanh(z: ArrayLike) -> Any:
     """Return ``tanh(z)`` computed with basic IEEE operations only (bit-reproducible).
 
-    Range reduction ``|z| = j h + r`` with ``h = 1/128``, integer ``j = rint(|z| / h)`` and
-    ``|r| <= h / 2`` (both steps exact, as ``h`` is a power of two), then the addition theorem
+    ``z`` is clipped to [-20, 20] (tanh is +-1.0 in float64 beyond), then reduced as
+    ``z = j h + r`` with ``h = 1/128``, integer ``j = rint(z / h)`` and ``|r| <= h / 2``
+    (both steps exact, as ``h`` is a power of two); the addition theorem gives
     ``tanh(j h + r) = (T_j + t) / (1 + T_j t)`` with ``T_j = tanh(j h)`` from a correctly
-    rounded table and ``t = tanh(r)`` from its degree-5 Taylor polynomial; the sign is
-    restored with ``copysign``. ``|z|`` is saturated at 20 (where tanh is 1.0 in float64).
-    Absolute error below 1e-15 against ``math.tanh`` (about 4 units in the last place at
-    most). Works on scalars (returns ``np.float64``) and arrays; 19 elementwise operations.
+    rounded, odd-symmetric table and ``t = tanh(r)`` from its degree-5 Taylor polynomial.
+    Odd symmetry is exact: ``portable_tanh(-z) == -portable_tanh(z)`` (except that both
+    zeros give ``+0.0``). Absolute error below 1e-15 against ``math.tanh`` (at most about 4
+    units in the last place). Works on scalars (returns ``np.float64``) and arrays; 18
+    elementwise operations.
     """
-    z = np.asarray(z, dtype=np.float64)
-    a = np.minimum(np.abs(z), _TANH_SATURATION)
-    j = np.rint(a * float(_TANH_STEPS_PER_UNIT))
-    r = a - j * (1.0 / _TANH_STEPS_PER_UNIT)
-    big_t = _TANH_TABLE.take(j.astype(np.intp))
+    c = _clip(np.asarray(z, dtype=np.float64), -_TANH_SATURATION, _TANH_SATURATION)
+    j = np.rint(c * float(_TANH_STEPS_PER_UNIT))
+    r = c - j * (1.0 / _TANH_STEPS_PER_UNIT)
+    index = j.astype(np.intp)
+    index += _TANH_TABLE_OFFSET  # in place on our own temporary (non-negative: fast take)
+    big_t = _TANH_TABLE.take(index)
     s = r * r
     t = r + (r * s) * (_TANH_C3 + _TANH_C5 * s)
-    return np.copysign((big_t + t) / (1.0 + big_t * t), z)
+    return (big_t + t) / (1.0 + big_t * t)
+
+
+NO_SHIFT = -0.0
+"""The shift of a mechanism that is off: ``inhibition_during_swing(s, 0.0)`` is ``-0.0``
+for every ``s`` (the additive identity, so :func:`effective_pep` may skip it)."""
 
 
 # ---------------------------------------------------------------- building blocks
@@ -174,7 +191,7 @@ def aep_target(sender_swing: BoolLike, sender_u: ArrayLike, sender_position_mm: 
     """
     follow = ((sender_position_mm + sender_origin_mm) - gap_mm) - receiver_origin_mm
     # max(clamp(u, 0, 1), swing) is 1 in swing and clamp(u, 0, 1) in stance.
-    w = np.maximum(np.minimum(np.maximum(sender_u, 0.0), 1.0), sender_swing)
+    w = np.maximum(_clip(sender_u, 0.0, 1.0), sender_swing)
     return np.minimum(w * fixed_mm + (1.0 - w) * follow, fixed_mm, out=out)
 
 
@@ -188,8 +205,14 @@ def effective_pep(pep_mm: float, m1_caudal: ArrayLike, m2_caudal: ArrayLike,
     associative); absent neighbours contribute 0. ``PEP'`` is clamped to at most
     ``cap_mm = aep - min_stroke``: no influence may lift a leg right after touch-down.
     ``out``: optional array for the clamped PEP.
+
+    ``m1_contra`` may be :data:`NO_SHIFT` (what mechanism 1c gives when it is off): it is
+    then not added, which is exact, as ``v + (-0.0) == v`` for every ``v``.
     """
-    total = pep_mm + m1_caudal + m2_caudal + m3_rostral + m1_contra + m2_contra + m4_contra
+    total = pep_mm + m1_caudal + m2_caudal + m3_rostral
+    if m1_contra is not NO_SHIFT:
+        total = total + m1_contra
+    total = total + m2_contra + m4_contra
     return total, np.minimum(total, cap_mm, out=out)
 
 
