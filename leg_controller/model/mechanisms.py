@@ -95,14 +95,31 @@ def portable_tanh(z: ArrayLike) -> Any:
     elementwise operations.
     """
     c = _clip(np.asarray(z, dtype=np.float64), -_TANH_SATURATION, _TANH_SATURATION)
-    j = np.rint(c * float(_TANH_STEPS_PER_UNIT))
-    r = c - j * (1.0 / _TANH_STEPS_PER_UNIT)
+    if type(c) is not np.ndarray:  # scalar input: numpy scalars, no buffers to reuse
+        j = np.rint(c * float(_TANH_STEPS_PER_UNIT))
+        r = c - j * (1.0 / _TANH_STEPS_PER_UNIT)
+        big_t = _TANH_TABLE[int(j) + _TANH_TABLE_OFFSET]
+        s = r * r
+        t = r + (r * s) * (_TANH_C3 + _TANH_C5 * s)
+        return (big_t + t) / (1.0 + big_t * t)
+    # Arrays: the same operations in the same order, in place on this function's own
+    # temporaries (every intermediate has the shape of z), which saves most allocations.
+    j = np.multiply(c, float(_TANH_STEPS_PER_UNIT))
+    np.rint(j, out=j)
     index = j.astype(np.intp)
-    index += _TANH_TABLE_OFFSET  # in place on our own temporary (non-negative: fast take)
+    index += _TANH_TABLE_OFFSET  # non-negative indices: take's fast path
     big_t = _TANH_TABLE.take(index)
-    s = r * r
-    t = r + (r * s) * (_TANH_C3 + _TANH_C5 * s)
-    return (big_t + t) / (1.0 + big_t * t)
+    r = np.subtract(c, np.multiply(j, 1.0 / _TANH_STEPS_PER_UNIT, out=j), out=c)
+    s = np.multiply(r, r, out=j)
+    t = np.multiply(r, s)                      # r * s
+    np.multiply(s, _TANH_C5, out=s)            # C5 * s
+    np.add(s, _TANH_C3, out=s)                 # C3 + C5 * s
+    np.multiply(t, s, out=t)                   # (r * s) * (C3 + C5 * s)
+    np.add(r, t, out=t)                        # t = r + ...
+    den = np.multiply(big_t, t, out=s)         # T * t
+    np.add(den, 1.0, out=den)                  # 1 + T * t
+    np.add(big_t, t, out=big_t)                # T + t
+    return np.divide(big_t, den, out=big_t)
 
 
 NO_SHIFT = -0.0
@@ -206,13 +223,17 @@ def effective_pep(pep_mm: float, m1_caudal: ArrayLike, m2_caudal: ArrayLike,
     ``cap_mm = aep - min_stroke``: no influence may lift a leg right after touch-down.
     ``out``: optional array for the clamped PEP.
 
-    ``m1_contra`` may be :data:`NO_SHIFT` (what mechanism 1c gives when it is off): it is
-    then not added, which is exact, as ``v + (-0.0) == v`` for every ``v``.
+    A term that is :data:`NO_SHIFT` (what mechanism 1c gives when it is off) is not added,
+    which is exact, as ``v + (-0.0) == v`` for every ``v``.
     """
-    total = pep_mm + m1_caudal + m2_caudal + m3_rostral
-    if m1_contra is not NO_SHIFT:
-        total = total + m1_contra
-    total = total + m2_contra + m4_contra
+    total = pep_mm + m1_caudal
+    for term in (m2_caudal, m3_rostral, m1_contra, m2_contra, m4_contra):
+        if term is NO_SHIFT:
+            continue
+        if type(total) is np.ndarray and np.shape(term) == total.shape:
+            np.add(total, term, out=total)  # in place on our own sum: same value
+        else:
+            total = total + term
     return total, np.minimum(total, cap_mm, out=out)
 
 
