@@ -64,6 +64,7 @@ class RunOptions:
     domain_id: Optional[int] = None
     single_process: bool = False
     record: bool = True
+    executor: str = 'events'
     extra_leg_args: Sequence[str] = ()
 
 
@@ -84,7 +85,8 @@ def _ros_float(v: float) -> str:
 def leg_arguments(leg: str, opts: RunOptions, params: Params, extra_subscribers: int) -> List[str]:
     """Return the ``--ros-args`` of one leg node for ``opts``."""
     i = LEGS.index(leg)
-    args = ['--ros-args', '-r', f'__node:=leg_{leg}', '-p', f'leg:={leg}',
+    args = ['--executor', opts.executor,
+            '--ros-args', '-r', f'__node:=leg_{leg}', '-p', f'leg:={leg}',
             '-p', f'mode:={opts.mode}', '-p', f'rate_hz:={_ros_float(opts.rate_hz)}',
             '-p', f'initial_position:={_ros_float(opts.initial_positions_mm[i])}',
             '-p', f'initial_phase:={int(opts.initial_phases[i])}',
@@ -165,15 +167,15 @@ def run_graph(opts: RunOptions, *, stream: TextIO = sys.stderr,
         out_dir.parent.mkdir(parents=True, exist_ok=True)
 
     import rclpy  # imported here so that option errors never need a ROS runtime
-    from rclpy.executors import SingleThreadedExecutor
 
+    from leg_controller.nodes.leg_node import make_executor
     from leg_controller.nodes.monitor import Monitor
 
     procs: Dict[str, subprocess.Popen] = {}
     progress = _Progress(stream)
     interrupted = False
     rclpy.init()
-    executor = SingleThreadedExecutor()
+    executor = make_executor(opts.executor)
     monitor = Monitor()
     executor.add_node(monitor)
     leg_nodes = []

@@ -48,8 +48,22 @@ def start_leg(leg: str) -> subprocess.Popen:
         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
 
 
+def stamp_s(msg) -> float:  # noqa: ANN001
+    """Return a message's header stamp in s: when the leg computed it (system clock).
+
+    The observer may itself be starved on a loaded machine and receive messages in bursts,
+    so the timeline is the legs' own, not the observer's receive times.
+    """
+    return msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+
+
+def now_s() -> float:
+    """Return the system clock in s (what the legs stamp with)."""
+    return time.time()
+
+
 class Collector:
-    """Receive times, phases and presence flags of every leg (test-side observer)."""
+    """Stamps, phases and presence flags of every leg (test-side observer)."""
 
     def __init__(self, node) -> None:  # noqa: ANN001
         self.states: Dict[str, List[Tuple[float, int, int]]] = {leg: [] for leg in LEGS}
@@ -63,10 +77,10 @@ class Collector:
                 Influence, f'/legs/{leg}/influence', self._on_influence, INFLUENCE_QOS))
 
     def _on_state(self, msg: LegState) -> None:
-        self.states[msg.leg].append((time.monotonic(), int(msg.tick), int(msg.phase)))
+        self.states[msg.leg].append((stamp_s(msg), int(msg.tick), int(msg.phase)))
 
     def _on_influence(self, msg: Influence) -> None:
-        self.presence[msg.leg].append((time.monotonic(), msg.rostral_present,
+        self.presence[msg.leg].append((stamp_s(msg), msg.rostral_present,
                                        msg.caudal_present, msg.contra_present))
 
     def phases_on_grid(self, t0: float, t1: float, step: float) -> np.ndarray:
@@ -137,9 +151,9 @@ def test_realtime_walk_kill_and_rejoin(graph):
         procs[leg] = start_leg(leg)
     assert spin_until(ex, lambda: all(col.states[leg] for leg in LEGS), 60.0), \
         f'legs heard: {[leg for leg in LEGS if col.states[leg]]}'
-    t0 = time.monotonic()
+    t0 = now_s()
     spin_for(ex, 10.0)
-    walk = col.phases_on_grid(t0 + 3.0, t0 + 10.0, 1.0 / RATE_HZ)
+    walk = col.phases_on_grid(t0 + 3.0, now_s() - 0.3, 1.0 / RATE_HZ)
     for a, b in IPSI:
         assert overlaps(walk, a, b) == 0, f'{a}-{b} overlap in steady realtime walking'
     for leg in LEGS:
@@ -148,7 +162,7 @@ def test_realtime_walk_kill_and_rejoin(graph):
     # --- kill L2: its neighbours L1 (caudal), L3 (rostral), R2 (contra) report it absent
     procs['L2'].send_signal(signal.SIGKILL)
     procs['L2'].wait(timeout=10)
-    t_kill = time.monotonic()
+    t_kill = now_s()
     spin_for(ex, 2.0)
     last_l2 = col.states['L2'][-1][0]
     flag = {'L1': 2, 'L3': 1, 'R2': 3}  # index of caudal/rostral/contra_present in presence
@@ -170,6 +184,6 @@ def test_realtime_walk_kill_and_rejoin(graph):
         assert recent and all(recent), f'{leg} does not see L2 again'
     onsets = col.swing_onsets('L2', t_back)
     assert len(onsets) >= 5, 'L2 does not step after its restart'
-    after = col.phases_on_grid(onsets[2], time.monotonic() - 0.1, 1.0 / RATE_HZ)
+    after = col.phases_on_grid(onsets[2], now_s() - 0.3, 1.0 / RATE_HZ)
     for a, b in IPSI:
         assert overlaps(after, a, b) == 0, f'{a}-{b} overlap after the 3rd step of L2'

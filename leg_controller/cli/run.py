@@ -88,6 +88,8 @@ def register(subparsers: Any) -> None:
     p.add_argument('--single-process', action='store_true',
                    help='six nodes on one executor in this process instead of six processes')
     p.add_argument('--no-record', action='store_true', help='do not start the recorder')
+    p.add_argument('--executor', choices=('events', 'single'), default='events',
+                   help='rclpy executor of the legs (default events: the C++ EventsExecutor)')
     p.add_argument('--no-summary', action='store_true', help='skip the gait summary')
     p.set_defaults(func=run)
 
@@ -102,7 +104,8 @@ def run(args: argparse.Namespace) -> int:
                       duration_s=args.duration, rate_hz=args.rate_hz,
                       initial_positions_mm=args.initial, initial_phases=args.initial_phase,
                       out_dir=args.out, domain_id=args.domain_id,
-                      single_process=args.single_process, record=not args.no_record)
+                      single_process=args.single_process, record=not args.no_record,
+                      executor=args.executor)
     try:
         result = run_graph(opts)
     except (RunError, ParameterError) as exc:

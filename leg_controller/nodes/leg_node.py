@@ -33,6 +33,7 @@ Walking speed: ``geometry_msgs/Twist`` on ``/cmd_vel`` (see
 :mod:`leg_controller.model.command` for the mapping and limits).
 """
 
+import argparse
 import sys
 from typing import Any, Dict, List, Optional, Sequence
 
@@ -44,9 +45,10 @@ import rclpy
 from rclpy.exceptions import (
     InvalidParameterTypeException, InvalidParameterValueException,
     ParameterUninitializedException)
-from rclpy.executors import ExternalShutdownException
+from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
+from rclpy.utilities import remove_ros_args
 
 from coordinator_msgs.msg import Influence, LegState
 from leg_controller.model.command import MAX_RATIO, MIN_RATIO, retraction_from_twist
@@ -379,9 +381,33 @@ def leg_from_arguments(argv: Sequence[str]) -> Optional[str]:
     return None
 
 
+EXECUTORS = ('events', 'single')
+"""``events``: rclpy's C++ EventsExecutor (about twice the message rate of the
+SingleThreadedExecutor, measured in bench/bench_graph.py); ``single``: the classic one."""
+
+
+def make_executor(kind: str, context: Any = None) -> Executor:
+    """Return an executor of ``kind`` (see :data:`EXECUTORS`)."""
+    if kind == 'events':
+        from rclpy.experimental import EventsExecutor
+        return EventsExecutor(context=context)
+    if kind == 'single':
+        return SingleThreadedExecutor(context=context)
+    raise ValueError(f'executor {kind!r} is not one of {", ".join(EXECUTORS)}')
+
+
+def parse_node_arguments(argv: Sequence[str]) -> argparse.Namespace:
+    """Parse the non-ROS arguments of ``leg_node`` (``--executor``)."""
+    parser = argparse.ArgumentParser(prog='leg_node', description='One leg of the hexapod.')
+    parser.add_argument('--executor', choices=EXECUTORS, default='events',
+                        help='rclpy executor (default events)')
+    return parser.parse_args(remove_ros_args(list(argv))[1:])
+
+
 def main(args: Optional[List[str]] = None) -> int:
     """Run one leg node until Ctrl-C; exit 1 with a message on an invalid parameter."""
     argv = list(sys.argv if args is None else args)
+    options = parse_node_arguments(argv)
     rclpy.init(args=args)
     node = None
     try:
@@ -390,7 +416,10 @@ def main(args: Optional[List[str]] = None) -> int:
             raise ParameterError(f"parameter 'leg' = {leg!r} is invalid; allowed: one of "
                                  f'{", ".join(LEGS)}')
         node = LegControllerNode(leg)
-        rclpy.spin(node)
+        executor = make_executor(options.executor)
+        executor.add_node(node)
+        while rclpy.ok():
+            executor.spin_once(timeout_sec=0.1)
     except (ParameterError, ParameterUninitializedException) as exc:
         print(f'leg_node: {exc}', file=sys.stderr)
         return 1
