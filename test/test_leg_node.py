@@ -155,3 +155,37 @@ def test_cmd_vel_sets_speed_with_limits_and_bad_messages_do_not_crash(context):
         ex.shutdown()
         node.destroy_node()
         peer.destroy_node()
+
+
+def test_realtime_ticks_follow_the_ros_clock_with_use_sim_time(context):
+    from rosgraph_msgs.msg import Clock
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
+
+    node = make_node(context, 'R2', mode='realtime', rate_hz=100.0, use_sim_time=True)
+    peer = rclpy.create_node('clock_peer', context=context)
+    ex = SingleThreadedExecutor(context=context)
+    ex.add_node(node)
+    ex.add_node(peer)
+    try:
+        clock = peer.create_publisher(Clock, '/clock', QoSProfile(
+            depth=10, reliability=ReliabilityPolicy.RELIABLE))
+        assert spin_until(ex, lambda: clock.get_subscription_count() > 0)
+        start = node.controller.state.tick
+        wall_end = time.monotonic() + 0.5
+        while time.monotonic() < wall_end:  # wall time passes, simulated time does not
+            ex.spin_once(timeout_sec=0.02)
+        assert node.controller.state.tick == start
+        sim_ns = 1_000_000_000
+        for _ in range(50):  # 50 steps of 10 ms simulated time: about 50 ticks at 100 Hz
+            sim_ns += 10_000_000
+            msg = Clock()
+            msg.clock.sec, msg.clock.nanosec = divmod(sim_ns, 1_000_000_000)
+            clock.publish(msg)
+            for _ in range(5):
+                ex.spin_once(timeout_sec=0.01)
+        ticks = node.controller.state.tick - start
+        assert 30 <= ticks <= 60, ticks
+    finally:
+        ex.shutdown()
+        node.destroy_node()
+        peer.destroy_node()
