@@ -17,8 +17,11 @@
 :func:`coordinate` turns the states of a receiver's three neighbour roles into its
 effective PEP and AEP, calling each mechanism of :mod:`leg_controller.model.mechanisms`
 exactly once per role. The per-leg controller (leg nodes) calls it with scalars; the batch
-simulator calls it with arrays of shape (N, 6) gathered so that column ``i`` holds leg
-``i``'s neighbour in that role. Same function, same operation order: bit-identical results.
+simulator calls it with arrays of shape (6, N) gathered so that row ``i`` holds the state
+of leg ``i``'s neighbour in that role (N runs). Same function, same operation order:
+bit-identical results. Shortcuts taken here are exact: a role that is always present
+(``present is True``) is not multiplied by its mask, and mechanism 1c is not evaluated
+while ``m1_contra_shift_mm`` is 0 (its shift is then ``-0.0``, the additive identity).
 """
 
 from dataclasses import dataclass
