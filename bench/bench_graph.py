@@ -1,0 +1,850 @@
+# Copyright 2026 The leg_controller Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""The node graph's benchmark (JSON on stdout, a table and progress on stderr).
+
+Measured in one run on one machine, each measurement in its own ROS domain:
+
+1. ``pingpong``: round trips per second of a bare rclpy ping-pong between this process and
+   ``bench/pingpong_peer.py`` (``std_msgs/UInt64``, reliable): the physical reference. One
+   lockstep tick needs one message hop (a leg computes tick k when its neighbours' tick k-1
+   has arrived), so the lockstep rate can at best be about twice the round-trip rate.
+2. ``lockstep``: :func:`leg_controller.bringup.run_graph` with six leg processes plus the
+   recorder, the same with ``single_process``, and (diagnostic) six processes without the
+   recorder. Ticks per second from the bag's publish times (the last leg's tick 0, when
+   all six are connected, to the last leg's last tick), CPU of every process over that
+   window (``/proc/<pid>/stat``), the hop delay (a leg's tick k minus the latest of its
+   neighbours' ticks k-1) and whether the bag holds every message.
+3. ``realtime`` at 200 and 1000 Hz: six ``leg_node`` processes with the command lines of
+   :func:`leg_controller.bringup.leg_arguments`, the recorder, and the bring-up's passive
+   :class:`~leg_controller.nodes.monitor.Monitor`, as ``hexapod run`` runs them. Over a
+   window after a warm-up: CPU per process (% of one core), ticks per second per leg and
+   the period's p50/p99 (from the bag's publish times), the legs' own p50/p99 age of the
+   neighbour states they used (their last ``/diagnostics`` report in the window), and the
+   messages the recorder lost: legs stopped first (SIGINT), the recorder drained and
+   stopped with SIGINT, then the ``metadata.yaml`` counts compared with what the legs
+   published (``tick + 1`` states and ``tick`` influences per leg).
+4. ``micro``: what one message and one leg tick cost in Python (serialization, the node's
+   conversions and model step, one publish-to-callback hop inside one process).
+
+``--quick`` runs everything short (a smoke run for the test). Exit code 1 when a
+measurement failed (its entry then holds ``error``); the JSON is printed in any case.
+"""
+
+import argparse
+import contextlib
+import json
+import os
+from pathlib import Path
+import platform
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+import traceback
+from typing import Any, Callable, Dict, Iterator, List, Optional, TextIO
+
+import numpy as np
+
+BENCH_DIR = Path(__file__).resolve().parent
+sys.path.insert(0, str(BENCH_DIR))
+
+from graph_probe import (  # noqa: E402,I100 - the bench directory is not a package
+    child_processes, CpuSampler, median, percentile, process_cpu_s, process_runqueue_wait_s,
+    read_leg_messages, rounded)
+
+from leg_controller.model.topology import LEGS, senders  # noqa: E402,I100,I202
+
+LOCKSTEP_TARGET_TICKS_PER_S = 1000.0
+"""Issue 4: at least 1000 lockstep ticks/s with six processes and the recorder (2 cores)."""
+LOST_TARGET = 0
+"""Issue 4: the recorder loses no message in realtime mode."""
+REALTIME_RATES_HZ = (200.0, 1000.0)
+WARMUP_S = 1.0
+"""Realtime: time after all legs are heard from before the window opens."""
+STOP_TIMEOUT_S = 15.0
+DRAIN_TIMEOUT_S = 30.0
+CONNECT_TIMEOUT_S = 60.0
+
+
+def log(text: str) -> None:
+    """Write a progress line to stderr."""
+    sys.stderr.write(f'[bench_graph] {text}\n')
+    sys.stderr.flush()
+
+
+@contextlib.contextmanager
+def stdout_to_stderr() -> Iterator[TextIO]:
+    """Send file descriptor 1 (ours and our children's) to stderr; yield the real stdout."""
+    sys.stdout.flush()
+    saved = os.dup(1)
+    os.dup2(2, 1)
+    real = os.fdopen(saved, 'w')
+    try:
+        yield real
+    finally:
+        sys.stdout.flush()
+        os.dup2(saved, 1)
+        real.close()
+
+
+class ProgressTap:
+    """The ``stream`` of :func:`run_graph`: forwards to stderr, notes when ``done:`` came."""
+
+    def __init__(self, target: TextIO) -> None:
+        self._target = target
+        self.done_ns: Optional[int] = None
+
+    def isatty(self) -> bool:
+        return False
+
+    def write(self, text: str) -> int:
+        if self.done_ns is None and text.startswith('done:'):
+            self.done_ns = time.time_ns()
+        self._target.write('  ' + text)
+        return len(text)
+
+    def flush(self) -> None:
+        self._target.flush()
+
+
+def load_average() -> List[float]:
+    """Return the 1, 5 and 15 minute load averages."""
+    return [round(v, 2) for v in os.getloadavg()]
+
+
+def spin_until(executor: Any, condition: Callable[[], bool], timeout_s: float) -> bool:
+    """Spin ``executor`` until ``condition()`` or the timeout; return ``condition()``."""
+    deadline = time.monotonic() + timeout_s
+    while not condition() and time.monotonic() < deadline:
+        executor.spin_once(timeout_sec=0.02)
+    return condition()
+
+
+def stop_process(proc: subprocess.Popen, timeout_s: float = STOP_TIMEOUT_S) -> int:
+    """SIGINT, then SIGTERM, then SIGKILL ``proc``; return its exit code."""
+    for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGKILL):
+        if proc.poll() is not None:
+            break
+        proc.send_signal(sig)
+        try:
+            proc.wait(timeout=timeout_s)
+        except subprocess.TimeoutExpired:
+            continue
+    return proc.wait()
+
+
+def tail(path: Path, lines: int = 15) -> str:
+    """Return the last lines of a log file (for error messages)."""
+    try:
+        return '\n'.join(path.read_text(errors='replace').splitlines()[-lines:])
+    except OSError:
+        return ''
+
+
+def executor_option(executor: Optional[str]) -> Dict[str, str]:
+    """Return ``{'executor': executor}`` for RunOptions if given and supported, else {}."""
+    from leg_controller.bringup import RunOptions
+
+    if executor is None:
+        return {}
+    if 'executor' not in getattr(RunOptions, '__dataclass_fields__', {}):
+        raise ValueError('this RunOptions has no executor option')
+    return {'executor': executor}
+
+
+# -- 1. ping-pong ---------------------------------------------------------------------------
+def measure_pingpong(domain: int, round_trips: int, repeats: int, work: Path) -> Dict[str, Any]:
+    """Return the round-trip rate between this process and an echo peer (median of repeats)."""
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+    from std_msgs.msg import UInt64
+
+    from pingpong_peer import PING_TOPIC, PINGPONG_QOS, PONG_TOPIC
+
+    env = dict(os.environ, ROS_DOMAIN_ID=str(domain))
+    peer_log = work / 'pingpong_peer.log'
+    with open(peer_log, 'w') as log_file:
+        peer = subprocess.Popen([sys.executable, str(BENCH_DIR / 'pingpong_peer.py')],
+                                env=env, stdout=log_file, stderr=subprocess.STDOUT,
+                                start_new_session=True)
+    context = rclpy.Context()
+    rclpy.init(context=context, domain_id=domain)
+    executor = SingleThreadedExecutor(context=context)
+    node = rclpy.create_node('bench_pingpong', context=context)
+    executor.add_node(node)
+    state = {'n': 0, 'target': 0}
+    try:
+        pub = node.create_publisher(UInt64, PING_TOPIC, PINGPONG_QOS)
+
+        def on_pong(msg: UInt64) -> None:
+            if msg.data == state['n']:
+                state['n'] += 1
+                if state['n'] < state['target']:
+                    pub.publish(UInt64(data=state['n']))
+
+        node.create_subscription(UInt64, PONG_TOPIC, on_pong, PINGPONG_QOS)
+        state['target'] = 1
+        deadline = time.monotonic() + CONNECT_TIMEOUT_S
+        while state['n'] < 1:  # resend the first ping until the peer answers
+            if time.monotonic() > deadline or peer.poll() is not None:
+                raise RuntimeError('the ping-pong peer did not answer: ' + tail(peer_log))
+            pub.publish(UInt64(data=0))
+            spin_until(executor, lambda: state['n'] >= 1, 0.1)
+        warmup = max(50, round_trips // 10)
+        state['target'] = state['n'] + warmup
+        pub.publish(UInt64(data=state['n']))
+        spin_until(executor, lambda: state['n'] >= state['target'], 60.0)
+        runs = []
+        for _ in range(repeats):
+            state['target'] = state['n'] + round_trips
+            cpu_peer0, cpu_self0 = process_cpu_s(peer.pid), process_cpu_s(os.getpid())
+            t0 = time.perf_counter()
+            pub.publish(UInt64(data=state['n']))
+            if not spin_until(executor, lambda: state['n'] >= state['target'], 120.0):
+                raise RuntimeError('ping-pong stalled (a message lost on a reliable topic?)')
+            elapsed = time.perf_counter() - t0
+            cpu_peer, cpu_self = process_cpu_s(peer.pid), process_cpu_s(os.getpid())
+            runs.append({'round_trips_per_s': round(round_trips / elapsed, 1),
+                         'rtt_us': round(elapsed / round_trips * 1e6, 1),
+                         'peer_cpu_us_per_round_trip': rounded(
+                             (cpu_peer - cpu_peer0) / round_trips * 1e6),
+                         'bench_cpu_us_per_round_trip': rounded(
+                             (cpu_self - cpu_self0) / round_trips * 1e6)})
+    finally:
+        executor.shutdown()
+        node.destroy_node()
+        rclpy.try_shutdown(context=context)
+        stop_process(peer)
+    return {'message': 'std_msgs/msg/UInt64, reliable, depth 10', 'domain_id': domain,
+            'round_trips': round_trips, 'repeats': runs,
+            'round_trips_per_s': rounded(median([r['round_trips_per_s'] for r in runs])),
+            'rtt_us': rounded(median([r['rtt_us'] for r in runs])),
+            'peer_cpu_us_per_round_trip': rounded(median(
+                [r['peer_cpu_us_per_round_trip'] for r in runs]))}
+
+
+# -- 2. lockstep ----------------------------------------------------------------------------
+def hop_delays_us(states: Dict[str, Any], ticks: int) -> np.ndarray:
+    """Return, over legs and ticks 1..N, a tick's publish time minus its inputs' latest (us)."""
+    pub = {leg: m.state_publish_ns for leg, m in states.items()}
+    out = []
+    for leg in LEGS:
+        inputs = np.max(np.stack([pub[n][:ticks] for n in senders(leg)]), axis=0)
+        out.append((pub[leg][1:ticks + 1] - inputs) * 1e-3)
+    return np.concatenate(out)
+
+
+def measure_lockstep(ticks: int, domain: int, work: Path, *, single_process: bool,
+                     record: bool, executor: Optional[str] = None) -> Dict[str, Any]:
+    """Run :func:`run_graph` in lockstep and return its rate, CPU and bag completeness."""
+    from leg_controller.bringup import run_graph, RunOptions
+
+    marks: Dict[str, Any] = {}
+
+    def on_ready() -> None:
+        marks['ready_ns'] = time.time_ns()
+        pids = {n: p for n, p in child_processes().items() if n != 'pingpong_peer'}
+        pids['bench_process'] = os.getpid()
+        marks['sampler'] = CpuSampler(pids).start()
+
+    tap = ProgressTap(sys.stderr)
+    load_before = load_average()
+    out_dir = work / 'bag'
+    t0 = time.monotonic()
+    opts = RunOptions(mode='lockstep', ticks=ticks, out_dir=out_dir, domain_id=domain,
+                      single_process=single_process, record=record,
+                      **executor_option(executor))
+    result = run_graph(opts, stream=tap, on_ready=on_ready)
+    total_s = time.monotonic() - t0
+    returned_ns = time.time_ns()
+    sampler: CpuSampler = marks['sampler']
+    sampler.stop()
+    if min(result.ticks.values()) < ticks or len(result.ticks) != len(LEGS):
+        raise RuntimeError(f'the run ended early: ticks {result.ticks}')
+    entry: Dict[str, Any] = {
+        'domain_id': domain, 'leg_executor': getattr(opts, 'executor', 'rclpy.spin'),
+        'ticks': ticks, 'legs_as': 'one process' if single_process
+        else 'six processes', 'recorder': record, 'loadavg_before': load_before,
+        'run_graph_total_s': round(total_s, 2),
+        'ready_to_return_s': round((returned_ns - marks['ready_ns']) * 1e-9, 2)}
+    done_ns = tap.done_ns or returned_ns
+    entry['ticks_per_s_monitor'] = rounded(ticks / ((done_ns - marks['ready_ns']) * 1e-9))
+    window = (marks['ready_ns'], done_ns)
+    if record:
+        mcap = sorted(Path(result.bag_dir).glob('*.mcap'))[0]
+        msgs = read_leg_messages(mcap, LEGS)
+        states_ok = all(list(m.state_ticks) == list(range(ticks + 1)) for m in msgs.values())
+        infl_ok = all(list(m.influence_ticks) == list(range(1, ticks + 1))
+                      for m in msgs.values())
+        recorded = sum(m.state_ticks.size + m.influence_ticks.size for m in msgs.values())
+        expected = len(LEGS) * (2 * ticks + 1)
+        entry.update({'bag_messages_expected': expected, 'bag_messages_recorded': recorded,
+                      'bag_complete': bool(states_ok and infl_ok and recorded == expected)})
+        if states_ok:
+            start_ns = max(int(m.state_publish_ns[0]) for m in msgs.values())
+            end_ns = max(int(m.state_publish_ns[ticks]) for m in msgs.values())
+            window = (start_ns, end_ns)
+            entry['ticks_per_s'] = rounded(ticks / ((end_ns - start_ns) * 1e-9))
+            entry['ticks_per_s_source'] = 'bag publish times (all connected to last tick)'
+            hops = hop_delays_us(msgs, ticks)
+            entry['hop_delay_us'] = {'p50': rounded(percentile(hops, 50.0)),
+                                     'p90': rounded(percentile(hops, 90.0)),
+                                     'p99': rounded(percentile(hops, 99.0))}
+    if 'ticks_per_s' not in entry:
+        entry['ticks_per_s'] = entry['ticks_per_s_monitor']
+        entry['ticks_per_s_source'] = 'on_ready to the monitor seeing the last tick'
+    wall_s = (window[1] - window[0]) * 1e-9
+    cpu = sampler.percent_of_core(*window)
+    entry['window_s'] = round(wall_s, 3)
+    entry['cpu_percent_of_core'] = cpu
+    total_cpu_s = sum(sampler.cpu_s(n, *window) for n in sampler.pids)
+    entry['cpu_total_percent_of_core'] = rounded(100.0 * total_cpu_s / wall_s)
+    entry['cpu_ms_per_tick'] = {n: rounded(sampler.cpu_s(n, *window) / ticks * 1e3, 3)
+                                for n in sampler.pids}
+    entry['cpu_ms_per_tick_total'] = rounded(total_cpu_s / ticks * 1e3, 3)
+    entry['runqueue_wait_percent'] = sampler.percent_of_core(*window, kind='wait')
+    entry['loadavg_after'] = load_average()
+    return entry
+
+
+# -- 3. realtime ----------------------------------------------------------------------------
+def _leg_diagnostics() -> Any:
+    """Return a callback storing the legs' last /diagnostics values, and its store."""
+    store: Dict[str, Dict[str, Any]] = {}
+
+    def on_diagnostics(msg: Any) -> None:
+        for status in msg.status:
+            if status.name.startswith('leg_controller: leg_'):
+                leg = status.name.rsplit('_', 1)[-1]
+                values = {kv.key: kv.value for kv in status.values}
+                values['_received_ns'] = time.time_ns()
+                values['_level'] = int.from_bytes(status.level, 'little') \
+                    if isinstance(status.level, bytes) else int(status.level)
+                store[leg] = values
+
+    return on_diagnostics, store
+
+
+def _float(values: Dict[str, Any], key: str) -> Optional[float]:
+    try:
+        return rounded(float(values[key]), 3)
+    except (KeyError, ValueError):
+        return None
+
+
+def measure_realtime(rate_hz: float, window_s: float, domain: int, work: Path,
+                     executor: Optional[str] = None) -> Dict[str, Any]:
+    """Run six realtime leg processes, the recorder and a Monitor; see the module doc."""
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+    import yaml
+
+    from diagnostic_msgs.msg import DiagnosticArray  # noqa: I100 - a ROS message package
+    from leg_controller.bringup import leg_arguments, recorder_arguments, RunOptions
+    from leg_controller.model.params import Params
+    from leg_controller.nodes.monitor import Monitor
+    from leg_controller.qos import DIAGNOSTICS_QOS
+
+    os.environ['ROS_DOMAIN_ID'] = str(domain)
+    env = dict(os.environ)
+    opts = RunOptions(mode='realtime', rate_hz=rate_hz, duration_s=window_s,
+                      **executor_option(executor))
+    params = Params()
+    bag_dir = work / 'bag'
+    custom = {'mode': 'realtime', 'dt_s': repr(1.0 / rate_hz), 'legs': ' '.join(LEGS),
+              'tool': 'bench_graph'}
+    logs = {name: work / f'{name}.log' for name in ['recorder'] + [f'leg_{g}' for g in LEGS]}
+    procs: Dict[str, subprocess.Popen] = {}
+    load_before = load_average()
+    rclpy.init(domain_id=domain)
+    executor = SingleThreadedExecutor()
+    monitor = Monitor()
+    diag_node = rclpy.create_node('bench_graph_diagnostics')
+    on_diag, leg_diag = _leg_diagnostics()
+    diag_node.create_subscription(DiagnosticArray, '/diagnostics', on_diag, DIAGNOSTICS_QOS)
+    executor.add_node(monitor)
+    executor.add_node(diag_node)
+    entry: Dict[str, Any] = {'rate_hz': rate_hz, 'domain_id': domain,
+                             'leg_executor': getattr(opts, 'executor', 'rclpy.spin'),
+                             'loadavg_before': load_before}
+    try:
+        def start(name: str, args: List[str]) -> None:
+            with open(logs[name], 'w') as stream:
+                procs[name] = subprocess.Popen([sys.executable, '-m'] + args, env=env,
+                                               stdout=stream, stderr=subprocess.STDOUT,
+                                               start_new_session=True)
+
+        start('recorder', ['leg_controller.nodes.recorder']
+              + recorder_arguments(bag_dir, custom))
+        if not spin_until(executor, monitor.recorder_ready, 30.0):
+            raise RuntimeError('the recorder did not report: ' + tail(logs['recorder']))
+        for leg in LEGS:
+            start(f'leg_{leg}', ['leg_controller.nodes.leg_node']
+                  + leg_arguments(leg, opts, params, 2))
+        if not spin_until(executor, monitor.all_connected, CONNECT_TIMEOUT_S):
+            raise RuntimeError(f'legs heard from: {sorted(monitor.heard())} only')
+        leg_topics = [f'/legs/{g}/{k}' for g in LEGS for k in ('state', 'influence')]
+        entry['recorder_had_every_topic'] = spin_until(
+            executor, lambda: len(leg_diag) == 6 and all(
+                monitor.recorder_counts().get(t, 0) > 0 for t in leg_topics), 30.0)
+        spin_until(executor, lambda: False, WARMUP_S)
+        pids = {name: p.pid for name, p in procs.items()}
+        pids['bench_process'] = os.getpid()
+        dead = [n for n, p in procs.items() if p.poll() is not None]
+        if dead:
+            raise RuntimeError(f'{dead} exited early: ' + tail(logs[dead[0]]))
+        cpu0 = {n: process_cpu_s(p) for n, p in pids.items()}
+        wait0 = {n: process_runqueue_wait_s(p) for n, p in pids.items()}
+        t0_ns = time.time_ns()
+        spin_until(executor, lambda: False, window_s)
+        cpu1 = {n: process_cpu_s(p) for n, p in pids.items()}
+        wait1 = {n: process_runqueue_wait_s(p) for n, p in pids.items()}
+        t1_ns = time.time_ns()
+        behind = {t: n - monitor.recorder_counts().get(t, 0)
+                  for t, n in monitor.expected_counts().items()}
+        # > 0: the recorder's last status counts fewer messages than the monitor received
+        entry['monitor_minus_recorder_status_counts_at_window_end'] = sum(behind.values())
+        wall_s = (t1_ns - t0_ns) * 1e-9
+        entry['window_s'] = round(wall_s, 3)
+        entry['cpu_percent_of_core'] = {
+            n: rounded(100.0 * (cpu1[n] - cpu0[n]) / wall_s) for n in pids
+            if cpu0[n] is not None and cpu1[n] is not None}
+        entry['runqueue_wait_percent'] = {
+            n: rounded(100.0 * (wait1[n] - wait0[n]) / wall_s) for n in pids
+            if wait0[n] is not None and wait1[n] is not None}
+        diag = {leg: dict(v) for leg, v in leg_diag.items()}
+        # legs first; the recorder gets what the monitor got, then stops
+        for leg in LEGS:
+            procs[f'leg_{leg}'].send_signal(signal.SIGINT)
+        entry['leg_exit_codes'] = {leg: stop_process(procs.pop(f'leg_{leg}')) for leg in LEGS}
+        expected = monitor.expected_counts()
+        drain_t0 = time.monotonic()
+        drained = spin_until(executor, lambda: monitor.recorder_has(expected, settle_s=5.0),
+                             DRAIN_TIMEOUT_S)
+        entry['recorder_drain_s'] = round(time.monotonic() - drain_t0, 2)
+        entry['recorder_drained'] = drained
+        entry['recorder_exit_code'] = stop_process(procs.pop('recorder'))
+        monitor_ticks = monitor.ticks()
+    finally:
+        for p in procs.values():
+            stop_process(p)
+        executor.shutdown()
+        monitor.destroy_node()
+        diag_node.destroy_node()
+        rclpy.try_shutdown()
+
+    metadata = yaml.safe_load((bag_dir / 'metadata.yaml').read_text())
+    info = metadata['rosbag2_bagfile_information']
+    counts = {t['topic_metadata']['name']: int(t['message_count'])
+              for t in info['topics_with_message_count']}
+    msgs = read_leg_messages(sorted(bag_dir.glob('*.mcap'))[0], LEGS)
+    legs: Dict[str, Any] = {}
+    totals = {'published': 0, 'recorded': 0, 'before_subscribed': 0, 'lost_in_gaps': 0,
+              'lost_at_end': 0, 'monitor_received': 0}
+    for leg in LEGS:
+        m = msgs[leg]
+        final = max([monitor_ticks.get(leg, -1)]
+                    + ([int(m.state_ticks[-1])] if m.state_ticks.size else []))
+        rec_s = counts.get(f'/legs/{leg}/state', 0)
+        rec_i = counts.get(f'/legs/{leg}/influence', 0)
+        published = (final + 1) + final
+        before = gaps = at_end = 0
+        # states carry ticks 0..final, influences 1..final
+        for ticks, count, lowest in ((m.state_ticks, rec_s, 0), (m.influence_ticks, rec_i, 1)):
+            if ticks.size == 0:
+                at_end += final - lowest + 1
+                continue
+            before += int(ticks[0]) - lowest
+            gaps += int(ticks[-1]) - int(ticks[0]) + 1 - count
+            at_end += final - int(ticks[-1])
+        lost_after = gaps + at_end
+        in_window = (m.state_publish_ns >= t0_ns) & (m.state_publish_ns <= t1_ns)
+        periods_ms = np.diff(m.state_publish_ns[in_window]) * 1e-6
+        d = diag.get(leg, {})
+        legs[leg] = {
+            'cpu_percent_of_core': entry['cpu_percent_of_core'].get(f'leg_{leg}'),
+            'ticks_per_s': rounded(int(np.count_nonzero(in_window)) / wall_s),
+            'period_ms_p50': rounded(percentile(periods_ms, 50.0), 3),
+            'period_ms_p99': rounded(percentile(periods_ms, 99.0), 3),
+            'neighbour_age_p50_ms': _float(d, 'neighbour_age_p50_ms'),
+            'neighbour_age_p99_ms': _float(d, 'neighbour_age_p99_ms'),
+            'neighbour_age_ms_by_role': {
+                k[:-len('_age_ms')]: _float(d, k) for k in d if k.endswith('_age_ms')},
+            'diagnostics_level': d.get('_level'),
+            'diagnostics_age_at_window_end_s': rounded(
+                (t1_ns - d['_received_ns']) * 1e-9, 2) if d else None,
+            'final_tick': final, 'published': published,
+            'recorded': rec_s + rec_i,
+            'missed_before_recorder_subscribed': before,
+            'lost_after_recorder_subscribed': lost_after,
+            'lost_in_gaps': gaps, 'lost_at_end': at_end,
+            'metadata_counts_match_mcap': bool(
+                rec_s == m.state_ticks.size and rec_i == m.influence_ticks.size),
+            'monitor_received': sum(expected.get(f'/legs/{leg}/{k}', 0)
+                                    for k in ('state', 'influence'))}
+        totals['published'] += published
+        totals['recorded'] += rec_s + rec_i
+        totals['before_subscribed'] += before
+        totals['lost_in_gaps'] += gaps
+        totals['lost_at_end'] += at_end
+        totals['monitor_received'] += legs[leg]['monitor_received']
+    leg_cpu = [v['cpu_percent_of_core'] for v in legs.values()]
+    entry.update({
+        'legs': legs,
+        'leg_cpu_percent_of_core_median': rounded(median(leg_cpu)),
+        'leg_cpu_percent_of_core_max': rounded(max(v for v in leg_cpu if v is not None)),
+        'recorder_cpu_percent_of_core': entry['cpu_percent_of_core'].get('recorder'),
+        'monitor_process_cpu_percent_of_core': entry['cpu_percent_of_core'].get(
+            'bench_process'),
+        'ticks_per_s_median': rounded(median([v['ticks_per_s'] for v in legs.values()])),
+        'ticks_per_s_min': rounded(min(v['ticks_per_s'] for v in legs.values())),
+        'period_ms_p99_max': rounded(max(v['period_ms_p99'] or 0.0 for v in legs.values()), 3),
+        'neighbour_age_p50_ms_median': rounded(median(
+            [v['neighbour_age_p50_ms'] for v in legs.values()]), 3),
+        'neighbour_age_p99_ms_max': rounded(max(
+            (v['neighbour_age_p99_ms'] for v in legs.values()
+             if v['neighbour_age_p99_ms'] is not None), default=float('nan')), 3),
+        'messages_published': totals['published'],
+        'messages_received_by_monitor': totals['monitor_received'],
+        'messages_recorded': totals['recorded'],
+        'messages_missed_before_recorder_subscribed': totals['before_subscribed'],
+        'messages_lost': totals['lost_in_gaps'] + totals['lost_at_end'],
+        'messages_lost_in_gaps': totals['lost_in_gaps'],
+        'messages_lost_at_end': totals['lost_at_end'],
+        'messages_lost_definition': 'published after the recorder first received the '
+                                    'topic, minus recorded (metadata.yaml counts); in_gaps: '
+                                    'ticks missing between the first and last recorded, '
+                                    'at_end: ticks after the last recorded (published just '
+                                    'before the legs stopped, never delivered)',
+        'loadavg_after': load_average()})
+    return entry
+
+
+# -- 4. micro costs -------------------------------------------------------------------------
+def _per_call_us(fn: Callable[[], Any], n: int) -> float:
+    best = float('inf')
+    for _ in range(3):
+        t0 = time.perf_counter()
+        for _ in range(n):
+            fn()
+        best = min(best, (time.perf_counter() - t0) / n * 1e6)
+    return round(best, 2)
+
+
+def measure_micro(domain: int, n: int) -> Dict[str, Any]:
+    """Return microseconds of serialization, one leg tick's Python work and one local hop."""
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.serialization import deserialize_message, serialize_message
+
+    from coordinator_msgs.msg import Influence, LegState
+    from leg_controller.model.controller import LegController
+    from leg_controller.model.params import Params
+    from leg_controller.model.topology import neighbours
+    from leg_controller.nodes.conversions import (
+        influence_to_msg, msg_to_snapshot, snapshot_to_msg, stamp_from_ns)
+    from leg_controller.qos import LEG_STATE_QOS
+
+    params = Params()
+    roles = {r: g for r, g in neighbours('L2').items() if g is not None}
+    ctrl = LegController('L2', params, 0.0)
+    nb_msgs = {r: snapshot_to_msg(LegController(g, params, 5.0).state, stamp_from_ns(0))
+               for r, g in roles.items()}
+    state_bytes = serialize_message(nb_msgs['caudal'])
+    result = ctrl.step({r: msg_to_snapshot(m) for r, m in nb_msgs.items()})
+    infl_msg = influence_to_msg(result, roles, stamp_from_ns(0))
+    infl_bytes = serialize_message(infl_msg)
+
+    def leg_tick() -> None:
+        res = ctrl.step({r: msg_to_snapshot(m) for r, m in nb_msgs.items()})
+        snapshot_to_msg(res.state, stamp_from_ns(0))
+        influence_to_msg(res, roles, stamp_from_ns(0))
+
+    out: Dict[str, Any] = {
+        'serialize_legstate_us': _per_call_us(lambda: serialize_message(nb_msgs['caudal']), n),
+        'deserialize_legstate_us': _per_call_us(
+            lambda: deserialize_message(state_bytes, LegState), n),
+        'serialize_influence_us': _per_call_us(lambda: serialize_message(infl_msg), n),
+        'deserialize_influence_us': _per_call_us(
+            lambda: deserialize_message(infl_bytes, Influence), n),
+        'leg_tick_python_us': _per_call_us(leg_tick, n),
+        'leg_tick_python_what': 'L2 (3 neighbours): 3 msg_to_snapshot, LegController.step, '
+                                'snapshot_to_msg, influence_to_msg (no ROS calls)'}
+    context = rclpy.Context()
+    rclpy.init(context=context, domain_id=domain)
+    executor = SingleThreadedExecutor(context=context)
+    node = rclpy.create_node('bench_micro', context=context)
+    executor.add_node(node)
+    try:
+        got = {'n': 0}
+        pub = node.create_publisher(LegState, '/bench/local', LEG_STATE_QOS)
+        node.create_subscription(LegState, '/bench/local',
+                                 lambda _m: got.__setitem__('n', got['n'] + 1), LEG_STATE_QOS)
+        spin_until(executor, lambda: pub.get_subscription_count() > 0, 30.0)
+        msg = nb_msgs['caudal']
+        out['publish_legstate_us'] = _per_call_us(lambda: pub.publish(msg), 200)
+        spin_until(executor, lambda: got['n'] >= 600, 30.0)
+        count = max(200, n // 4)
+        start = got['n']
+        t0 = time.perf_counter()
+        for i in range(count):
+            pub.publish(msg)
+            spin_until(executor, lambda i=i: got['n'] >= start + i + 1, 10.0)
+        out['local_hop_us'] = round((time.perf_counter() - t0) / count * 1e6, 1)
+        out['local_hop_what'] = 'publish a LegState and spin_once until its callback ran, ' \
+                                'one node, one process (DDS loopback + executor)'
+    finally:
+        executor.shutdown()
+        node.destroy_node()
+        rclpy.try_shutdown(context=context)
+    return out
+
+
+# -- report ---------------------------------------------------------------------------------
+def machine_info() -> Dict[str, Any]:
+    """Return what the numbers depend on."""
+    import rclpy
+
+    return {'nproc': os.cpu_count(), 'cpus_usable': len(os.sched_getaffinity(0)),
+            'python': platform.python_version(), 'platform': platform.platform(),
+            'rmw_implementation': rclpy.get_rmw_implementation_identifier(),
+            'ros_automatic_discovery_range': os.environ.get('ROS_AUTOMATIC_DISCOVERY_RANGE'),
+            'loadavg_before': load_average()}
+
+
+def targets(result: Dict[str, Any]) -> List[Dict[str, Any]]:
+    """Return every target with its value and whether it is met (None: not measured)."""
+    out = []
+    multi = result['lockstep'].get('multi_process', {})
+    value = multi.get('ticks_per_s')
+    out.append({'name': 'lockstep six processes + recorder, ticks/s',
+                'target': f'>= {LOCKSTEP_TARGET_TICKS_PER_S:g}', 'value': value,
+                'met': None if value is None else value >= LOCKSTEP_TARGET_TICKS_PER_S})
+    for name in ('multi_process', 'single_process'):
+        complete = result['lockstep'].get(name, {}).get('bag_complete')
+        out.append({'name': f'lockstep {name} bag holds every message', 'target': 'true',
+                    'value': complete, 'met': complete})
+    for key, entry in result['realtime'].items():
+        lost = entry.get('messages_lost')
+        out.append({'name': f'realtime {key}: messages lost by the recorder',
+                    'target': f'== {LOST_TARGET}', 'value': lost,
+                    'met': None if lost is None else lost == LOST_TARGET})
+    return out
+
+
+def human_table(result: Dict[str, Any]) -> str:
+    """Return a short table of the main numbers."""
+    lines = ['', 'graph benchmark'
+             f' (nproc {result["machine"]["nproc"]}, load {result["machine"]["loadavg_before"]}'
+             f' -> {result["machine"].get("loadavg_after")})']
+    pp = result.get('pingpong', {})
+    lines.append(f'  ping-pong             {pp.get("round_trips_per_s")} round trips/s '
+                 f'(rtt {pp.get("rtt_us")} us)')
+    for name, entry in result['lockstep'].items():
+        if not isinstance(entry, dict) or 'ticks_per_s' not in entry:
+            if isinstance(entry, dict) and 'error' in entry:
+                lines.append(f'  lockstep {name:<24} ERROR {entry["error"][:60]}')
+            continue
+        lines.append(f'  lockstep {name:<34} {entry["ticks_per_s"]:>8} ticks/s  '
+                     f'(x{entry.get("ratio_to_pingpong")} of ping-pong)  cpu '
+                     f'{entry.get("cpu_total_percent_of_core")}% = '
+                     f'{entry.get("cpu_ms_per_tick_total")} ms/tick  hop p50 '
+                     f'{entry.get("hop_delay_us", {}).get("p50")} us  complete '
+                     f'{entry.get("bag_complete")}')
+    for key, entry in result['realtime'].items():
+        if 'error' in entry:
+            lines.append(f'  realtime {key:<10} ERROR {entry["error"][:60]}')
+            continue
+        lines.append(f'  realtime {key:<10} ticks/s {entry["ticks_per_s_median"]} (min '
+                     f'{entry["ticks_per_s_min"]})  leg cpu '
+                     f'{entry["leg_cpu_percent_of_core_median"]}% (max '
+                     f'{entry["leg_cpu_percent_of_core_max"]}%)  recorder '
+                     f'{entry["recorder_cpu_percent_of_core"]}%  age p50 '
+                     f'{entry["neighbour_age_p50_ms_median"]} ms p99 '
+                     f'{entry["neighbour_age_p99_ms_max"]} ms  lost {entry["messages_lost"]}'
+                     f'/{entry["messages_published"]}')
+    for t in result['targets']:
+        verdict = 'not measured' if t['met'] is None else ('MET' if t['met'] else 'MISSED')
+        lines.append(f'  target {t["name"]}: {t["target"]} -> {t["value"]} {verdict}')
+    return '\n'.join(lines) + '\n'
+
+
+def notes(result: Dict[str, Any]) -> List[str]:
+    """Return interpretation notes computed from the numbers."""
+    out = ['The machine may be shared: compare loadavg_before/after of each entry; the '
+           'lockstep rate is latency-bound and falls with load.',
+           'One lockstep tick needs one message hop, so ~2x the ping-pong round-trip rate is '
+           'the ceiling for any message-driven lockstep graph on this machine.']
+    multi = result['lockstep'].get('multi_process', {})
+    micro = result.get('micro', {})
+    if 'cpu_ms_per_tick_total' in multi:
+        out.append(
+            f'six processes: {multi["cpu_ms_per_tick_total"]} ms of CPU per tick in total '
+            f'(all processes) at {multi.get("cpu_total_percent_of_core")}% of one core; '
+            f'{result["machine"]["cpus_usable"] * 100}% is the machine.')
+    if 'local_hop_us' in micro and 'leg_tick_python_us' in micro:
+        out.append(f'one publish-to-callback hop costs ~{micro["local_hop_us"]} us, the '
+                   f'Python work of a leg tick ~{micro["leg_tick_python_us"]} us; per tick '
+                   f'the graph delivers 38 messages (14 between legs, 12 to the recorder, 12 '
+                   f'to the monitor) and publishes 12.')
+    return out
+
+
+def lockstep_plan(args: argparse.Namespace) -> List[Any]:
+    """Return ``(name, single_process, record, repeats, executor)`` of each lockstep run.
+
+    The three runs of the issue with the default (or ``--executor``) leg executor, and, when
+    the bring-up offers other executors and none was forced, both graphs once with each.
+    """
+    plan: List[Any] = [('multi_process', False, True, args.repeats, args.executor),
+                       ('single_process', True, True, args.repeats, args.executor),
+                       ('multi_process_no_recorder', False, False, 1, args.executor)]
+    try:
+        from leg_controller.bringup import RunOptions
+        from leg_controller.nodes.leg_node import EXECUTORS
+    except ImportError:
+        return plan
+    default = getattr(RunOptions(), 'executor', None)
+    if args.executor is None and default is not None:
+        for other in EXECUTORS:
+            if other != default:
+                plan += [(f'multi_process_{other}_executor', False, True, 1, other),
+                         (f'single_process_{other}_executor', True, True, 1, other)]
+    return plan
+
+
+def summarize_lockstep(runs: List[Dict[str, Any]], pingpong: Dict[str, Any]) -> Dict[str, Any]:
+    """Return the median run of ``runs`` with every repeat's rate and the ping-pong ratio."""
+    ok = [r for r in runs if 'error' not in r]
+    if not ok:
+        return runs[0]
+    summary = dict(sorted(ok, key=lambda r: r['ticks_per_s'])[len(ok) // 2])
+    summary['ticks_per_s_repeats'] = [r['ticks_per_s'] for r in ok]
+    summary['ticks_per_s'] = rounded(median([r['ticks_per_s'] for r in ok]))
+    rtp = pingpong.get('round_trips_per_s')
+    summary['ratio_to_pingpong'] = rounded(summary['ticks_per_s'] / rtp, 3) if rtp else None
+    return summary
+
+
+def run(args: argparse.Namespace) -> Dict[str, Any]:
+    """Run every measurement; return the JSON document."""
+    base = args.domain_base if args.domain_base is not None else 101 + (os.getpid() % 12) * 10
+    os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    result: Dict[str, Any] = {'benchmark': 'graph', 'quick': bool(args.quick),
+                              'machine': machine_info(), 'settings': {
+                                  'lockstep_ticks': args.ticks, 'lockstep_repeats':
+                                  args.repeats, 'realtime_window_s': args.window_s,
+                                  'realtime_warmup_s': WARMUP_S,
+                                  'pingpong_round_trips': args.round_trips},
+                              'lockstep': {}, 'realtime': {}}
+    failed = []
+
+    def guarded(name: str, fn: Callable[[], Dict[str, Any]]) -> Dict[str, Any]:
+        log(f'{name} ... (load {load_average()})')
+        t0 = time.monotonic()
+        try:
+            value = fn()
+        except Exception as exc:  # noqa: B902 - one failed measurement must not hide others
+            traceback.print_exc(file=sys.stderr)
+            failed.append(name)
+            return {'error': f'{type(exc).__name__}: {exc}'}
+        log(f'{name} done in {time.monotonic() - t0:.1f} s')
+        return value
+
+    with contextlib.ExitStack() as stack:
+        if args.keep is not None:
+            work = Path(args.keep)
+            work.mkdir(parents=True, exist_ok=False)
+        else:
+            work = Path(stack.enter_context(tempfile.TemporaryDirectory(prefix='bench_graph_')))
+        only = set(args.only.split(',')) if args.only else {
+            'pingpong', 'lockstep', 'realtime', 'micro'}
+
+        def fresh(name: str) -> Path:
+            path = work / name
+            path.mkdir()
+            return path
+
+        result['pingpong'] = guarded('pingpong', lambda: measure_pingpong(
+            base, args.round_trips, 3, fresh('pingpong'))) if 'pingpong' in only else {}
+        domain = base + 1
+        for name, single, record, repeats, executor in (
+                lockstep_plan(args) if 'lockstep' in only else ()):
+            runs = []
+            for i in range(repeats):
+                runs.append(guarded(f'lockstep {name} #{i + 1}', lambda d=domain, i=i: (
+                    measure_lockstep(args.ticks, d, fresh(f'{name}_{i}'),
+                                     single_process=single, record=record,
+                                     executor=executor))))
+                domain += 1
+            result['lockstep'][name] = summarize_lockstep(runs, result['pingpong'])
+        for rate in REALTIME_RATES_HZ if 'realtime' in only else ():
+            key = f'{rate:g}_hz'
+            result['realtime'][key] = guarded(f'realtime {key}', lambda r=rate, d=domain: (
+                measure_realtime(r, args.window_s, d, fresh(f'realtime_{r:g}'), args.executor)))
+            domain += 1
+        if 'micro' in only:
+            result['micro'] = guarded('micro', lambda: measure_micro(domain, args.micro_n))
+    result['machine']['loadavg_after'] = load_average()
+    result['targets'] = targets(result)
+    result['notes'] = notes(result)
+    result['failed'] = failed
+    return result
+
+
+def main(argv: Optional[List[str]] = None) -> int:
+    """Parse the options, run, print JSON on stdout and a table on stderr."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument('--quick', action='store_true',
+                        help='short runs (smoke test): 200 ticks, 2 s windows, one repeat')
+    parser.add_argument('--ticks', type=int, default=None, help='lockstep ticks (2000)')
+    parser.add_argument('--repeats', type=int, default=None,
+                        help='repeats of each recorded lockstep run, median reported (2)')
+    parser.add_argument('--window-s', type=float, default=None,
+                        help='realtime measuring window per rate (10 s)')
+    parser.add_argument('--round-trips', type=int, default=None,
+                        help='ping-pong round trips per repeat (2000)')
+    parser.add_argument('--domain-base', type=int, default=None,
+                        help='first ROS_DOMAIN_ID (the bench uses about 10 from there)')
+    parser.add_argument('--executor', default=None,
+                        help="the legs' executor (RunOptions.executor; default: run_graph's)")
+    parser.add_argument('--only', default=None,
+                        help='comma-separated subset of pingpong,lockstep,realtime,micro')
+    parser.add_argument('--keep', type=Path, default=None,
+                        help='keep bags and logs in this new directory (default: a temporary '
+                             'directory, removed)')
+    args = parser.parse_args(argv)
+    quick = args.quick
+    args.ticks = args.ticks or (200 if quick else 2000)
+    args.repeats = args.repeats or (1 if quick else 2)
+    args.window_s = args.window_s or (2.0 if quick else 10.0)
+    args.round_trips = args.round_trips or (300 if quick else 2000)
+    args.micro_n = 500 if quick else 3000
+    for name in ('ticks', 'repeats', 'round_trips'):
+        if getattr(args, name) < 1:
+            parser.error(f'--{name.replace("_", "-")} must be >= 1')
+    if args.window_s <= 0:
+        parser.error('--window-s must be > 0')
+    with stdout_to_stderr() as real_stdout:
+        result = run(args)
+        sys.stderr.write(human_table(result))
+        real_stdout.write(json.dumps(result, indent=2) + '\n')
+        real_stdout.flush()
+    return 1 if result['failed'] else 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
