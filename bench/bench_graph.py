@@ -316,6 +316,11 @@ def measure_lockstep(ticks: int, domain: int, work: Path, *, single_process: boo
                                 for n in sampler.pids}
     entry['cpu_ms_per_tick_total'] = rounded(total_cpu_s / ticks * 1e3, 3)
     entry['runqueue_wait_percent'] = sampler.percent_of_core(*window, kind='wait')
+    entry['runqueue_wait_total_percent'] = rounded(sum(entry['runqueue_wait_percent'].values()))
+    cpus = len(os.sched_getaffinity(0))
+    entry['cpu_bound_ceiling_ticks_per_s'] = rounded(cpus / (total_cpu_s / ticks))
+    entry['cpu_bound_ceiling_what'] = (f'ticks/s if all {cpus} cores did nothing but this '
+                                       'graph at its measured CPU per tick')
     entry['loadavg_after'] = load_average()
     return entry
 
@@ -650,9 +655,10 @@ def human_table(result: Dict[str, Any]) -> str:
     lines = ['', 'graph benchmark'
              f' (nproc {result["machine"]["nproc"]}, load {result["machine"]["loadavg_before"]}'
              f' -> {result["machine"].get("loadavg_after")})']
-    pp = result.get('pingpong', {})
-    lines.append(f'  ping-pong             {pp.get("round_trips_per_s")} round trips/s '
-                 f'(rtt {pp.get("rtt_us")} us)')
+    for key in ('pingpong', 'pingpong_end'):
+        pp = result.get(key, {})
+        lines.append(f'  {key:<21} {pp.get("round_trips_per_s")} round trips/s '
+                     f'(rtt {pp.get("rtt_us")} us)')
     for name, entry in result['lockstep'].items():
         if not isinstance(entry, dict) or 'ticks_per_s' not in entry:
             if isinstance(entry, dict) and 'error' in entry:
@@ -661,7 +667,8 @@ def human_table(result: Dict[str, Any]) -> str:
         lines.append(f'  lockstep {name:<34} {entry["ticks_per_s"]:>8} ticks/s  '
                      f'(x{entry.get("ratio_to_pingpong")} of ping-pong)  cpu '
                      f'{entry.get("cpu_total_percent_of_core")}% = '
-                     f'{entry.get("cpu_ms_per_tick_total")} ms/tick  hop p50 '
+                     f'{entry.get("cpu_ms_per_tick_total")} ms/tick (ceiling '
+                     f'{entry.get("cpu_bound_ceiling_ticks_per_s")})  hop p50 '
                      f'{entry.get("hop_delay_us", {}).get("p50")} us  complete '
                      f'{entry.get("bag_complete")}')
     for key, entry in result['realtime'].items():
@@ -684,22 +691,46 @@ def human_table(result: Dict[str, Any]) -> str:
 
 def notes(result: Dict[str, Any]) -> List[str]:
     """Return interpretation notes computed from the numbers."""
-    out = ['The machine may be shared: compare loadavg_before/after of each entry; the '
-           'lockstep rate is latency-bound and falls with load.',
-           'One lockstep tick needs one message hop, so ~2x the ping-pong round-trip rate is '
-           'the ceiling for any message-driven lockstep graph on this machine.']
-    multi = result['lockstep'].get('multi_process', {})
-    micro = result.get('micro', {})
-    if 'cpu_ms_per_tick_total' in multi:
+    out = ['The machine may be shared with other work: compare loadavg_before/after and '
+           'runqueue_wait_percent (time runnable threads waited for a core, summed over a '
+           "process's threads) of each entry before comparing numbers across runs.",
+           'One lockstep tick needs one message hop, so about twice the ping-pong '
+           'round-trip rate is the latency ceiling of a message-driven lockstep graph here '
+           '(ratio_to_pingpong 2.0); cpu_bound_ceiling_ticks_per_s is the CPU ceiling.']
+    for name, entry in result['lockstep'].items():
+        if 'cpu_ms_per_tick' not in entry:
+            continue
+        per = entry['cpu_ms_per_tick']
+        legs = sum(v for k, v in per.items() if k.startswith('leg_'))
+        parts = [f'legs {legs:.2f}'] if legs else []
+        parts += [f'{k} {v:.2f}' for k, v in per.items() if not k.startswith('leg_')]
         out.append(
-            f'six processes: {multi["cpu_ms_per_tick_total"]} ms of CPU per tick in total '
-            f'(all processes) at {multi.get("cpu_total_percent_of_core")}% of one core; '
-            f'{result["machine"]["cpus_usable"] * 100}% is the machine.')
+            f'lockstep {name}: {entry["ticks_per_s"]} ticks/s, '
+            f'{entry["cpu_ms_per_tick_total"]} ms CPU per tick ({", ".join(parts)}; '
+            'bench_process is the monitor, plus the six nodes in single_process) at '
+            f'{entry["cpu_total_percent_of_core"]}% of one core of '
+            f'{result["machine"]["cpus_usable"] * 100}%: CPU ceiling '
+            f'{entry["cpu_bound_ceiling_ticks_per_s"]} ticks/s.')
+    target_ms = result['machine']['cpus_usable'] * 1e3 / LOCKSTEP_TARGET_TICKS_PER_S
+    out.append(f'{LOCKSTEP_TARGET_TICKS_PER_S:g} ticks/s on {result["machine"]["cpus_usable"]}'
+               f' cores needs at most {target_ms:g} ms of CPU per tick for all processes '
+               'together (and a hop delay below 1 ms).')
+    micro = result.get('micro', {})
     if 'local_hop_us' in micro and 'leg_tick_python_us' in micro:
-        out.append(f'one publish-to-callback hop costs ~{micro["local_hop_us"]} us, the '
-                   f'Python work of a leg tick ~{micro["leg_tick_python_us"]} us; per tick '
-                   f'the graph delivers 38 messages (14 between legs, 12 to the recorder, 12 '
-                   f'to the monitor) and publishes 12.')
+        out.append(f'micro: one publish-to-callback hop in one process ~{micro["local_hop_us"]} '
+                   f'us (SingleThreadedExecutor), the Python work of one leg tick '
+                   f'~{micro["leg_tick_python_us"]} us, LegState (de)serialization '
+                   f'{micro["serialize_legstate_us"]}/{micro["deserialize_legstate_us"]} us; '
+                   'per tick the graph delivers 38 messages (14 between legs, 12 to the '
+                   'recorder, 12 to the monitor) and publishes 12.')
+    for key, entry in result['realtime'].items():
+        if 'messages_lost' in entry:
+            out.append(f'realtime {key}: {entry["messages_lost_in_gaps"]} lost in gaps, '
+                       f'{entry["messages_lost_at_end"]} lost at the end (published in the '
+                       'last moments before the legs exited, never recorded), '
+                       f'{entry["messages_missed_before_recorder_subscribed"]} published '
+                       'before the recorder had subscribed (not counted as lost); leg exit '
+                       f'codes {entry.get("leg_exit_codes")}.')
     return out
 
 
@@ -726,16 +757,14 @@ def lockstep_plan(args: argparse.Namespace) -> List[Any]:
     return plan
 
 
-def summarize_lockstep(runs: List[Dict[str, Any]], pingpong: Dict[str, Any]) -> Dict[str, Any]:
-    """Return the median run of ``runs`` with every repeat's rate and the ping-pong ratio."""
+def summarize_lockstep(runs: List[Dict[str, Any]]) -> Dict[str, Any]:
+    """Return the median run of ``runs`` with every repeat's rate."""
     ok = [r for r in runs if 'error' not in r]
     if not ok:
         return runs[0]
     summary = dict(sorted(ok, key=lambda r: r['ticks_per_s'])[len(ok) // 2])
     summary['ticks_per_s_repeats'] = [r['ticks_per_s'] for r in ok]
     summary['ticks_per_s'] = rounded(median([r['ticks_per_s'] for r in ok]))
-    rtp = pingpong.get('round_trips_per_s')
-    summary['ratio_to_pingpong'] = rounded(summary['ticks_per_s'] / rtp, 3) if rtp else None
     return summary
 
 
@@ -790,7 +819,7 @@ def run(args: argparse.Namespace) -> Dict[str, Any]:
                                      single_process=single, record=record,
                                      executor=executor))))
                 domain += 1
-            result['lockstep'][name] = summarize_lockstep(runs, result['pingpong'])
+            result['lockstep'][name] = summarize_lockstep(runs)
         for rate in REALTIME_RATES_HZ if 'realtime' in only else ():
             key = f'{rate:g}_hz'
             result['realtime'][key] = guarded(f'realtime {key}', lambda r=rate, d=domain: (
@@ -798,6 +827,16 @@ def run(args: argparse.Namespace) -> Dict[str, Any]:
             domain += 1
         if 'micro' in only:
             result['micro'] = guarded('micro', lambda: measure_micro(domain, args.micro_n))
+        if 'pingpong' in only:
+            result['pingpong_end'] = guarded('pingpong at the end', lambda: measure_pingpong(
+                domain + 1, args.round_trips, 3, fresh('pingpong_end')))
+    reference = median([result.get(k, {}).get('round_trips_per_s')
+                        for k in ('pingpong', 'pingpong_end')])
+    result['pingpong_reference_round_trips_per_s'] = rounded(reference)
+    for entry in result['lockstep'].values():
+        if 'ticks_per_s' in entry:
+            entry['ratio_to_pingpong'] = rounded(entry['ticks_per_s'] / reference, 3) \
+                if reference else None
     result['machine']['loadavg_after'] = load_average()
     result['targets'] = targets(result)
     result['notes'] = notes(result)
