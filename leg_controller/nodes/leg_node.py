@@ -34,6 +34,7 @@ Walking speed: ``geometry_msgs/Twist`` on ``/cmd_vel`` (see
 """
 
 import argparse
+import signal
 import sys
 from typing import Any, Dict, List, Optional, Sequence
 
@@ -48,6 +49,7 @@ from rclpy.exceptions import (
 from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
+from rclpy.signals import SignalHandlerOptions
 from rclpy.utilities import remove_ros_args
 
 from coordinator_msgs.msg import Influence, LegState
@@ -408,7 +410,12 @@ def main(args: Optional[List[str]] = None) -> int:
     """Run one leg node until Ctrl-C; exit 1 with a message on an invalid parameter."""
     argv = list(sys.argv if args is None else args)
     options = parse_node_arguments(argv)
-    rclpy.init(args=args)
+    # SIGINT and SIGTERM end the spin loop between callbacks (a KeyboardInterrupt raised
+    # inside a callback of the C++ EventsExecutor would be reported as a callback failure).
+    stop = []
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, lambda *_: stop.append(True))
     node = None
     try:
         leg = leg_from_arguments(argv)
@@ -418,7 +425,7 @@ def main(args: Optional[List[str]] = None) -> int:
         node = LegControllerNode(leg)
         executor = make_executor(options.executor)
         executor.add_node(node)
-        while rclpy.ok():
+        while rclpy.ok() and not stop:
             executor.spin_once(timeout_sec=0.1)
     except (ParameterError, ParameterUninitializedException) as exc:
         print(f'leg_node: {exc}', file=sys.stderr)
