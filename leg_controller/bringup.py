@@ -64,7 +64,7 @@ class RunOptions:
     domain_id: Optional[int] = None
     single_process: bool = False
     record: bool = True
-    executor: str = 'events'
+    executor: str = 'auto'
     extra_leg_args: Sequence[str] = ()
 
 
@@ -168,14 +168,14 @@ def run_graph(opts: RunOptions, *, stream: TextIO = sys.stderr,
 
     import rclpy  # imported here so that option errors never need a ROS runtime
 
-    from leg_controller.nodes.leg_node import make_executor
+    from leg_controller.nodes.leg_node import make_executor, resolve_executor
     from leg_controller.nodes.monitor import Monitor
 
     procs: Dict[str, subprocess.Popen] = {}
     progress = _Progress(stream)
     interrupted = False
     rclpy.init()
-    executor = make_executor(opts.executor)
+    executor = make_executor(resolve_executor(opts.executor, opts.mode))
     monitor = Monitor()
     executor.add_node(monitor)
     leg_nodes = []

@@ -88,8 +88,9 @@ def register(subparsers: Any) -> None:
     p.add_argument('--single-process', action='store_true',
                    help='six nodes on one executor in this process instead of six processes')
     p.add_argument('--no-record', action='store_true', help='do not start the recorder')
-    p.add_argument('--executor', choices=('events', 'single'), default='events',
-                   help='rclpy executor of the legs (default events: the C++ EventsExecutor)')
+    p.add_argument('--executor', choices=('auto', 'events', 'single'), default='auto',
+                   help='rclpy executor of the legs (default auto: the C++ EventsExecutor '
+                        'in lockstep, the SingleThreadedExecutor in realtime)')
     p.add_argument('--no-summary', action='store_true', help='skip the gait summary')
     p.set_defaults(func=run)
 

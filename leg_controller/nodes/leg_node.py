@@ -233,6 +233,11 @@ class LegControllerNode(Node):
 
     # -------------------------------------------------------------------- topics
     @property
+    def mode(self) -> str:
+        """Return ``lockstep`` or ``realtime``."""
+        return self._mode
+
+    @property
     def controller(self) -> LegController:
         """Return this leg's model-core controller."""
         return self._controller
@@ -383,13 +388,24 @@ def leg_from_arguments(argv: Sequence[str]) -> Optional[str]:
     return None
 
 
-EXECUTORS = ('events', 'single')
-"""``events``: rclpy's C++ EventsExecutor (about twice the message rate of the
-SingleThreadedExecutor, measured in bench/bench_graph.py); ``single``: the classic one."""
+EXECUTORS = ('auto', 'events', 'single')
+"""``events``: rclpy's (experimental) C++ EventsExecutor, about twice the message rate of the
+SingleThreadedExecutor in lockstep (bench/bench_graph.py); ``single``: the classic one;
+``auto`` (default): ``events`` in lockstep, ``single`` in realtime. Measured: under the
+EventsExecutor a restarted neighbour's new publisher was heard only seconds later (21 of
+731 ticks in the first 4 s), under the SingleThreadedExecutor at once, so realtime graphs,
+where legs come and go, use the latter."""
+
+
+def resolve_executor(kind: str, mode: str) -> str:
+    """Return the concrete executor kind for ``kind`` (``auto`` decides by ``mode``)."""
+    if kind == 'auto':
+        return 'events' if mode == 'lockstep' else 'single'
+    return kind
 
 
 def make_executor(kind: str, context: Any = None) -> Executor:
-    """Return an executor of ``kind`` (see :data:`EXECUTORS`)."""
+    """Return an executor of ``kind`` (``events`` or ``single``, see :data:`EXECUTORS`)."""
     if kind == 'events':
         from rclpy.experimental import EventsExecutor
         return EventsExecutor(context=context)
@@ -401,8 +417,9 @@ def make_executor(kind: str, context: Any = None) -> Executor:
 def parse_node_arguments(argv: Sequence[str]) -> argparse.Namespace:
     """Parse the non-ROS arguments of ``leg_node`` (``--executor``)."""
     parser = argparse.ArgumentParser(prog='leg_node', description='One leg of the hexapod.')
-    parser.add_argument('--executor', choices=EXECUTORS, default='events',
-                        help='rclpy executor (default events)')
+    parser.add_argument('--executor', choices=EXECUTORS, default='auto',
+                        help='rclpy executor (default auto: events in lockstep, single in '
+                             'realtime)')
     return parser.parse_args(remove_ros_args(list(argv))[1:])
 
 
@@ -423,7 +440,7 @@ def main(args: Optional[List[str]] = None) -> int:
             raise ParameterError(f"parameter 'leg' = {leg!r} is invalid; allowed: one of "
                                  f'{", ".join(LEGS)}')
         node = LegControllerNode(leg)
-        executor = make_executor(options.executor)
+        executor = make_executor(resolve_executor(options.executor, node.mode))
         executor.add_node(node)
         while rclpy.ok() and not stop:
             executor.spin_once(timeout_sec=0.1)
