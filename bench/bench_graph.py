@@ -62,8 +62,8 @@ BENCH_DIR = Path(__file__).resolve().parent
 sys.path.insert(0, str(BENCH_DIR))
 
 from graph_probe import (  # noqa: E402,I100 - the bench directory is not a package
-    child_processes, CpuSampler, median, percentile, process_cpu_s, process_runqueue_wait_s,
-    read_leg_messages, rounded)
+    child_processes, CpuSampler, gaps_by_phase, median, percentile, process_cpu_s,
+    process_runqueue_wait_s, read_leg_messages, rounded)
 
 from leg_controller.model.topology import LEGS, senders  # noqa: E402,I100,I202
 
@@ -166,10 +166,15 @@ def executor_option(executor: Optional[str]) -> Dict[str, str]:
 
 
 # -- 1. ping-pong ---------------------------------------------------------------------------
-def measure_pingpong(domain: int, round_trips: int, repeats: int, work: Path) -> Dict[str, Any]:
-    """Return the round-trip rate between this process and an echo peer (median of repeats)."""
+def measure_pingpong(domain: int, round_trips: int, repeats: int, work: Path,
+                     events: bool = False) -> Dict[str, Any]:
+    """Return the round-trip rate between this process and an echo peer (median of repeats).
+
+    Both ends spin a SingleThreadedExecutor, or with ``events`` rclpy's EventsExecutor.
+    """
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
+    from rclpy.experimental import EventsExecutor
     from std_msgs.msg import UInt64
 
     from pingpong_peer import PING_TOPIC, PINGPONG_QOS, PONG_TOPIC
@@ -177,12 +182,13 @@ def measure_pingpong(domain: int, round_trips: int, repeats: int, work: Path) ->
     env = dict(os.environ, ROS_DOMAIN_ID=str(domain))
     peer_log = work / 'pingpong_peer.log'
     with open(peer_log, 'w') as log_file:
-        peer = subprocess.Popen([sys.executable, str(BENCH_DIR / 'pingpong_peer.py')],
-                                env=env, stdout=log_file, stderr=subprocess.STDOUT,
+        peer = subprocess.Popen([sys.executable, str(BENCH_DIR / 'pingpong_peer.py')]
+                                + (['--events'] if events else []), env=env,
+                                stdout=log_file, stderr=subprocess.STDOUT,
                                 start_new_session=True)
     context = rclpy.Context()
     rclpy.init(context=context, domain_id=domain)
-    executor = SingleThreadedExecutor(context=context)
+    executor = (EventsExecutor if events else SingleThreadedExecutor)(context=context)
     node = rclpy.create_node('bench_pingpong', context=context)
     executor.add_node(node)
     state = {'n': 0, 'target': 0}
@@ -229,6 +235,7 @@ def measure_pingpong(domain: int, round_trips: int, repeats: int, work: Path) ->
         rclpy.try_shutdown(context=context)
         stop_process(peer)
     return {'message': 'std_msgs/msg/UInt64, reliable, depth 10', 'domain_id': domain,
+            'executor': 'EventsExecutor' if events else 'SingleThreadedExecutor',
             'round_trips': round_trips, 'repeats': runs,
             'round_trips_per_s': rounded(median([r['round_trips_per_s'] for r in runs])),
             'rtt_us': rounded(median([r['rtt_us'] for r in runs])),
@@ -467,8 +474,13 @@ def measure_realtime(rate_hz: float, window_s: float, domain: int, work: Path,
         rec_i = counts.get(f'/legs/{leg}/influence', 0)
         published = (final + 1) + final
         before = gaps = at_end = 0
+        gap_phase = {'before_window': 0, 'in_window': 0, 'after_window': 0}
         # states carry ticks 0..final, influences 1..final
-        for ticks, count, lowest in ((m.state_ticks, rec_s, 0), (m.influence_ticks, rec_i, 1)):
+        for ticks, count, lowest, pub in ((m.state_ticks, rec_s, 0, m.state_publish_ns),
+                                          (m.influence_ticks, rec_i, 1,
+                                           m.influence_publish_ns)):
+            for k, v in gaps_by_phase(ticks, pub, t0_ns, t1_ns).items():
+                gap_phase[k] += v
             if ticks.size == 0:
                 at_end += final - lowest + 1
                 continue
@@ -495,7 +507,7 @@ def measure_realtime(rate_hz: float, window_s: float, domain: int, work: Path,
             'recorded': rec_s + rec_i,
             'missed_before_recorder_subscribed': before,
             'lost_after_recorder_subscribed': lost_after,
-            'lost_in_gaps': gaps, 'lost_at_end': at_end,
+            'lost_in_gaps': gaps, 'lost_in_gaps_by_phase': gap_phase, 'lost_at_end': at_end,
             'metadata_counts_match_mcap': bool(
                 rec_s == m.state_ticks.size and rec_i == m.influence_ticks.size),
             'monitor_received': sum(expected.get(f'/legs/{leg}/{k}', 0)
@@ -504,6 +516,8 @@ def measure_realtime(rate_hz: float, window_s: float, domain: int, work: Path,
         totals['recorded'] += rec_s + rec_i
         totals['before_subscribed'] += before
         totals['lost_in_gaps'] += gaps
+        for k, v in gap_phase.items():
+            totals[f'gaps_{k}'] = totals.get(f'gaps_{k}', 0) + v
         totals['lost_at_end'] += at_end
         totals['monitor_received'] += legs[leg]['monitor_received']
     leg_cpu = [v['cpu_percent_of_core'] for v in legs.values()]
@@ -528,6 +542,9 @@ def measure_realtime(rate_hz: float, window_s: float, domain: int, work: Path,
         'messages_missed_before_recorder_subscribed': totals['before_subscribed'],
         'messages_lost': totals['lost_in_gaps'] + totals['lost_at_end'],
         'messages_lost_in_gaps': totals['lost_in_gaps'],
+        'messages_lost_in_gaps_by_phase': {
+            k: totals.get(f'gaps_{k}', 0) for k in ('before_window', 'in_window',
+                                                    'after_window')},
         'messages_lost_at_end': totals['lost_at_end'],
         'messages_lost_definition': 'published after the recorder first received the '
                                     'topic, minus recorded (metadata.yaml counts); in_gaps: '
@@ -655,9 +672,9 @@ def human_table(result: Dict[str, Any]) -> str:
     lines = ['', 'graph benchmark'
              f' (nproc {result["machine"]["nproc"]}, load {result["machine"]["loadavg_before"]}'
              f' -> {result["machine"].get("loadavg_after")})']
-    for key in ('pingpong', 'pingpong_end'):
+    for key in ('pingpong', 'pingpong_events_executor', 'pingpong_end'):
         pp = result.get(key, {})
-        lines.append(f'  {key:<21} {pp.get("round_trips_per_s")} round trips/s '
+        lines.append(f'  {key:<24} {pp.get("round_trips_per_s")} round trips/s '
                      f'(rtt {pp.get("rtt_us")} us)')
     for name, entry in result['lockstep'].items():
         if not isinstance(entry, dict) or 'ticks_per_s' not in entry:
@@ -725,7 +742,9 @@ def notes(result: Dict[str, Any]) -> List[str]:
                    'recorder, 12 to the monitor) and publishes 12.')
     for key, entry in result['realtime'].items():
         if 'messages_lost' in entry:
-            out.append(f'realtime {key}: {entry["messages_lost_in_gaps"]} lost in gaps, '
+            out.append(f'realtime {key}: {entry["messages_lost_in_gaps"]} lost in gaps '
+                       f'{entry["messages_lost_in_gaps_by_phase"]} (before_window: start-up '
+                       'with processes still launching), '
                        f'{entry["messages_lost_at_end"]} lost at the end (published in the '
                        'last moments before the legs exited, never recorded), '
                        f'{entry["messages_missed_before_recorder_subscribed"]} published '
@@ -809,7 +828,11 @@ def run(args: argparse.Namespace) -> Dict[str, Any]:
 
         result['pingpong'] = guarded('pingpong', lambda: measure_pingpong(
             base, args.round_trips, 3, fresh('pingpong'))) if 'pingpong' in only else {}
-        domain = base + 1
+        if 'pingpong' in only:
+            result['pingpong_events_executor'] = guarded(
+                'pingpong (EventsExecutor)', lambda: measure_pingpong(
+                    base + 1, args.round_trips, 3, fresh('pingpong_events'), events=True))
+        domain = base + 2
         for name, single, record, repeats, executor in (
                 lockstep_plan(args) if 'lockstep' in only else ()):
             runs = []

@@ -193,6 +193,7 @@ class LegMessages:
     state_ticks: npt.NDArray[np.int64]
     state_publish_ns: npt.NDArray[np.int64]
     influence_ticks: npt.NDArray[np.int64]
+    influence_publish_ns: npt.NDArray[np.int64]
 
 
 def read_leg_messages(mcap_path: Path, legs: Iterable[str]) -> Dict[str, LegMessages]:
@@ -216,7 +217,25 @@ def read_leg_messages(mcap_path: Path, legs: Iterable[str]) -> Dict[str, LegMess
     for leg in legs:
         s = np.array(sorted(rows[(leg, 's')]), dtype=np.int64).reshape(-1, 2)
         i = np.array(sorted(rows[(leg, 'i')]), dtype=np.int64).reshape(-1, 2)
-        out[leg] = LegMessages(s[:, 0], s[:, 1], i[:, 0])
+        out[leg] = LegMessages(s[:, 0], s[:, 1], i[:, 0], i[:, 1])
+    return out
+
+
+def gaps_by_phase(ticks: npt.NDArray[np.int64], publish_ns: npt.NDArray[np.int64],
+                  t0_ns: int, t1_ns: int) -> Dict[str, int]:
+    """Return how many ticks are missing inside ``ticks`` (sorted), by when the gap began.
+
+    A gap is dated by the publish time of the message just before it: ``before_window``
+    (start-up), ``in_window`` (``t0_ns..t1_ns``) or ``after_window`` (shutdown).
+    """
+    out = {'before_window': 0, 'in_window': 0, 'after_window': 0}
+    if ticks.size < 2:
+        return out
+    missing = np.diff(ticks) - 1
+    for i in np.flatnonzero(missing > 0):
+        t = int(publish_ns[i])
+        key = 'before_window' if t < t0_ns else ('in_window' if t <= t1_ns else 'after_window')
+        out[key] += int(missing[i])
     return out
 
 

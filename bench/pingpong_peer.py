@@ -17,6 +17,7 @@
 A bare rclpy node (``std_msgs/msg/UInt64``, reliable, depth 10) with nothing else in it:
 the round-trip rate of this pair is the physical reference for the lockstep tick rate
 (one lockstep tick needs one message hop between neighbours). Runs until SIGINT/SIGTERM.
+With ``--events`` it spins rclpy's EventsExecutor instead of the SingleThreadedExecutor.
 """
 
 import sys
@@ -47,11 +48,19 @@ class EchoPeer(Node):
 
 def main(args: Optional[List[str]] = None) -> int:
     """Echo pings until interrupted."""
+    argv = list(sys.argv if args is None else args)
     rclpy.init(args=args)
     node = None
     try:
         node = EchoPeer()
-        rclpy.spin(node)
+        if '--events' in argv:
+            from rclpy.experimental import EventsExecutor
+            executor = EventsExecutor()
+            executor.add_node(node)
+            while rclpy.ok():  # EventsExecutor.spin() busy-loops and never echoes here
+                executor.spin_once(timeout_sec=0.1)
+        else:
+            rclpy.spin(node)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
