@@ -605,6 +605,20 @@ def measure_micro(domain: int, n: int) -> Dict[str, Any]:
         'leg_tick_python_us': _per_call_us(leg_tick, n),
         'leg_tick_python_what': 'L2 (3 neighbours): 3 msg_to_snapshot, LegController.step, '
                                 'snapshot_to_msg, influence_to_msg (no ROS calls)'}
+    from leg_controller.model.metrics import classify_swing_counts
+    from leg_controller.nodes.monitor import RECENT_TICKS
+
+    rows = [[(k // 7 + j) % 2 for j in range(len(LEGS))] for k in range(RECENT_TICKS)]
+
+    def progress_label() -> None:  # what run_graph's loop does after every spin_once
+        phases = np.array(rows, dtype=np.uint8).reshape(-1, len(LEGS))
+        if np.array(rows, dtype=np.uint8).reshape(-1, len(LEGS)).shape[0] >= 50:
+            classify_swing_counts(phases)
+
+    out['progress_label_us'] = _per_call_us(progress_label, max(50, n // 20))
+    out['progress_label_what'] = (
+        f'Monitor.recent_phases() twice ({RECENT_TICKS} rows) and classify_swing_counts: '
+        'run_graph computes the live gait label after every spin_once')
     context = rclpy.Context()
     rclpy.init(context=context, domain_id=domain)
     executor = SingleThreadedExecutor(context=context)
@@ -740,6 +754,11 @@ def notes(result: Dict[str, Any]) -> List[str]:
                    f'{micro["serialize_legstate_us"]}/{micro["deserialize_legstate_us"]} us; '
                    'per tick the graph delivers 38 messages (14 between legs, 12 to the '
                    'recorder, 12 to the monitor) and publishes 12.')
+    if 'progress_label_us' in micro:
+        out.append(f'micro: run_graph recomputes the live gait label after every spin_once '
+                   f'(~{micro["progress_label_us"]} us each), i.e. up to once per message '
+                   'the monitor receives (12 per tick), on the thread that runs the six legs '
+                   'in single_process.')
     for key, entry in result['realtime'].items():
         if 'messages_lost' in entry:
             out.append(f'realtime {key}: {entry["messages_lost_in_gaps"]} lost in gaps '
