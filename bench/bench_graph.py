@@ -468,8 +468,9 @@ def measure_realtime(rate_hz: float, window_s: float, domain: int, work: Path,
               'lost_at_end': 0, 'monitor_received': 0}
     for leg in LEGS:
         m = msgs[leg]
+        # the newest tick anyone saw: the monitor, the bag's states or its influences
         final = max([monitor_ticks.get(leg, -1)]
-                    + ([int(m.state_ticks[-1])] if m.state_ticks.size else []))
+                    + [int(t[-1]) for t in (m.state_ticks, m.influence_ticks) if t.size])
         rec_s = counts.get(f'/legs/{leg}/state', 0)
         rec_i = counts.get(f'/legs/{leg}/influence', 0)
         published = (final + 1) + final
