@@ -133,12 +133,18 @@ def spin_until(executor: Any, condition: Callable[[], bool], timeout_s: float) -
     return condition()
 
 
-def stop_process(proc: subprocess.Popen, timeout_s: float = STOP_TIMEOUT_S) -> int:
-    """SIGINT, then SIGTERM, then SIGKILL ``proc``; return its exit code."""
+def stop_process(proc: subprocess.Popen, timeout_s: float = STOP_TIMEOUT_S,
+                 interrupted: bool = False) -> int:
+    """SIGINT, then SIGTERM, then SIGKILL ``proc``; return its exit code.
+
+    With ``interrupted`` the SIGINT was sent already and is not repeated (a second SIGINT
+    during a clean shutdown ends a Python process with KeyboardInterrupt, exit code -2).
+    """
     for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGKILL):
         if proc.poll() is not None:
             break
-        proc.send_signal(sig)
+        if not (interrupted and sig == signal.SIGINT):
+            proc.send_signal(sig)
         try:
             proc.wait(timeout=timeout_s)
         except subprocess.TimeoutExpired:
@@ -350,6 +356,35 @@ def _leg_diagnostics() -> Any:
     return on_diagnostics, store
 
 
+class RecorderSettled:
+    """Condition: the recorder's counts reached ``expected`` and stopped moving.
+
+    The monitor runs in this busy process and may lag the recorder, so reaching the
+    monitor's counts alone does not mean the recorder has taken everything queued for it;
+    its counts must also be unchanged for ``stable_s`` (its status comes every 0.5 s).
+    Counts unchanged for ``give_up_s`` end the wait too (messages that never came).
+    """
+
+    def __init__(self, monitor: Any, expected: Dict[str, int], stable_s: float = 2.0,
+                 give_up_s: float = 5.0) -> None:
+        self._monitor = monitor
+        self._expected = expected
+        self._stable_s = stable_s
+        self._give_up_s = give_up_s
+        self._last: Optional[Dict[str, int]] = None
+        self._since = time.monotonic()
+
+    def __call__(self) -> bool:
+        counts = self._monitor.recorder_counts()
+        now = time.monotonic()
+        if counts != self._last:
+            self._last, self._since = counts, now
+            return False
+        stable = now - self._since
+        reached = all(counts.get(t, 0) >= n for t, n in self._expected.items())
+        return (reached and stable >= self._stable_s) or stable >= self._give_up_s
+
+
 def _float(values: Dict[str, Any], key: str) -> Optional[float]:
     try:
         return rounded(float(values[key]), 3)
@@ -441,11 +476,11 @@ def measure_realtime(rate_hz: float, window_s: float, domain: int, work: Path,
         # legs first; the recorder gets what the monitor got, then stops
         for leg in LEGS:
             procs[f'leg_{leg}'].send_signal(signal.SIGINT)
-        entry['leg_exit_codes'] = {leg: stop_process(procs.pop(f'leg_{leg}')) for leg in LEGS}
+        entry['leg_exit_codes'] = {leg: stop_process(procs.pop(f'leg_{leg}'), interrupted=True)
+                                   for leg in LEGS}
         expected = monitor.expected_counts()
         drain_t0 = time.monotonic()
-        drained = spin_until(executor, lambda: monitor.recorder_has(expected, settle_s=5.0),
-                             DRAIN_TIMEOUT_S)
+        drained = spin_until(executor, RecorderSettled(monitor, expected), DRAIN_TIMEOUT_S)
         entry['recorder_drain_s'] = round(time.monotonic() - drain_t0, 2)
         entry['recorder_drained'] = drained
         entry['recorder_exit_code'] = stop_process(procs.pop('recorder'))
