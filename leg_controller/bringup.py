@@ -118,6 +118,10 @@ class _Progress:
         self._tty = stream.isatty()
         self._last = 0.0
 
+    def due(self) -> bool:
+        """Return True when a progress line would be shown now (so it is worth building)."""
+        return time.monotonic() - self._last > (0.1 if self._tty else 5.0)
+
     def show(self, text: str, force: bool = False) -> None:
         now = time.monotonic()
         if self._tty:
@@ -239,10 +243,14 @@ def run_graph(opts: RunOptions, *, stream: TextIO = sys.stderr,
             executor.spin_once(timeout_sec=0.05)
             _check_alive(procs)
             low = monitor.min_tick()
-            label = classify_swing_counts(monitor.recent_phases()) \
-                if monitor.recent_phases().shape[0] >= 50 else '-'
+            label = ''
+            if progress.due():  # the label costs ~0.2 ms: only build it when it is shown
+                recent = monitor.recent_phases()
+                label = classify_swing_counts(recent) if recent.shape[0] >= 50 else '-'
             if opts.mode == 'lockstep':
-                progress.show(f'tick {low}/{opts.ticks}  t = {low * dt:.2f} s  gait: {label}')
+                if label:
+                    progress.show(f'tick {low}/{opts.ticks}  t = {low * dt:.2f} s  '
+                                  f'gait: {label}')
                 if low >= int(opts.ticks or 0):
                     break
                 if low != last_advance[1]:
@@ -251,8 +259,10 @@ def run_graph(opts: RunOptions, *, stream: TextIO = sys.stderr,
                     raise RunError(f'lockstep stalled at tick {low}: a leg stopped answering')
             else:
                 elapsed = time.monotonic() - t_start
-                progress.show(f't = {elapsed:.1f}/{opts.duration_s:g} s  ticks ~{low}  '
-                              f'gait: {label}  absent: {monitor.absent_summary() or "none"}')
+                if label:
+                    progress.show(f't = {elapsed:.1f}/{opts.duration_s:g} s  ticks ~{low}  '
+                                  f'gait: {label}  absent: '
+                                  f'{monitor.absent_summary() or "none"}')
                 if elapsed >= float(opts.duration_s or 0.0):
                     break
         progress.show(f'done: {monitor.min_tick()} ticks', force=True)
@@ -264,17 +274,21 @@ def run_graph(opts: RunOptions, *, stream: TextIO = sys.stderr,
         ticks = monitor.ticks()
         counts = {}
         try:
-            _stop_legs(procs, leg_nodes, executor)
+            _stop_legs(procs, leg_nodes)
             if 'recorder' in procs:
-                expected = monitor.expected_counts()
-                _wait(executor, lambda: monitor.recorder_has(expected), DRAIN_TIMEOUT_S,
-                      {}, progress, 'waiting for the recorder to store every message')
+                # Every message the monitor saw, and then no change for a while (the
+                # monitor itself may lag the recorder at high rates).
+                _wait(executor, lambda: monitor.recorder_has(monitor.expected_counts()),
+                      DRAIN_TIMEOUT_S, {}, progress,
+                      'waiting for the recorder to store every message')
                 counts = monitor.recorder_counts()
                 _stop(procs.pop('recorder'))
         finally:
             for p in procs.values():
                 _stop(p)
             executor.shutdown()
+            for node in leg_nodes:
+                node.destroy_node()
             monitor.destroy_node()
             rclpy.try_shutdown()
     return RunResult(out_dir, ticks, interrupted, counts)
@@ -299,21 +313,25 @@ def _check_alive(procs: Dict[str, subprocess.Popen]) -> None:
             raise RunError(f'{name} exited early with code {code} (see its messages above)')
 
 
-def _stop_legs(procs: Dict[str, subprocess.Popen], nodes: list, executor) -> None:  # noqa
+def _stop_legs(procs: Dict[str, subprocess.Popen], nodes: list) -> None:
+    """Stop the legs: one SIGINT to every process at once, then wait for each to exit.
+
+    In-process legs only stop ticking here (they are destroyed after the executor, so no
+    timer of a destroyed node can fire while the recorder drains).
+    """
     for leg in LEGS:
-        if leg in procs:
+        if leg in procs and procs[leg].poll() is None:
             procs[leg].send_signal(signal.SIGINT)
     for leg in LEGS:
         if leg in procs:
-            _stop(procs.pop(leg))
+            _stop(procs.pop(leg), signalled=True)
     for node in nodes:
-        executor.remove_node(node)
-        node.destroy_node()
+        node.stop()
 
 
-def _stop(p: subprocess.Popen, timeout_s: float = 15.0) -> int:
-    """Stop a child with SIGINT (then SIGTERM, then SIGKILL); return its exit code."""
-    if p.poll() is None:
+def _stop(p: subprocess.Popen, timeout_s: float = 15.0, signalled: bool = False) -> int:
+    """Stop a child with one SIGINT (then SIGTERM, then SIGKILL); return its exit code."""
+    if p.poll() is None and not signalled:
         p.send_signal(signal.SIGINT)
     for sig in (None, signal.SIGTERM, signal.SIGKILL):
         if sig is not None and p.poll() is None:

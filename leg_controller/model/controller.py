@@ -173,15 +173,21 @@ class LegController:
                        speed_ratio=snap.retraction_velocity_mm_s / p.protraction_velocity_mm_s,
                        origin_mm=origin)
 
-    def step(self, neighbour_states: Mapping[str, Optional[LegSnapshot]]) -> StepResult:
+    def step(self, neighbour_states: Mapping[str, Optional[LegSnapshot]],
+             dt_s: Optional[float] = None) -> StepResult:
         """Compute the next tick from the neighbours' states of the current tick.
 
         Args:
             neighbour_states: ``{role: LegSnapshot or None}`` for the roles ``rostral``,
                 ``caudal``, ``contra``; a missing role or ``None`` means absent (neutral).
                 Roles the leg has no neighbour in are ignored.
+            dt_s: length of this tick in s; default ``params.dt_s`` (what the reference
+                simulator uses). A realtime node passes the time that really elapsed, so
+                that a late timer moves the leg as far as the wall clock says.
 
         """
+        if dt_s is not None and not (math.isfinite(dt_s) and dt_s >= 0.0):
+            raise ValueError(f'dt_s = {dt_s!r} must be a finite number of s >= 0')
         unknown = set(neighbour_states) - set(ROLES)
         if unknown:
             raise ValueError(f'unknown neighbour role(s) {sorted(unknown)}; allowed: {ROLES}')
@@ -194,9 +200,10 @@ class LegController:
         s = self._state
         swing = bool(mech.transition(s.swing, s.position_mm, inf.pep_threshold_mm,
                                      inf.aep_threshold_mm, p.pep_limit_mm))
+        dt = p.dt_s if dt_s is None else float(dt_s)
         x, r = mech.move(swing, s.position_mm, s.retracted_mm,
-                         s.retraction_velocity_mm_s * p.dt_s,
-                         p.protraction_velocity_mm_s * p.dt_s)
+                         s.retraction_velocity_mm_s * dt,
+                         p.protraction_velocity_mm_s * dt)
         values = Influences(*(float(v) for v in (
             inf.m1_caudal_mm, inf.m2_caudal_mm, inf.m3_rostral_mm, inf.m1_contra_mm,
             inf.m2_contra_mm, inf.m4_contra_mm, inf.pep_unclamped_mm, inf.pep_threshold_mm,

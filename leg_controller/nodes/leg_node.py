@@ -43,6 +43,7 @@ from geometry_msgs.msg import Twist
 from rcl_interfaces.msg import (
     FloatingPointRange, IntegerRange, ParameterDescriptor, SetParametersResult)
 import rclpy
+from rclpy.duration import Duration
 from rclpy.exceptions import (
     InvalidParameterTypeException, InvalidParameterValueException,
     ParameterUninitializedException)
@@ -64,6 +65,8 @@ from leg_controller.nodes.conversions import (
 from leg_controller.qos import COMMAND_QOS, DIAGNOSTICS_QOS, INFLUENCE_QOS, LEG_STATE_QOS
 
 MODES = ('lockstep', 'realtime')
+MAX_CATCH_UP = 4.0
+"""Realtime: a tick after a stall moves the leg by at most this many nominal ticks."""
 READ_ONLY = ('leg', 'mode', 'rate_hz', 'initial_position', 'initial_phase', 'dt_s',
              'update_order')
 
@@ -119,6 +122,8 @@ class LegControllerNode(Node):
         self._bad_messages = 0
         self._speed_clamped = False
         self._started = False
+        self._stopped = False
+        self._last_tick_s: Optional[float] = None
 
         self._state_pub = self.create_publisher(LegState, state_topic(leg), LEG_STATE_QOS)
         self._influence_pub = self.create_publisher(Influence, influence_topic(leg),
@@ -231,6 +236,19 @@ class LegControllerNode(Node):
             self.get_logger().info(f'parameters changed: {changes}')
         return SetParametersResult(successful=True)
 
+    def stop(self) -> None:
+        """Stop ticking and publishing (the node stays valid until it is destroyed)."""
+        self._stopped = True
+        for timer in (self._tick_timer, self._start_timer, self._diag_timer):
+            if timer is not None:
+                timer.cancel()
+
+    def flush(self, timeout_s: float = 2.0) -> bool:
+        """Wait until every reliable subscriber acknowledged what this leg published."""
+        timeout = Duration(seconds=timeout_s)
+        return all(pub.wait_for_all_acked(timeout)
+                   for pub in (self._state_pub, self._influence_pub))
+
     # -------------------------------------------------------------------- topics
     @property
     def mode(self) -> str:
@@ -291,7 +309,7 @@ class LegControllerNode(Node):
 
     def _advance(self) -> None:
         """Lockstep: compute every tick whose neighbour states are all in."""
-        if not self._started:
+        if not self._started or self._stopped:
             return
         while self._max_ticks == 0 or self._controller.state.tick < self._max_ticks:
             states = self._inbox.take(self._controller.state.tick)
@@ -307,9 +325,11 @@ class LegControllerNode(Node):
         """Realtime: one model tick with the latest neighbour states."""
         if not self._started:
             self._started = True
+            self._last_tick_s = self._now_s()
             self._publish(self._controller.state, None)
             return
-        for role, present in self._watch.update(self._now_s()):
+        changes = self._watch.update(self._now_s())
+        for role, present in changes:
             leg = self._roles[role]
             if present:
                 self.get_logger().info(f'{role} neighbour {leg} is back')
@@ -317,8 +337,17 @@ class LegControllerNode(Node):
                 self.get_logger().warning(
                     f'{role} neighbour {leg} not heard from for more than '
                     f'{self._watch.timeout_s:.3f} s: treated as absent (neutral)')
-        result = self._controller.step(self._watch.states(self._now_s()))
+        now = self._now_s()
+        nominal = 1.0 / self._rate_hz
+        # Move by the time that really passed since the last tick (a late timer would
+        # otherwise slow this leg down against its neighbours), at most MAX_CATCH_UP ticks.
+        dt = nominal if self._last_tick_s is None else min(
+            max(now - self._last_tick_s, 0.0), MAX_CATCH_UP * nominal)
+        self._last_tick_s = now
+        result = self._controller.step(self._watch.states(now), dt_s=dt)
         self._publish(result.state, result)
+        if changes:
+            self._publish_diagnostics()  # a change is reported at once, not within 1 s
 
     def _on_cmd_vel(self, msg: Twist) -> None:
         try:
@@ -444,6 +473,9 @@ def main(args: Optional[List[str]] = None) -> int:
         executor.add_node(node)
         while rclpy.ok() and not stop:
             executor.spin_once(timeout_sec=0.1)
+        # Let reliable subscribers (the recorder) take the last messages before leaving.
+        node.stop()
+        node.flush()
     except (ParameterError, ParameterUninitializedException) as exc:
         print(f'leg_node: {exc}', file=sys.stderr)
         return 1

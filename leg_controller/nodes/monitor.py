@@ -14,8 +14,8 @@
 
 """The monitor of ``hexapod run``: watches the graph, never takes part in it.
 
-It subscribes to every leg's state and influence topic and to ``/diagnostics`` (the legs'
-and the recorder's status), and answers the bring-up's questions: has every leg started,
+It subscribes to every leg's state topic and to ``/diagnostics`` (the legs' and the
+recorder's status), and answers the bring-up's questions: has every leg started,
 how far is the slowest leg, what is the recent swing pattern, has the recorder stored what
 was published.
 """
@@ -28,9 +28,9 @@ import numpy as np
 import numpy.typing as npt
 from rclpy.node import Node
 
-from coordinator_msgs.msg import Influence, LegState
+from coordinator_msgs.msg import LegState
 from leg_controller.model.topology import LEGS
-from leg_controller.qos import DIAGNOSTICS_QOS, INFLUENCE_QOS, LEG_STATE_QOS
+from leg_controller.qos import DIAGNOSTICS_QOS, LEG_STATE_QOS
 
 RECENT_TICKS = 400
 """How many recent ticks of the swing pattern are kept for the live gait label."""
@@ -53,9 +53,6 @@ class Monitor(Node):
         for leg in LEGS:
             self._subs.append(self.create_subscription(
                 LegState, f'/legs/{leg}/state', self._on_state, LEG_STATE_QOS))
-            self._subs.append(self.create_subscription(
-                Influence, f'/legs/{leg}/influence',
-                lambda _m, t=f'/legs/{leg}/influence': self._count(t), INFLUENCE_QOS))
         self._diag = self.create_subscription(DiagnosticArray, '/diagnostics',
                                               self._on_diagnostics, DIAGNOSTICS_QOS)
 
@@ -130,19 +127,35 @@ class Monitor(Node):
         return out
 
     def expected_counts(self) -> Dict[str, int]:
-        """Return how many messages this monitor received per leg topic."""
-        return dict(self._counts)
+        """Return how many messages the legs published per topic, as far as seen here.
 
-    def recorder_has(self, expected: Dict[str, int], settle_s: float = 3.0) -> bool:
-        """Return True when the recorder holds ``expected`` (or its counts stopped moving).
-
-        The fallback covers realtime runs, where the recorder may have subscribed to a
-        topic a few messages after the monitor did.
+        The monitor subscribes to the state topics only (every delivery costs CPU); a leg
+        publishes one Influence per update, i.e. one fewer than its states (tick 0 has
+        none), so the influence counts follow from the state counts.
         """
+        out = dict(self._counts)
+        for leg in LEGS:
+            n = self._counts.get(f'/legs/{leg}/state', 0)
+            if n:
+                out[f'/legs/{leg}/influence'] = n - 1
+        return out
+
+    def recorder_has(self, expected: Dict[str, int], settle_s: float = 3.0,
+                     quiet_s: float = 1.2) -> bool:
+        """Return True when the recorder holds ``expected`` and its counts stopped moving.
+
+        Reaching ``expected`` is not enough (the monitor may lag the recorder), so the
+        counts must also be unchanged for ``quiet_s`` (the recorder reports every 0.5 s).
+        If ``expected`` is never reached (in realtime the recorder may have subscribed to a
+        topic a few messages after the monitor), counts unchanged for ``settle_s`` do.
+        """
+        if self._recorder is None:
+            return False
+        quiet = time.monotonic() - self._recorder_changed
         counts = self.recorder_counts()
         if all(counts.get(t, 0) >= n for t, n in expected.items()):
-            return True
-        return self._recorder is not None and time.monotonic() - self._recorder_changed > settle_s
+            return quiet > quiet_s
+        return quiet > settle_s
 
     def absent_summary(self) -> str:
         """Return which legs report absent neighbours (empty when none)."""
