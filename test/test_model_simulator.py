@@ -187,3 +187,13 @@ def test_absent_neighbours_are_neutral():
             inf.m2_contra_mm, inf.m4_contra_mm) == (0.0,) * 6
     assert inf.pep_threshold_mm == p.pep_mm and inf.aep_threshold_mm == p.aep_mm
     assert res.present == {'rostral': False, 'caudal': False, 'contra': False}
+
+
+def test_controller_step_with_elapsed_time():
+    p = Params()
+    c = LegController('L1', p, 0.0)
+    c.step({}, dt_s=0.012)  # a late realtime tick: moved by vr * 12 ms
+    assert c.state.position_mm == pytest.approx(-p.retraction_velocity_mm_s('L1') * 0.012)
+    assert c.state.retracted_mm == pytest.approx(p.aep_mm + 0.6)
+    with pytest.raises(ValueError, match='dt_s'):
+        c.step({}, dt_s=float('nan'))
