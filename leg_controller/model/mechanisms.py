@@ -40,10 +40,11 @@ from typing import Any, Tuple, Union
 import numpy as np
 import numpy.typing as npt
 
-try:  # the clip ufunc itself: one pass, and without np.clip's Python-level overhead
-    from numpy._core.umath import clip as _clip
-except ImportError:  # pragma: no cover - NumPy < 2
-    from numpy.core.umath import clip as _clip
+# The clip ufunc itself: one pass, without np.clip's Python-level overhead (NumPy 2 keeps it
+# in numpy._core.umath, NumPy 1 in numpy.core.umath; np.clip is the fallback).
+_umath: Any = getattr(getattr(np, '_core', None), 'umath', None) or getattr(
+    getattr(np, 'core', None), 'umath', None)
+_clip: Any = getattr(_umath, 'clip', None) or np.clip
 
 ArrayLike = Union[float, np.floating, npt.NDArray[np.float64]]
 BoolLike = Union[bool, np.bool_, npt.NDArray[np.bool_]]
