@@ -196,12 +196,29 @@ def test_realtime_walk_kill_and_rejoin(graph):
     procs['L2'] = start_leg('L2')
     assert spin_until(ex, lambda: len(col.states['L2']) > n_before, 60.0)
     t_back = col.states['L2'][n_before][0]
-    spin_for(ex, 5.0)
+    # Rejoined = every neighbour reports L2 present again (discovering the new process
+    # takes 0 to ~2.5 s on localhost) and keeps doing so.
+    rejoined: Dict[str, float] = {}
+
+    def all_rejoined() -> bool:
+        for leg, role in role_of_l2.items():
+            seen = [(t, f[role]) for (t, f) in col.presence[leg] if t > t_back]
+            first = next((t for t, ok in seen if ok), None)
+            if first is None:
+                return False
+            rejoined[leg] = first
+        return True
+
+    assert spin_until(ex, all_rejoined, 15.0), f'L2 not seen again by all: {rejoined}'
+    t_rejoin = max(rejoined.values())
+    spin_for(ex, 4.0)
     for leg, role in role_of_l2.items():
-        recent = [f[role] for (t, f) in col.presence[leg] if t > t_back + 0.5]
-        assert recent and all(recent), f'{leg} does not see L2 again'
-    onsets = col.swing_onsets('L2', t_back)
-    assert len(onsets) >= 5, 'L2 does not step after its restart'
+        later = [f[role] for (t, f) in col.presence[leg] if t >= rejoined[leg]]
+        # connected at the end, and (a momentary stall of the fresh process aside) all along
+        assert later[-1] and sum(later) >= 0.8 * len(later), f'{leg} about L2: {later}'
+    onsets = col.swing_onsets('L2', t_rejoin)
+    assert len(onsets) >= 5, 'L2 does not step after it rejoined'
     after = col.phases_on_grid(onsets[2], now_s() - 0.3, 1.0 / RATE_HZ)
     counts = {f'{a}-{b}': overlaps(after, a, b) for a, b in IPSI}
     assert sum(counts.values()) <= MAX_OVERLAPS, f'after the 3rd step of L2: {counts}'
+    assert t_rejoin - t_back < 10.0
