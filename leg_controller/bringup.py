@@ -90,7 +90,8 @@ def leg_arguments(leg: str, opts: RunOptions, params: Params, extra_subscribers:
             '-p', f'mode:={opts.mode}', '-p', f'rate_hz:={_ros_float(opts.rate_hz)}',
             '-p', f'initial_position:={_ros_float(opts.initial_positions_mm[i])}',
             '-p', f'initial_phase:={int(opts.initial_phases[i])}',
-            '-p', f'start_subscribers:={extra_subscribers}']
+            '-p', f'start_subscribers:={extra_subscribers}',
+            '-p', f'start_influence_subscribers:={1 if opts.record else 0}']
     if opts.mode == 'lockstep' and opts.ticks:
         args += ['-p', f'max_ticks:={int(opts.ticks)}']
     if opts.params_file is not None:
@@ -211,7 +212,9 @@ def run_graph(opts: RunOptions, *, stream: TextIO = sys.stderr,
                              Parameter('initial_position',
                                        value=float(opts.initial_positions_mm[i])),
                              Parameter('initial_phase', value=int(opts.initial_phases[i])),
-                             Parameter('start_subscribers', value=extra)]
+                             Parameter('start_subscribers', value=extra),
+                             Parameter('start_influence_subscribers',
+                                       value=1 if opts.record else 0)]
                 if opts.mode == 'lockstep':
                     overrides.append(Parameter('max_ticks', value=int(opts.ticks or 0)))
                 file_values = {}
@@ -276,10 +279,20 @@ def run_graph(opts: RunOptions, *, stream: TextIO = sys.stderr,
         try:
             _stop_legs(procs, leg_nodes)
             if 'recorder' in procs:
-                # Every message the monitor saw, and then no change for a while (the
-                # monitor itself may lag the recorder at high rates).
-                _wait(executor, lambda: monitor.recorder_has(monitor.expected_counts()),
-                      DRAIN_TIMEOUT_S, {}, progress,
+                exact = opts.mode == 'lockstep' and not interrupted
+                n = int(opts.ticks or 0)
+
+                def done() -> bool:
+                    if exact:  # ticks 0..N of every state, 1..N of every influence
+                        expected = {f'/legs/{leg}/state': n + 1 for leg in LEGS}
+                        expected.update({f'/legs/{leg}/influence': n for leg in LEGS})
+                        return monitor.recorder_has(expected, quiet_s=0.0,
+                                                    settle_s=DRAIN_TIMEOUT_S)
+                    # Every message the monitor saw, then no change for a while (the
+                    # monitor itself may lag the recorder at high rates).
+                    return monitor.recorder_has(monitor.expected_counts())
+
+                _wait(executor, done, DRAIN_TIMEOUT_S, {}, progress,
                       'waiting for the recorder to store every message')
                 counts = monitor.recorder_counts()
                 _stop(procs.pop('recorder'))

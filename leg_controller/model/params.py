@@ -142,7 +142,8 @@ SPECS: Dict[str, Spec] = {
 
 NODE_KEYS = frozenset({
     'leg', 'mode', 'rate_hz', 'neighbour_timeout_s', 'initial_position', 'initial_phase',
-    'max_ticks', 'start_subscribers', 'min_speed_ratio', 'max_speed_ratio', 'use_sim_time',
+    'max_ticks', 'start_subscribers', 'start_influence_subscribers', 'min_speed_ratio',
+    'max_speed_ratio', 'use_sim_time',
 })
 """Keys of a params file that belong to the leg node, not to the model (ignored here)."""
 

@@ -198,6 +198,11 @@ class LegControllerNode(Node):
         self._start_subscribers = int(self._declare('start_subscribers', 0, _descriptor(
             'lockstep: also wait for this many subscribers of the state topic beyond the '
             'neighbours before tick 0 (e.g. recorder and monitor)', 0, 100, integer=True)))
+        self._start_influence_subscribers = int(self._declare(
+            'start_influence_subscribers', 0, _descriptor(
+                'lockstep: wait for this many subscribers of the influence topic (e.g. the '
+                'recorder) before tick 0, so that no influence is lost', 0, 100,
+                integer=True)))
         self._min_ratio = float(self._declare('min_speed_ratio', MIN_RATIO, _descriptor(
             'cmd_vel: smallest commanded vr / vp', 0.001, 10.0)))
         self._max_ratio = float(self._declare('max_speed_ratio', MAX_RATIO, _descriptor(
@@ -299,6 +304,8 @@ class LegControllerNode(Node):
             return
         wanted = len(self._roles) + self._start_subscribers
         if self._state_pub.get_subscription_count() < wanted:
+            return
+        if self._influence_pub.get_subscription_count() < self._start_influence_subscribers:
             return
         if any(s.get_publisher_count() < 1 for s in self._subs):
             return
