@@ -39,7 +39,6 @@ goes to stderr.
 """
 
 import argparse
-import json
 import math
 import os
 from pathlib import Path
@@ -54,6 +53,9 @@ import numpy as np
 
 from leg_controller.model import (
     LegController, LEGS, LegSnapshot, neighbours, Params, random_initial_positions, simulate)
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from benchio import emit  # noqa: E402,I100 - the bench directory is not a package
 
 TARGET_N1_TICKS_S = 40_000.0
 TARGET_N10000_TICKS_S = 5_000_000.0
@@ -328,13 +330,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     parser.add_argument('--out', type=Path, default=None, help='also write the JSON here')
     args = parser.parse_args(argv)
     result = _jsonable(run(args.quick, args.smoke))
-    text = json.dumps(result, indent=2)
-    print(table(result), file=sys.stderr)
-    if args.out is not None:
-        args.out.parent.mkdir(parents=True, exist_ok=True)
-        with open(args.out, 'w', encoding='utf-8') as f:
-            f.write(text + '\n')
-    print(text)
+    emit(result, table(result), args.out)
     return 0
 
 

@@ -29,7 +29,6 @@ Usage: ``python bench/bench_section52.py [--quick] [--smoke] [--out FILE]``. JSO
 """
 
 import argparse
-import json
 from pathlib import Path
 import sys
 from typing import Any, Dict, List, Optional, Sequence, Tuple
@@ -38,6 +37,9 @@ import numpy as np
 
 from leg_controller.model import Params, simulate
 from leg_controller.model.metrics import overlap_counts_batch
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from benchio import emit  # noqa: E402,I100 - the bench directory is not a package
 
 PAIRS: Tuple[Tuple[str, str], ...] = (('L1', 'R1'), ('L2', 'R2'), ('L3', 'R3'))
 SEGMENTS = ('front', 'middle', 'rear')
@@ -133,13 +135,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     else:
         runs, steps = 400, 12000
     result = run(runs, steps, args.seed)
-    text = json.dumps(result, indent=2)
-    print(table(result), file=sys.stderr)
-    if args.out is not None:
-        args.out.parent.mkdir(parents=True, exist_ok=True)
-        with open(args.out, 'w', encoding='utf-8') as f:
-            f.write(text + '\n')
-    print(text)
+    emit(result, table(result), args.out)
     return 0
 
 

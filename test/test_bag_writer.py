@@ -286,7 +286,10 @@ def test_sigkilled_writer_leaves_closed_chunks_readable(tmp_path):
             assert time.monotonic() < deadline, f'only {seen} messages readable after 30 s'
             if mcap_path.exists():
                 seen = count_readable(mcap_path)
-            time.sleep(0.05)
+            try:  # poll interval that also notices at once if the writer dies
+                proc.wait(timeout=0.05)
+            except subprocess.TimeoutExpired:
+                pass
     finally:
         proc.send_signal(signal.SIGKILL)
         proc.wait(timeout=10)

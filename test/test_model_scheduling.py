@@ -18,7 +18,7 @@ import pytest
 
 from leg_controller.model import LegController, ParameterError, Params
 from leg_controller.model.command import retraction_from_twist
-from leg_controller.model.scheduling import LockstepInbox, NeighbourWatch
+from leg_controller.model.scheduling import LockstepInbox, NeighbourWatch, realtime_tick_s
 
 
 def snap(leg, tick, x=0.0):
@@ -75,6 +75,13 @@ def test_watch_reports_the_age_of_used_states():
         w.states(i * 0.01 + 0.002 + (0.003 if i == 99 else 0.0))
     p50, p100 = w.age_percentiles_ms(50.0, 100.0)
     assert p50 == pytest.approx(2.0) and p100 == pytest.approx(5.0)
+
+
+def test_realtime_tick_is_the_elapsed_time_limited():
+    assert realtime_tick_s(1.0, None, 0.005, 4.0) == 0.005        # first tick: nominal
+    assert realtime_tick_s(1.012, 1.0, 0.005, 4.0) == pytest.approx(0.012)  # late timer
+    assert realtime_tick_s(2.0, 1.0, 0.005, 4.0) == pytest.approx(0.02)     # stall: capped
+    assert realtime_tick_s(0.9, 1.0, 0.005, 4.0) == 0.0            # clock went backwards
 
 
 def test_twist_mapping_speed_turning_and_limits():

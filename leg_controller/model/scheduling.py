@@ -29,6 +29,20 @@ from typing import Deque, Dict, List, Mapping, Optional, Tuple
 from leg_controller.model.controller import LegSnapshot
 
 
+def realtime_tick_s(now_s: float, last_tick_s: Optional[float], nominal_s: float,
+                    max_catch_up: float) -> float:
+    """Return the length of a realtime tick: the time that really elapsed, limited.
+
+    A late timer callback moves the leg by the wall (or ROS) time that passed, so that a
+    slow process does not fall behind its neighbours; after a stall at most
+    ``max_catch_up`` nominal ticks are made up at once; a clock that went backwards gives 0.
+    The first tick (``last_tick_s`` None) is nominal.
+    """
+    if last_tick_s is None:
+        return nominal_s
+    return min(max(now_s - last_tick_s, 0.0), max_catch_up * nominal_s)
+
+
 class LockstepInbox:
     """Neighbour states of a lockstep leg, buffered by tick until all of one tick are in.
 

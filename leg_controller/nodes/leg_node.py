@@ -58,7 +58,7 @@ from leg_controller.model.command import MAX_RATIO, MIN_RATIO, retraction_from_t
 from leg_controller.model.controller import LegController, LegSnapshot, StepResult
 from leg_controller.model.params import (
     DEFAULT_INITIAL_POSITIONS_MM, ParameterError, Params, SPECS)
-from leg_controller.model.scheduling import LockstepInbox, NeighbourWatch
+from leg_controller.model.scheduling import LockstepInbox, NeighbourWatch, realtime_tick_s
 from leg_controller.model.topology import LEGS, neighbours
 from leg_controller.nodes.conversions import (
     influence_to_msg, msg_to_snapshot, snapshot_to_msg, stamp_from_ns)
@@ -345,11 +345,7 @@ class LegControllerNode(Node):
                     f'{role} neighbour {leg} not heard from for more than '
                     f'{self._watch.timeout_s:.3f} s: treated as absent (neutral)')
         now = self._now_s()
-        nominal = 1.0 / self._rate_hz
-        # Move by the time that really passed since the last tick (a late timer would
-        # otherwise slow this leg down against its neighbours), at most MAX_CATCH_UP ticks.
-        dt = nominal if self._last_tick_s is None else min(
-            max(now - self._last_tick_s, 0.0), MAX_CATCH_UP * nominal)
+        dt = realtime_tick_s(now, self._last_tick_s, 1.0 / self._rate_hz, MAX_CATCH_UP)
         self._last_tick_s = now
         result = self._controller.step(self._watch.states(now), dt_s=dt)
         self._publish(result.state, result)
