@@ -14,13 +14,13 @@
 
 """Multi-process graph in realtime: walking, a killed leg, and its return.
 
-Six ``leg_node`` processes at 200 Hz: after the first 3 s adjacent ipsilateral legs (almost)
-never swing together (see ``MAX_OVERLAPS``); a leg killed with SIGKILL is reported absent
-by its neighbours within
-``neighbour_timeout_s`` (their Influence messages say so) while they keep walking; the
-restarted leg rejoins and coordination returns within 3 of its steps. The observer listens
-to the six state topics and to ``/diagnostics`` only (legs report a neighbour's absence or
-return there at once), so that it adds as little load as possible to a 2-core machine.
+Six ``leg_node`` processes at 200 Hz: after the first 3 s adjacent ipsilateral legs never
+swing together (see ``MAX_OVERLAPS``); a leg killed with SIGKILL is reported absent by its
+neighbours within ``neighbour_timeout_s`` (their Influence messages say so) while they
+keep walking; the restarted leg rejoins and coordination returns within 3 of its steps.
+The observer listens to the six state topics and to ``/diagnostics`` only (legs report a
+neighbour's absence or return there at once), so that it adds as little load as possible
+to a 2-core machine.
 """
 
 import signal
@@ -42,15 +42,16 @@ from leg_controller.qos import DIAGNOSTICS_QOS, LEG_STATE_QOS
 RATE_HZ = 200.0
 TIMEOUT_S = 0.25
 IPSI = (('L1', 'L2'), ('L2', 'L3'), ('R1', 'R2'), ('R2', 'R3'))
-MAX_OVERLAPS = 4
+MAX_OVERLAPS = 0
 """Overlapping ipsilateral swings allowed in the 7 s after the first 3 s, all four pairs.
 
-The reference simulator makes none at this speed; six Python processes on a 2-core machine
-tick with a timer jitter of a few ticks (p99 gap ~20 ms, measured), and the margin between
-a caudal leg's touch-down and the rostral leg's lift-off is ~25 ms, so an occasional
-episode happens (0-3 per run seen on a loaded machine). Uncoordinated legs (all coupling
-off, speeds within 3 %) make 27 per 7 s on average (reference simulator, 20 seeded
-starts), so the bound still tells coordinated from uncoordinated walking by a factor of 7.
+None, as the issue asks and as the reference simulator makes at this speed. Two things made
+that hold on a 2-core VM whose processes all stall for 20-150 ms about once a second
+(measured with a bare 5 ms sleep loop): each tick takes its neighbours' newest states itself
+(nodes/polling.py) instead of running first with the states of the last wake-up, and a tick
+is never longer than nominal (``max_catch_up_ticks`` 1), so that a leg does not jump ahead
+over a stall without hearing its neighbours. Measured: 0 overlaps in 12 of 12 runs; before,
+0-3 per run (uncoordinated legs make 27 per 7 s in the reference simulator).
 """
 
 

@@ -82,6 +82,9 @@ def test_realtime_tick_is_the_elapsed_time_limited():
     assert realtime_tick_s(1.012, 1.0, 0.005, 4.0) == pytest.approx(0.012)  # late timer
     assert realtime_tick_s(2.0, 1.0, 0.005, 4.0) == pytest.approx(0.02)     # stall: capped
     assert realtime_tick_s(0.9, 1.0, 0.005, 4.0) == 0.0            # clock went backwards
+    # no catch-up: a late tick is nominal, an early one (timer realigned) is shorter
+    assert realtime_tick_s(1.2, 1.0, 0.005, 1.0) == 0.005
+    assert realtime_tick_s(1.003, 1.0, 0.005, 1.0) == pytest.approx(0.003)
 
 
 def test_twist_mapping_speed_turning_and_limits():

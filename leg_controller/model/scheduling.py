@@ -33,10 +33,14 @@ def realtime_tick_s(now_s: float, last_tick_s: Optional[float], nominal_s: float
                     max_catch_up: float) -> float:
     """Return the length of a realtime tick: the time that really elapsed, limited.
 
-    A late timer callback moves the leg by the wall (or ROS) time that passed, so that a
-    slow process does not fall behind its neighbours; after a stall at most
-    ``max_catch_up`` nominal ticks are made up at once; a clock that went backwards gives 0.
-    The first tick (``last_tick_s`` None) is nominal.
+    A late timer callback moves the leg by the wall (or ROS) time that passed, up to
+    ``max_catch_up`` nominal ticks; a clock that went backwards gives 0; the first tick
+    (``last_tick_s`` None) is nominal. With ``max_catch_up = 1`` (the leg node's default) a
+    tick is never longer than nominal: after a stall the leg resumes where it stopped
+    instead of jumping ahead without having heard its neighbours in between. Measured on a
+    2-core VM where every process stalls for 20-150 ms about once a second: with up to 4
+    ticks of catch-up, 2 of 4 runs of 10 s had overlapping ipsilateral swings, with 1 none
+    of 12 (the walk then runs 5-10 % slower than the wall clock during such stalls).
     """
     if last_tick_s is None:
         return nominal_s

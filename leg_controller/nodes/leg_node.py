@@ -62,13 +62,12 @@ from leg_controller.model.scheduling import LockstepInbox, NeighbourWatch, realt
 from leg_controller.model.topology import LEGS, neighbours
 from leg_controller.nodes.conversions import (
     influence_to_msg, msg_to_snapshot, snapshot_to_msg, stamp_from_ns)
+from leg_controller.nodes.polling import PolledCallbackGroup, take_pending
 from leg_controller.qos import COMMAND_QOS, DIAGNOSTICS_QOS, INFLUENCE_QOS, LEG_STATE_QOS
 
 MODES = ('lockstep', 'realtime')
-MAX_CATCH_UP = 4.0
-"""Realtime: a tick after a stall moves the leg by at most this many nominal ticks."""
-READ_ONLY = ('leg', 'mode', 'rate_hz', 'initial_position', 'initial_phase', 'dt_s',
-             'update_order')
+READ_ONLY = ('leg', 'mode', 'rate_hz', 'max_catch_up_ticks', 'initial_position',
+             'initial_phase', 'dt_s', 'update_order')
 
 
 def state_topic(leg: str) -> str:
@@ -130,11 +129,14 @@ class LegControllerNode(Node):
                                                     INFLUENCE_QOS)
         self._diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics',
                                                DIAGNOSTICS_QOS)
-        self._subs = [
-            self.create_subscription(LegState, state_topic(n),
-                                     lambda msg, role=role: self._on_neighbour(role, msg),
-                                     LEG_STATE_QOS)
-            for role, n in self._roles.items()]
+        # Realtime ticks take the neighbours' states themselves (see nodes/polling.py);
+        # lockstep ticks are driven by their arrival.
+        group = PolledCallbackGroup() if self._mode == 'realtime' else None
+        self._subs = {
+            role: self.create_subscription(LegState, state_topic(n),
+                                           lambda msg, role=role: self._on_neighbour(role, msg),
+                                           LEG_STATE_QOS, callback_group=group)
+            for role, n in self._roles.items()}
         self._cmd_sub = self.create_subscription(Twist, '/cmd_vel', self._on_cmd_vel,
                                                  COMMAND_QOS)
         self._inbox = LockstepInbox(self._roles)
@@ -185,6 +187,9 @@ class LegControllerNode(Node):
         self._mode = str(mode)
         self._rate_hz = float(self._declare('rate_hz', 200.0, _descriptor(
             'realtime tick rate in Hz', 1.0, 5000.0)))
+        self._max_catch_up = float(self._declare('max_catch_up_ticks', 1.0, _descriptor(
+            'realtime: a tick after a stall integrates the time that passed, but at most this '
+            'many nominal ticks (1 = never catch up)', 1.0, 100.0)))
         self._neighbour_timeout_s = float(self._declare('neighbour_timeout_s', 0.25, _descriptor(
             'realtime: a neighbour silent for longer is absent (s)', 0.001, 60.0)))
         i = LEGS.index(self._leg)
@@ -307,7 +312,7 @@ class LegControllerNode(Node):
             return
         if self._influence_pub.get_subscription_count() < self._start_influence_subscribers:
             return
-        if any(s.get_publisher_count() < 1 for s in self._subs):
+        if any(s.get_publisher_count() < 1 for s in self._subs.values()):
             return
         self._started = True
         self._start_timer.cancel()
@@ -330,6 +335,9 @@ class LegControllerNode(Node):
 
     def _on_tick(self) -> None:
         """Realtime: one model tick with the latest neighbour states."""
+        for role, sub in self._subs.items():
+            for msg in take_pending(sub):
+                self._on_neighbour(role, msg)
         if not self._started:
             self._started = True
             self._last_tick_s = self._now_s()
@@ -345,7 +353,8 @@ class LegControllerNode(Node):
                     f'{role} neighbour {leg} not heard from for more than '
                     f'{self._watch.timeout_s:.3f} s: treated as absent (neutral)')
         now = self._now_s()
-        dt = realtime_tick_s(now, self._last_tick_s, 1.0 / self._rate_hz, MAX_CATCH_UP)
+        dt = realtime_tick_s(now, self._last_tick_s, 1.0 / self._rate_hz,
+                             self._max_catch_up)
         self._last_tick_s = now
         result = self._controller.step(self._watch.states(now), dt_s=dt)
         self._publish(result.state, result)

@@ -1,0 +1,66 @@
+# Copyright 2026 The leg_controller Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""Subscriptions that the node reads when it needs them instead of being woken for each message.
+
+A realtime leg ticks from a timer and only needs its neighbours' newest states at each tick.
+With ordinary subscriptions rclpy's SingleThreadedExecutor wakes the process for every
+neighbour message (2-3 per tick) and, when a timer and messages are ready together, runs the
+timer first, so the tick used states one wake-up old. Subscriptions in a
+:class:`PolledCallbackGroup` are never put in an executor's wait set; the tick takes what has
+arrived with :func:`take_pending` first (measured in bench/bench_graph.py and the issue note).
+"""
+
+from typing import Any, List
+
+from rclpy.callback_groups import CallbackGroup
+from rclpy.exceptions import InvalidHandle
+from rclpy.subscription import Subscription
+
+
+class PolledCallbackGroup(CallbackGroup):
+    """A callback group whose entities no executor waits on or runs: their owner polls them."""
+
+    def can_execute(self, entity: Any) -> bool:
+        """Return False: an executor never waits on or runs these entities."""
+        return False
+
+    def beginning_execution(self, entity: Any) -> bool:
+        """Return False: an executor never runs these entities."""
+        return False
+
+    def ending_execution(self, entity: Any) -> None:
+        """Do nothing (nothing ever starts)."""
+
+
+def take_pending(subscription: Subscription, limit: int = 10_000) -> List[Any]:
+    """Return the messages that arrived on ``subscription`` since the last take, oldest first.
+
+    Takes at most ``limit`` messages (what the QoS history holds is at most its depth); an
+    already destroyed subscription gives an empty list.
+    """
+    if limit < 1:
+        raise ValueError(f'limit = {limit} must be at least 1')
+    messages: List[Any] = []
+    try:
+        with subscription.handle:
+            while len(messages) < limit:
+                taken = subscription.handle.take_message(subscription.msg_type,
+                                                         subscription.raw)
+                if taken is None:
+                    break
+                messages.append(taken[0])
+    except InvalidHandle:
+        return messages
+    return messages
