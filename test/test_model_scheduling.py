@@ -77,6 +77,20 @@ def test_watch_reports_the_age_of_used_states():
     assert p50 == pytest.approx(2.0) and p100 == pytest.approx(5.0)
 
 
+def test_watch_ages_count_from_when_the_sender_computed_the_state():
+    # states taken at the tick (received = used) but sent 4 ms earlier: age 4 ms, not 0
+    w = NeighbourWatch({'caudal': 'L2'}, timeout_s=0.05)
+    for i in range(10):
+        now = 1.0 + i * 0.005
+        w.heard('caudal', snap('L2', i), now, sent_s=now - 0.004)
+        w.update(now)
+        w.states(now)
+    assert w.age_percentiles_ms(50.0)[0] == pytest.approx(4.0)
+    # presence is judged by the receive time: a sender whose clock is 1 s behind is present
+    w.heard('caudal', snap('L2', 10), 1.1, sent_s=0.1)
+    assert w.update(1.1) == [] and w.absent() == []
+
+
 def test_realtime_tick_is_the_elapsed_time_limited():
     assert realtime_tick_s(1.0, None, 0.005, 4.0) == 0.005        # first tick: nominal
     assert realtime_tick_s(1.012, 1.0, 0.005, 4.0) == pytest.approx(0.012)  # late timer

@@ -101,6 +101,7 @@ class LockstepInbox:
 @dataclass
 class _Seen:
     last_s: Optional[float] = None
+    sent_s: Optional[float] = None
     present: bool = False
     snapshot: Optional[LegSnapshot] = None
 
@@ -128,10 +129,17 @@ class NeighbourWatch:
         """Return the timeout in s."""
         return self._timeout
 
-    def heard(self, role: str, snapshot: LegSnapshot, now_s: float) -> None:
-        """Record a state received at ``now_s`` (s, node clock)."""
+    def heard(self, role: str, snapshot: LegSnapshot, now_s: float,
+              sent_s: Optional[float] = None) -> None:
+        """Record a state received at ``now_s`` (s, node clock).
+
+        ``sent_s``: when the sender computed it (its header stamp, same clock), from which
+        the age of the state at use is measured; presence is judged by ``now_s`` alone, so
+        that a sender whose clock is off is still heard.
+        """
         seen = self._seen[role]
         seen.last_s = now_s
+        seen.sent_s = now_s if sent_s is None else sent_s
         seen.snapshot = snapshot
 
     def update(self, now_s: float) -> List[Tuple[str, bool]]:
@@ -147,14 +155,15 @@ class NeighbourWatch:
     def states(self, now_s: Optional[float] = None) -> Dict[str, Optional[LegSnapshot]]:
         """Return ``{role: latest state, or None while absent}`` (after :meth:`update`).
 
-        With ``now_s``, the ages of the states handed out are kept for
-        :meth:`age_percentiles_ms` (how old neighbour information is when it is used).
+        With ``now_s``, the ages of the states handed out (``now_s`` minus when the sender
+        computed them) are kept for :meth:`age_percentiles_ms`: how old neighbour
+        information is when it is used.
         """
         out = {role: (s.snapshot if s.present else None) for role, s in self._seen.items()}
         if now_s is not None:
             for s in self._seen.values():
-                if s.present and s.last_s is not None:
-                    self._ages.append(now_s - s.last_s)
+                if s.present and s.sent_s is not None:
+                    self._ages.append(now_s - s.sent_s)
         return out
 
     def age_percentiles_ms(self, *percentiles: float) -> List[float]:

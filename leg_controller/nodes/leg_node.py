@@ -292,7 +292,8 @@ class LegControllerNode(Node):
                                       throttle_duration_sec=5.0)
             return
         if self._mode == 'realtime':
-            self._watch.heard(role, snap, self._now_s())
+            stamp = msg.header.stamp
+            self._watch.heard(role, snap, self._now_s(), stamp.sec + stamp.nanosec * 1e-9)
             return
         try:
             self._inbox.offer(role, snap, self._controller.state.tick)
