@@ -71,7 +71,8 @@ def test_polled_subscription_is_never_run_by_the_executor_and_take_returns_all(c
         assert called == []  # the executor did not run the callback
         got = take_pending(sub, limit=2)
         got += take_pending(sub)
-        assert [m.data for m in got] == [0, 1, 2, 3, 4]  # all, in publish order, no more
+        assert [m.data for m, _info in got] == [0, 1, 2, 3, 4]  # all, in publish order, no more
+        assert all(info['source_timestamp'] > 0 for _m, info in got)
         assert take_pending(sub) == []
         with pytest.raises(ValueError, match='limit'):
             take_pending(sub, limit=0)

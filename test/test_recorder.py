@@ -140,6 +140,42 @@ def test_recorder_records_everything_and_closes_on_signal(tmp_path, stop_signal)
     assert sorted(ticks) == list(range(K))
 
 
+def test_messages_received_but_not_yet_polled_are_recorded_at_the_stop(tmp_path):
+    """The recorder takes what arrived since its last poll before it closes the bag.
+
+    It polls only every 30 s here; the publisher waits until the recorder acknowledged every
+    message (reliable QoS: it is in the recorder's queue), then stops it at once.
+    """
+    bag_dir = tmp_path / 'rec'
+    domain = domain_id()
+    proc = start_recorder(bag_dir, domain, ['-p', 'poll_period_s:=30.0'])
+    context = rclpy.Context()
+    rclpy.init(context=context, domain_id=domain)
+    executor = SingleThreadedExecutor(context=context)
+    node = rclpy.create_node('recorder_test_publisher', context=context)
+    executor.add_node(node)
+    try:
+        state_pub = node.create_publisher(LegState, '/legs/L2/state', LEG_STATE_QOS)
+        spin_until(executor, lambda: state_pub.get_subscription_count() > 0,
+                   'the recorder to subscribe', proc)
+        for tick in range(K):
+            state_pub.publish(LegState(leg='L2', tick=tick))
+        assert state_pub.wait_for_all_acked(rclpy.duration.Duration(seconds=DEADLINE_S))
+        proc.send_signal(signal.SIGINT)
+        assert proc.wait(timeout=DEADLINE_S) == 0, proc.stdout.read().decode(errors='replace')
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+        node.destroy_node()
+        executor.shutdown()
+        rclpy.try_shutdown(context=context)
+    info = yaml.safe_load((bag_dir / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
+    counts = {t['topic_metadata']['name']: t['message_count']
+              for t in info['topics_with_message_count']}
+    assert counts['/legs/L2/state'] == K
+
+
 def test_recorder_exits_with_a_message_for_a_used_output(tmp_path):
     bag_dir = tmp_path / 'used'
     bag_dir.mkdir()

@@ -337,7 +337,7 @@ class LegControllerNode(Node):
     def _on_tick(self) -> None:
         """Realtime: one model tick with the latest neighbour states."""
         for role, sub in self._subs.items():
-            for msg in take_pending(sub):
+            for msg, _info in take_pending(sub):
                 self._on_neighbour(role, msg)
         if not self._started:
             self._started = True

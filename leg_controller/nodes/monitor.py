@@ -14,10 +14,11 @@
 
 """The monitor of ``hexapod run``: watches the graph, never takes part in it.
 
-It subscribes to every leg's state topic and to ``/diagnostics`` (the legs' and the
-recorder's status), and answers the bring-up's questions: has every leg started,
-how far is the slowest leg, what is the recent swing pattern, has the recorder stored what
-was published.
+It subscribes to every leg's state topic (polled every :data:`POLL_PERIOD_S`, see
+:mod:`leg_controller.nodes.polling`, so that it costs one wake-up per period rather than
+one per message) and to ``/diagnostics`` (the legs' and the recorder's status), and
+answers the bring-up's questions: has every leg started, how far is the slowest leg, what
+is the recent swing pattern, has the recorder stored what was published.
 """
 
 import time
@@ -30,7 +31,11 @@ from rclpy.node import Node
 
 from coordinator_msgs.msg import LegState
 from leg_controller.model.topology import LEGS
+from leg_controller.nodes.polling import PolledCallbackGroup, take_pending
 from leg_controller.qos import DIAGNOSTICS_QOS, LEG_STATE_QOS
+
+POLL_PERIOD_S = 0.05
+"""How often the state topics are read (s): up to 1000 states per leg can wait."""
 
 RECENT_TICKS = 400
 """How many recent ticks of the swing pattern are kept for the live gait label."""
@@ -49,10 +54,11 @@ class Monitor(Node):
         self._recorder: Optional[Dict[str, str]] = None
         self._recorder_changed = time.monotonic()
         self._absent: Dict[str, str] = {}
-        self._subs = []
-        for leg in LEGS:
-            self._subs.append(self.create_subscription(
-                LegState, f'/legs/{leg}/state', self._on_state, LEG_STATE_QOS))
+        polled = PolledCallbackGroup()
+        self._subs = [self.create_subscription(LegState, f'/legs/{leg}/state', self._on_state,
+                                               LEG_STATE_QOS, callback_group=polled)
+                      for leg in LEGS]
+        self._poll_timer = self.create_timer(POLL_PERIOD_S, self.poll)
         self._diag = self.create_subscription(DiagnosticArray, '/diagnostics',
                                               self._on_diagnostics, DIAGNOSTICS_QOS)
 
@@ -78,6 +84,12 @@ class Monitor(Node):
             self._by_tick.clear()
             if len(self._phase) == len(LEGS):
                 self._rows.append([self._phase[g] for g in LEGS])
+
+    def poll(self) -> None:
+        """Take the leg states that arrived since the last poll."""
+        for sub in self._subs:
+            for msg, _info in take_pending(sub, LEG_STATE_QOS.depth):
+                self._on_state(msg)
 
     def _on_diagnostics(self, msg: DiagnosticArray) -> None:
         for status in msg.status:

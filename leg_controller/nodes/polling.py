@@ -22,7 +22,7 @@ timer first, so the tick used states one wake-up old. Subscriptions in a
 arrived with :func:`take_pending` first (measured in bench/bench_graph.py and the issue note).
 """
 
-from typing import Any, List
+from typing import Any, List, Tuple
 
 from rclpy.callback_groups import CallbackGroup
 from rclpy.exceptions import InvalidHandle
@@ -44,15 +44,17 @@ class PolledCallbackGroup(CallbackGroup):
         """Do nothing (nothing ever starts)."""
 
 
-def take_pending(subscription: Subscription, limit: int = 10_000) -> List[Any]:
-    """Return the messages that arrived on ``subscription`` since the last take, oldest first.
+def take_pending(subscription: Subscription, limit: int = 10_000) -> List[Tuple[Any, Any]]:
+    """Return ``(message, info)`` of what arrived on ``subscription`` since the last take.
 
-    Takes at most ``limit`` messages (what the QoS history holds is at most its depth); an
-    already destroyed subscription gives an empty list.
+    Oldest first; ``message`` is the message object, or its serialized bytes for a raw
+    subscription; ``info`` is rmw's message info (a dict with ``source_timestamp`` and
+    ``received_timestamp`` in ns). Takes at most ``limit`` messages (the QoS history holds
+    at most its depth); an already destroyed subscription gives an empty list.
     """
     if limit < 1:
         raise ValueError(f'limit = {limit} must be at least 1')
-    messages: List[Any] = []
+    messages: List[Tuple[Any, Any]] = []
     try:
         with subscription.handle:
             while len(messages) < limit:
@@ -60,7 +62,7 @@ def take_pending(subscription: Subscription, limit: int = 10_000) -> List[Any]:
                                                          subscription.raw)
                 if taken is None:
                     break
-                messages.append(taken[0])
+                messages.append((taken[0], taken[1]))
     except InvalidHandle:
         return messages
     return messages

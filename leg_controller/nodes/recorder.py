@@ -16,12 +16,15 @@
 
 Topics whose names match one of the ``topics`` glob patterns (``*`` matches within one name
 segment, ``**`` across segments) are found by a discovery timer and subscribed with raw
-(serialized) callbacks, once the topic has a publisher, with the history of
+(serialized) subscriptions, once the topic has a publisher, with the history of
 :data:`leg_controller.qos.RECORDER_QOS` and reliability and durability adapted to the
-publishers' offers as rosbag2 does (:func:`adapt_request_to_offers`). Each callback hands the
-bytes, the receive time on the node's clock (log time; ``use_sim_time`` works) and the
-publisher's source timestamp (publish time) to a
+publishers' offers as rosbag2 does (:func:`adapt_request_to_offers`). The subscriptions are
+polled (:mod:`leg_controller.nodes.polling`): every ``poll_period_s`` a timer takes what
+arrived on each of them, instead of one executor wake-up per message. Each message's bytes,
+its log time and the publisher's source timestamp (publish time) go to a
 :class:`~leg_controller.bag.writer.BagWriter`; a failure is logged and counted, never raised.
+Log time is when the message was received (rmw's receive timestamp, system clock), or the
+node's clock at the take when that clock is simulated time (``use_sim_time``).
 The offered QoS of the publishers present when a topic is first subscribed is stored in the
 bag, in rosbag2's format.
 
@@ -44,7 +47,7 @@ import importlib
 import re
 import signal
 import sys
-from typing import Any, Dict, List, Optional, Pattern, Sequence
+from typing import Any, Dict, List, Optional, Pattern, Sequence, Set
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, ParameterType
@@ -60,6 +63,7 @@ from rclpy.serialization import deserialize_message
 
 from leg_controller.bag.qos_yaml import profile_to_dict
 from leg_controller.bag.writer import BagWriter
+from leg_controller.nodes.polling import PolledCallbackGroup, take_pending
 from leg_controller.qos import DIAGNOSTICS_QOS, RECORDER_QOS
 
 DEFAULT_TOPICS = ['/legs/*/state', '/legs/*/influence', '/cmd_vel', '/diagnostics',
@@ -75,8 +79,9 @@ STATUS_PERIOD_S = 0.5
 DISCOVERY_PERIOD_S = 0.2
 """Period of the topic discovery timer (s)."""
 
-DRAIN_LIMIT = 200
-"""Most messages one callback takes from its subscription's queue besides its own."""
+POLL_PERIOD_S = 0.01
+"""Default period of taking the messages that arrived (s); at most ``RECORDER_QOS.depth``
+messages can wait per topic, so a topic may carry up to ``depth / period`` messages/s."""
 
 
 def glob_to_regex(pattern: str) -> Pattern[str]:
@@ -147,6 +152,10 @@ class Recorder(Node):
         self.declare_parameter('flush_period_s', 0.5, ParameterDescriptor(
             description='how often to hand an overdue chunk and metadata.yaml to the file (s)',
             floating_point_range=[FloatingPointRange(from_value=0.01, to_value=3600.0)]))
+        self.declare_parameter('poll_period_s', POLL_PERIOD_S, ParameterDescriptor(
+            description='how often to take the messages that arrived (s); a topic may carry '
+                        f'at most {RECORDER_QOS.depth} messages per period',
+            floating_point_range=[FloatingPointRange(from_value=0.0005, to_value=60.0)]))
         self.declare_parameter('custom_data', Parameter.Type.STRING_ARRAY, ParameterDescriptor(
             type=ParameterType.PARAMETER_STRING_ARRAY,
             description='key=value strings written to custom_data of metadata.yaml'))
@@ -154,6 +163,7 @@ class Recorder(Node):
         patterns = [str(p) for p in (self.get_parameter('topics').value or [])]
         chunk_duration_s = float(self.get_parameter('chunk_duration_s').value)
         flush_period_s = float(self.get_parameter('flush_period_s').value)
+        poll_period_s = float(self.get_parameter('poll_period_s').value)
         try:
             custom_value = self.get_parameter('custom_data').value
         except ParameterUninitializedException:  # not given: no custom data
@@ -169,11 +179,14 @@ class Recorder(Node):
         self._writer = BagWriter(output, chunk_duration_s=chunk_duration_s, custom_data=custom)
         self.bag_path = str(self._writer.directory)
         self._recorded: Dict[str, Any] = {}
+        self._polled = PolledCallbackGroup()
+        self._diagnostics_topics: Set[str] = set()
         self._errors = 0
         self._skipped_types: Dict[str, str] = {}
         self._status_pub = self.create_publisher(DiagnosticArray, '/diagnostics',
                                                  DIAGNOSTICS_QOS)
         self._discovery_timer = self.create_timer(DISCOVERY_PERIOD_S, self._discover)
+        self._poll_timer = self.create_timer(poll_period_s, self.poll)
         self._flush_timer = self.create_timer(flush_period_s, self._flush)
         self._status_timer = self.create_timer(STATUS_PERIOD_S, self._publish_status)
         self.get_logger().info(f'recording {", ".join(patterns)} into {self.bag_path}')
@@ -214,14 +227,15 @@ class Recorder(Node):
         self._writer.add_topic(topic, type_name, [profile_to_dict(i.qos_profile) for i in offers],
                                type_description_hash=type_hash)
         is_diagnostics = type_name == 'diagnostic_msgs/msg/DiagnosticArray'
+        if is_diagnostics:
+            self._diagnostics_topics.add(topic)
 
-        def callback(data: bytes, info: Any) -> None:
+        def callback(data: bytes, info: Any) -> None:  # only if an executor runs it anyway
             self._on_message(topic, data, info, is_diagnostics)
-            self._drain(topic, is_diagnostics)
 
         qos = adapt_request_to_offers([i.qos_profile for i in offers])
         self._recorded[topic] = self.create_subscription(
-            msg_class, topic, callback, qos, raw=True)
+            msg_class, topic, callback, qos, raw=True, callback_group=self._polled)
         self.get_logger().info(
             f'recording {topic} ({type_name}, {qos.reliability.name.lower()}, '
             f'{qos.durability.name.lower()})')
@@ -236,43 +250,43 @@ class Recorder(Node):
         return bool(msg.status) and all(
             s.name == STATUS_NAME and s.hardware_id == own for s in msg.status)
 
+    def _log_time_ns(self, info: Any) -> int:
+        clock = self.get_clock()
+        if not clock.ros_time_is_active and isinstance(info, dict):
+            received = info.get('received_timestamp')
+            if isinstance(received, int) and received > 0:
+                return received
+        return clock.now().nanoseconds
+
     def _on_message(self, topic: str, data: bytes, info: Any, is_diagnostics: bool) -> None:
         try:
             if is_diagnostics and self._is_own_status(data):
                 return
-            log_time_ns = self.get_clock().now().nanoseconds
             publish_time_ns: Optional[int] = None
             if isinstance(info, dict):
                 publish_time_ns = info.get('source_timestamp')
-            self._writer.write(topic, data, log_time_ns, publish_time_ns)
+            self._writer.write(topic, data, self._log_time_ns(info), publish_time_ns)
         except Exception as exc:  # noqa: B902 - a bad message must not stop recording
             self._errors += 1
             self.get_logger().error(f'failed to record a message on {topic}: {exc}',
                                     throttle_duration_sec=1.0)
 
-    def _drain(self, topic: str, is_diagnostics: bool) -> None:
-        """Take up to :data:`DRAIN_LIMIT` more waiting messages of ``topic`` right away.
-
-        rclpy's executor rebuilds its wait set for every message it delivers, which limits a
-        callback-per-message recorder to a few thousand messages per second; taking what is
-        already queued in the same callback spreads that cost over many messages. The
-        limit keeps timers (flush, status) running under a flood.
-        """
-        subscription = self._recorded.get(topic)
-        if subscription is None:
-            return
-        for _ in range(DRAIN_LIMIT):
+    def poll(self) -> int:
+        """Record every message that arrived since the last poll; return how many."""
+        n = 0
+        for topic, subscription in list(self._recorded.items()):
             try:
-                with subscription.handle:
-                    taken = subscription.handle.take_message(subscription.msg_type, True)
-            except Exception as exc:  # noqa: B902 - e.g. the handle is being destroyed
+                taken = take_pending(subscription, RECORDER_QOS.depth)
+            except Exception as exc:  # noqa: B902 - e.g. the context is shutting down
                 self._errors += 1
-                self.get_logger().error(f'failed to take a message on {topic}: {exc}',
+                self.get_logger().error(f'failed to take messages on {topic}: {exc}',
                                         throttle_duration_sec=1.0)
-                return
-            if taken is None:
-                return
-            self._on_message(topic, taken[0], taken[1], is_diagnostics)
+                continue
+            diagnostics = topic in self._diagnostics_topics
+            for data, info in taken:
+                self._on_message(topic, data, info, diagnostics)
+            n += len(taken)
+        return n
 
     def _flush(self) -> None:
         try:
@@ -309,8 +323,12 @@ class Recorder(Node):
         self._status_pub.publish(array)
 
     def close_bag(self) -> None:
-        """Close the bag (idempotent)."""
+        """Record what is still waiting, then close the bag (idempotent)."""
         if not self._writer.closed:
+            try:
+                self.poll()
+            except Exception:  # noqa: B902 - closing must go on; what was taken is kept
+                self._errors += 1
             self._writer.close()
             total = sum(self._writer.message_counts.values())
             if self.context.ok():
