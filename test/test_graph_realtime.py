@@ -49,9 +49,9 @@ None, as the issue asks and as the reference simulator makes at this speed. Two 
 that hold on a 2-core VM whose processes all stall for 20-150 ms about once a second
 (measured with a bare 5 ms sleep loop): each tick takes its neighbours' newest states itself
 (nodes/polling.py) instead of running first with the states of the last wake-up, and a tick
-is never longer than nominal (``max_catch_up_ticks`` 1), so that a leg does not jump ahead
-over a stall without hearing its neighbours. Measured: 0 overlaps in 12 of 12 runs; before,
-0-3 per run (uncoordinated legs make 27 per 7 s in the reference simulator).
+is never longer than 5 ms (``max_tick_s``, here the nominal tick), so that a leg does not
+jump ahead over a stall without hearing its neighbours. Measured: 0 overlaps in 16 of 16
+runs; before, 0-3 per run (uncoordinated legs make 27 per 7 s in the reference simulator).
 """
 
 

@@ -92,13 +92,17 @@ def test_watch_ages_count_from_when_the_sender_computed_the_state():
 
 
 def test_realtime_tick_is_the_elapsed_time_limited():
-    assert realtime_tick_s(1.0, None, 0.005, 4.0) == 0.005        # first tick: nominal
-    assert realtime_tick_s(1.012, 1.0, 0.005, 4.0) == pytest.approx(0.012)  # late timer
-    assert realtime_tick_s(2.0, 1.0, 0.005, 4.0) == pytest.approx(0.02)     # stall: capped
-    assert realtime_tick_s(0.9, 1.0, 0.005, 4.0) == 0.0            # clock went backwards
-    # no catch-up: a late tick is nominal, an early one (timer realigned) is shorter
-    assert realtime_tick_s(1.2, 1.0, 0.005, 1.0) == 0.005
-    assert realtime_tick_s(1.003, 1.0, 0.005, 1.0) == pytest.approx(0.003)
+    assert realtime_tick_s(1.0, None, 0.005, 0.02) == 0.005        # first tick: nominal
+    assert realtime_tick_s(1.012, 1.0, 0.005, 0.02) == pytest.approx(0.012)  # late timer
+    assert realtime_tick_s(2.0, 1.0, 0.005, 0.02) == pytest.approx(0.02)     # stall: capped
+    assert realtime_tick_s(0.9, 1.0, 0.005, 0.02) == 0.0            # clock went backwards
+    # limit = nominal: a late tick is nominal, an early one (timer realigned) is shorter
+    assert realtime_tick_s(1.2, 1.0, 0.005, 0.005) == 0.005
+    assert realtime_tick_s(1.003, 1.0, 0.005, 0.005) == pytest.approx(0.003)
+    # 1000 Hz that only manages a tick every 3.5 ms still keeps pace with the clock
+    assert realtime_tick_s(1.0035, 1.0, 0.001, 0.005) == pytest.approx(0.0035)
+    # a limit below the nominal tick never shortens a nominal tick
+    assert realtime_tick_s(1.01, 1.0, 0.01, 0.005) == pytest.approx(0.01)
 
 
 def test_twist_mapping_speed_turning_and_limits():

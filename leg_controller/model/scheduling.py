@@ -30,21 +30,21 @@ from leg_controller.model.controller import LegSnapshot
 
 
 def realtime_tick_s(now_s: float, last_tick_s: Optional[float], nominal_s: float,
-                    max_catch_up: float) -> float:
+                    max_tick_s: float) -> float:
     """Return the length of a realtime tick: the time that really elapsed, limited.
 
-    A late timer callback moves the leg by the wall (or ROS) time that passed, up to
-    ``max_catch_up`` nominal ticks; a clock that went backwards gives 0; the first tick
-    (``last_tick_s`` None) is nominal. With ``max_catch_up = 1`` (the leg node's default) a
-    tick is never longer than nominal: after a stall the leg resumes where it stopped
-    instead of jumping ahead without having heard its neighbours in between. Measured on a
-    2-core VM where every process stalls for 20-150 ms about once a second: with up to 4
-    ticks of catch-up, 2 of 4 runs of 10 s had overlapping ipsilateral swings, with 1 none
-    of 12 (the walk then runs 5-10 % slower than the wall clock during such stalls).
+    A late timer callback moves the leg by the wall (or ROS) time that passed, but by at
+    most ``max(max_tick_s, nominal_s)``; a clock that went backwards gives 0; the first
+    tick (``last_tick_s`` None) is nominal. The limit bounds how far a leg moves between
+    two looks at its neighbours: after a stall it resumes where it stopped instead of
+    jumping ahead unheard. Measured on a 2-core VM whose processes all stall for 20-150 ms
+    about once a second, at 200 Hz: with ticks of up to 20 ms, 2 of 4 runs of 10 s had
+    overlapping ipsilateral swings; with up to 5 ms (the leg node's default), none of 12.
+    The walk then runs slower than the clock while a process cannot keep its rate.
     """
     if last_tick_s is None:
         return nominal_s
-    return min(max(now_s - last_tick_s, 0.0), max_catch_up * nominal_s)
+    return min(max(now_s - last_tick_s, 0.0), max(max_tick_s, nominal_s))
 
 
 class LockstepInbox:

@@ -66,7 +66,7 @@ from leg_controller.nodes.polling import PolledCallbackGroup, take_pending
 from leg_controller.qos import COMMAND_QOS, DIAGNOSTICS_QOS, INFLUENCE_QOS, LEG_STATE_QOS
 
 MODES = ('lockstep', 'realtime')
-READ_ONLY = ('leg', 'mode', 'rate_hz', 'max_catch_up_ticks', 'initial_position',
+READ_ONLY = ('leg', 'mode', 'rate_hz', 'max_tick_s', 'initial_position',
              'initial_phase', 'dt_s', 'update_order')
 
 
@@ -187,9 +187,9 @@ class LegControllerNode(Node):
         self._mode = str(mode)
         self._rate_hz = float(self._declare('rate_hz', 200.0, _descriptor(
             'realtime tick rate in Hz', 1.0, 5000.0)))
-        self._max_catch_up = float(self._declare('max_catch_up_ticks', 1.0, _descriptor(
-            'realtime: a tick after a stall integrates the time that passed, but at most this '
-            'many nominal ticks (1 = never catch up)', 1.0, 100.0)))
+        self._max_tick_s = float(self._declare('max_tick_s', 0.005, _descriptor(
+            'realtime: a late tick integrates the time that passed, but at most this long (s; '
+            'never less than 1 / rate_hz)', 0.0001, 1.0)))
         self._neighbour_timeout_s = float(self._declare('neighbour_timeout_s', 0.25, _descriptor(
             'realtime: a neighbour silent for longer is absent (s)', 0.001, 60.0)))
         i = LEGS.index(self._leg)
@@ -355,7 +355,7 @@ class LegControllerNode(Node):
                     f'{self._watch.timeout_s:.3f} s: treated as absent (neutral)')
         now = self._now_s()
         dt = realtime_tick_s(now, self._last_tick_s, 1.0 / self._rate_hz,
-                             self._max_catch_up)
+                             self._max_tick_s)
         self._last_tick_s = now
         result = self._controller.step(self._watch.states(now), dt_s=dt)
         self._publish(result.state, result)
