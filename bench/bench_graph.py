@@ -498,6 +498,7 @@ def measure_realtime(rate_hz: float, window_s: float, domain: int, work: Path,
     counts = {t['topic_metadata']['name']: int(t['message_count'])
               for t in info['topics_with_message_count']}
     msgs = read_leg_messages(sorted(bag_dir.glob('*.mcap'))[0], LEGS)
+    entry['ipsilateral_overlaps_after_3s'] = ipsilateral_overlaps(bag_dir, rate_hz)
     legs: Dict[str, Any] = {}
     totals = {'published': 0, 'recorded': 0, 'before_subscribed': 0, 'lost_in_gaps': 0,
               'lost_at_end': 0, 'monitor_received': 0}
@@ -589,6 +590,22 @@ def measure_realtime(rate_hz: float, window_s: float, domain: int, work: Path,
                                     'before the legs stopped, never delivered)',
         'loadavg_after': load_average()})
     return entry
+
+
+def ipsilateral_overlaps(bag_dir: Path, rate_hz: float) -> Dict[str, Any]:
+    """Return overlapping ipsilateral swings in the bag after its first 3 s (the test's rule).
+
+    The bag is read with the project's reader on a time grid of one nominal tick (each
+    leg's latest state at each grid time, by header stamp); an episode is 3 or more grid
+    ticks with both legs of an adjacent ipsilateral pair in swing.
+    """
+    from leg_controller.bag.reader import trajectory_from_bag
+    from leg_controller.model.metrics import IPSI_PAIRS, overlap_counts
+
+    traj = trajectory_from_bag(bag_dir, align='time', dt_s=1.0 / rate_hz)
+    counts = overlap_counts(traj, min_ticks=3, after_s=3.0, pairs=IPSI_PAIRS)
+    return {'total': sum(counts.values()), 'by_pair': counts,
+            'grid_ticks_after_3s': max(0, traj.ticks - int(round(3.0 * rate_hz)))}
 
 
 # -- 4. micro costs -------------------------------------------------------------------------
@@ -714,6 +731,11 @@ def targets(result: Dict[str, Any]) -> List[Dict[str, Any]]:
         out.append({'name': f'realtime {key}: messages lost by the recorder',
                     'target': f'== {LOST_TARGET}', 'value': lost,
                     'met': None if lost is None else lost == LOST_TARGET})
+        overlaps = entry.get('ipsilateral_overlaps_after_3s', {}).get('total')
+        if key == '200_hz':  # the rate of the issue's realtime test
+            out.append({'name': f'realtime {key}: ipsilateral overlaps after 3 s (with the '
+                                'recorder and monitor)', 'target': '== 0', 'value': overlaps,
+                        'met': None if overlaps is None else overlaps == 0})
     return out
 
 
@@ -749,7 +771,8 @@ def human_table(result: Dict[str, Any]) -> str:
                      f'{entry["recorder_cpu_percent_of_core"]}%  age p50 '
                      f'{entry["neighbour_age_p50_ms_median"]} ms p99 '
                      f'{entry["neighbour_age_p99_ms_max"]} ms  lost {entry["messages_lost"]}'
-                     f'/{entry["messages_published"]}')
+                     f'/{entry["messages_published"]}  ipsi overlaps '
+                     f'{entry.get("ipsilateral_overlaps_after_3s", {}).get("total")}')
     for t in result['targets']:
         verdict = 'not measured' if t['met'] is None else ('MET' if t['met'] else 'MISSED')
         lines.append(f'  target {t["name"]}: {t["target"]} -> {t["value"]} {verdict}')
