@@ -53,9 +53,12 @@ newest states itself (nodes/polling.py) instead of running first with the states
 wake-up, and a tick is never longer than 5 ms (``max_tick_s``), so that a leg does not jump
 ahead over a stall without hearing its neighbours. Measured with them: no overlap in 21 of
 24 runs of this test and in 16 of 16 runs of the walk alone; the worst runs had 2 (walk) and
-4 (after the restart); before them 0-3 in most runs. Uncoordinated legs make 27 per 7 s
-(reference simulator, all coupling off), so the bound still tells coordinated from
-uncoordinated walking by a factor of 7.
+4 (after the restart); before them 0-3 in most runs. The rest is the model's own answer to
+a stall, not a communication fault: in bench/bench_stall.py the reference model, with no
+delay at all, overlaps after one leg freezes for 100 ms in 1 of 24 draws, for 150 ms in 6
+and for 200 ms in 10 (and never after 50 ms or less); test/test_bench_stall.py keeps one such
+case. Uncoordinated legs make 27 per 7 s (reference simulator, all coupling off), so the
+bound still tells coordinated from uncoordinated walking by a factor of 7.
 """
 
 
