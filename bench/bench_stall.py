@@ -38,9 +38,10 @@ import numpy as np
 
 from leg_controller.model import LEGS, Params
 from leg_controller.model.controller import LegController
-from leg_controller.model.metrics import IPSI_PAIRS
+from leg_controller.model.metrics import IPSI_PAIRS, overlap_counts
 from leg_controller.model.params import DEFAULT_INITIAL_POSITIONS_MM
 from leg_controller.model.topology import neighbours
+from leg_controller.model.trajectory import Trajectory
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from benchio import emit  # noqa: E402,I100 - the bench directory is not a package
@@ -54,7 +55,7 @@ def overlaps_after_freeze(params: Params, leg: str, at_tick: int, frozen_ticks: 
     controllers = {g: LegController(g, params, DEFAULT_INITIAL_POSITIONS_MM[i])
                    for i, g in enumerate(LEGS)}
     total = at_tick + frozen_ticks + int(round(AFTER_FREEZE_S / params.dt_s))
-    phases = np.zeros((total - at_tick, len(LEGS)), dtype=np.int8)
+    rows = []
     for k in range(total):
         previous = {g: c.state for g, c in controllers.items()}
         for g, c in controllers.items():
@@ -62,14 +63,14 @@ def overlaps_after_freeze(params: Params, leg: str, at_tick: int, frozen_ticks: 
                 continue
             c.step({role: (previous[n] if n else None) for role, n in neighbours(g).items()})
         if k >= at_tick:
-            phases[k - at_tick] = [int(controllers[g].state.swing) for g in LEGS]
-    episodes = 0
-    for a, b in IPSI_PAIRS:
-        both = phases[:, LEGS.index(a)] & phases[:, LEGS.index(b)]
-        edges = np.diff(np.concatenate([[0], both, [0]]))
-        lengths = np.flatnonzero(edges == -1) - np.flatnonzero(edges == 1)
-        episodes += int(np.count_nonzero(lengths >= MIN_TICKS))
-    return episodes
+            rows.append([controllers[g].state for g in LEGS])
+    traj = Trajectory(
+        position=np.array([[s.position_mm for s in r] for r in rows]),
+        phase=np.array([[int(s.swing) for s in r] for r in rows], dtype=np.uint8),
+        pep_threshold=np.array([[s.pep_threshold_mm for s in r] for r in rows]),
+        aep_threshold=np.array([[s.aep_threshold_mm for s in r] for r in rows]),
+        dt=params.dt_s)
+    return sum(overlap_counts(traj, min_ticks=MIN_TICKS, pairs=IPSI_PAIRS).values())
 
 
 def run(freezes_ms: Sequence[float], runs: int, seed: int) -> Dict[str, Any]:

@@ -19,6 +19,7 @@ matched), waits until the recorder's own status on /diagnostics reports K, stops
 signal and checks the exit code, metadata.yaml and what ``rosbags`` reads back.
 """
 
+import contextlib
 import os
 from pathlib import Path
 import signal
@@ -67,16 +68,37 @@ def spin_until(executor, condition, what: str, proc: subprocess.Popen) -> None:
         executor.spin_once(timeout_sec=0.05)
 
 
-@pytest.mark.parametrize('stop_signal', [signal.SIGINT, signal.SIGTERM])
-def test_recorder_records_everything_and_closes_on_signal(tmp_path, stop_signal):
-    bag_dir = tmp_path / 'rec'
+@contextlib.contextmanager
+def recorder_and_publisher(bag_dir: Path, extra=()):
+    """Yield (recorder process, executor, publisher node); stop and clean up both after."""
     domain = domain_id()
-    proc = start_recorder(bag_dir, domain)
+    proc = start_recorder(bag_dir, domain, extra)
     context = rclpy.Context()
     rclpy.init(context=context, domain_id=domain)
     executor = SingleThreadedExecutor(context=context)
     node = rclpy.create_node('recorder_test_publisher', context=context)
     executor.add_node(node)
+    try:
+        yield proc, executor, node
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+        node.destroy_node()
+        executor.shutdown()
+        rclpy.try_shutdown(context=context)
+
+
+def bag_counts(bag_dir: Path):
+    """Return metadata.yaml's bag information and its message count per topic."""
+    info = yaml.safe_load((bag_dir / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
+    return info, {t['topic_metadata']['name']: t['message_count']
+                  for t in info['topics_with_message_count']}
+
+
+@pytest.mark.parametrize('stop_signal', [signal.SIGINT, signal.SIGTERM])
+def test_recorder_records_everything_and_closes_on_signal(tmp_path, stop_signal):
+    bag_dir = tmp_path / 'rec'
     reported = {}
 
     def on_status(msg: DiagnosticArray) -> None:
@@ -84,7 +106,7 @@ def test_recorder_records_everything_and_closes_on_signal(tmp_path, stop_signal)
             if status.name == 'recorder':
                 reported.update({kv.key: kv.value for kv in status.values})
 
-    try:
+    with recorder_and_publisher(bag_dir) as (proc, executor, node):
         node.create_subscription(DiagnosticArray, '/diagnostics', on_status, DIAGNOSTICS_QOS)
         state_pub = node.create_publisher(LegState, '/legs/L1/state', LEG_STATE_QOS)
         diag_pub = node.create_publisher(DiagnosticArray, '/diagnostics', DIAGNOSTICS_QOS)
@@ -112,16 +134,7 @@ def test_recorder_records_everything_and_closes_on_signal(tmp_path, stop_signal)
         assert reported['errors'] == '0'
         proc.send_signal(stop_signal)
         assert proc.wait(timeout=DEADLINE_S) == 0, proc.stdout.read().decode(errors='replace')
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-            proc.wait()
-        node.destroy_node()
-        executor.shutdown()
-        rclpy.try_shutdown(context=context)
-    info = yaml.safe_load((bag_dir / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
-    counts = {t['topic_metadata']['name']: t['message_count']
-              for t in info['topics_with_message_count']}
+    info, counts = bag_counts(bag_dir)
     assert counts['/legs/L1/state'] == K
     assert counts['/diagnostics'] == 1
     assert info['custom_data'] == {'mode': 'lockstep', 'dt_s': '0.005'}
@@ -147,14 +160,8 @@ def test_messages_received_but_not_yet_polled_are_recorded_at_the_stop(tmp_path)
     message (reliable QoS: it is in the recorder's queue), then stops it at once.
     """
     bag_dir = tmp_path / 'rec'
-    domain = domain_id()
-    proc = start_recorder(bag_dir, domain, ['-p', 'poll_period_s:=30.0'])
-    context = rclpy.Context()
-    rclpy.init(context=context, domain_id=domain)
-    executor = SingleThreadedExecutor(context=context)
-    node = rclpy.create_node('recorder_test_publisher', context=context)
-    executor.add_node(node)
-    try:
+    with recorder_and_publisher(bag_dir, ['-p', 'poll_period_s:=30.0']) as (
+            proc, executor, node):
         state_pub = node.create_publisher(LegState, '/legs/L2/state', LEG_STATE_QOS)
         spin_until(executor, lambda: state_pub.get_subscription_count() > 0,
                    'the recorder to subscribe', proc)
@@ -163,17 +170,7 @@ def test_messages_received_but_not_yet_polled_are_recorded_at_the_stop(tmp_path)
         assert state_pub.wait_for_all_acked(rclpy.duration.Duration(seconds=DEADLINE_S))
         proc.send_signal(signal.SIGINT)
         assert proc.wait(timeout=DEADLINE_S) == 0, proc.stdout.read().decode(errors='replace')
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-            proc.wait()
-        node.destroy_node()
-        executor.shutdown()
-        rclpy.try_shutdown(context=context)
-    info = yaml.safe_load((bag_dir / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
-    counts = {t['topic_metadata']['name']: t['message_count']
-              for t in info['topics_with_message_count']}
-    assert counts['/legs/L2/state'] == K
+    assert bag_counts(bag_dir)[1]['/legs/L2/state'] == K
 
 
 def test_recorder_exits_with_a_message_for_a_used_output(tmp_path):
