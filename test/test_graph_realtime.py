@@ -204,8 +204,8 @@ def test_realtime_walk_kill_and_rejoin(graph):
     procs['L2'] = start_leg('L2')
     assert spin_until(ex, lambda: len(col.states['L2']) > n_before, 60.0)
     t_back = col.states['L2'][n_before][0]
-    # Rejoined = every neighbour reports L2 present again (discovering the new process
-    # takes 0 to ~2.5 s on localhost) and keeps doing so.
+    # Rejoined = every neighbour reports L2 present again and L2 reports them all present
+    # (discovering the new process takes 0 to ~2.5 s on localhost), and it stays so.
     rejoined: Dict[str, float] = {}
 
     def all_rejoined() -> bool:
@@ -215,6 +215,13 @@ def test_realtime_walk_kill_and_rejoin(graph):
             if first is None:
                 return False
             rejoined[leg] = first
+        # ... and L2 hears all of them (discovery is not symmetric: a neighbour may hear
+        # the new process seconds before the new process hears it)
+        hears = next((t for (t, f) in col.presence['L2'] if t > t_back and all(f.values())
+                      and len(f) == 3), None)
+        if hears is None:
+            return False
+        rejoined['L2 hears them'] = hears
         return True
 
     assert spin_until(ex, all_rejoined, 15.0), f'L2 not seen again by all: {rejoined}'
