@@ -20,6 +20,9 @@ No rclpy here, so the rules a leg node follows are unit-tested without a ROS gra
   the states of tick k-1 of all its neighbours; states arrive in any order and early.
 - :class:`NeighbourWatch`: in ``realtime`` mode a neighbour not heard from for
   ``timeout_s`` is absent (its influences neutral) until it is heard from again.
+- :func:`realtime_steps` and :class:`TickClock`: in ``realtime`` mode, how many ticks a
+  leg computes at a timer callback (due by the clock, but never more than a few ahead of a
+  present neighbour; a leg far behind joins its neighbours' tick numbering).
 """
 
 from collections import deque

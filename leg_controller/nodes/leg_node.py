@@ -25,9 +25,12 @@ Modes (parameter ``mode``):
 - ``lockstep``: no clock. Tick k is computed as soon as the neighbours' states of tick k-1
   are in; a graph of six lockstep nodes equals :func:`leg_controller.model.simulate`
   (``synchronous`` order) bit for bit. Header stamps are simulated time ``tick * dt_s``.
-- ``realtime``: a timer at ``rate_hz`` on the node's clock (``use_sim_time`` works), each
-  tick with the latest neighbour states; ``dt_s`` is ``1 / rate_hz``. A neighbour not heard
-  from for ``neighbour_timeout_s`` is absent (neutral) and reported on ``/diagnostics``.
+- ``realtime``: a timer at ``rate_hz`` on the node's clock (``use_sim_time`` works); each
+  tick (``dt_s = 1 / rate_hz``) uses the latest neighbour states, taken at the tick. A leg
+  computes the ticks due by the clock but stays at most ``max_lead_ticks`` ahead of every
+  present neighbour (:func:`leg_controller.model.scheduling.realtime_steps`). A neighbour
+  not heard from for ``neighbour_timeout_s`` is absent (neutral) and reported on
+  ``/diagnostics``.
 
 Walking speed: ``geometry_msgs/Twist`` on ``/cmd_vel`` (see
 :mod:`leg_controller.model.command` for the mapping and limits).
@@ -69,8 +72,7 @@ from leg_controller.qos import COMMAND_QOS, DIAGNOSTICS_QOS, INFLUENCE_QOS, LEG_
 
 MODES = ('lockstep', 'realtime')
 READ_ONLY = ('leg', 'mode', 'rate_hz', 'max_lead_ticks', 'max_steps_per_tick',
-             'initial_position',
-             'initial_phase', 'dt_s', 'update_order')
+             'join_after_s', 'initial_position', 'initial_phase', 'dt_s', 'update_order')
 
 
 def state_topic(leg: str) -> str:
@@ -146,9 +148,9 @@ class LegControllerNode(Node):
         self._cmd_sub = self.create_subscription(Twist, '/cmd_vel', self._on_cmd_vel,
                                                  COMMAND_QOS)
         self._inbox = LockstepInbox(self._roles)
-        # realtime pacing: a neighbour more than the timeout's worth of ticks behind is
-        # joining (not waited for); at most that many ticks are caught up after a pause
-        self._join_after = max(1, int(math.ceil(self._neighbour_timeout_s * self._rate_hz)))
+        # realtime pacing: a neighbour more than join_after_s of ticks behind is joining (not
+        # waited for); at most that many ticks are caught up after a pause
+        self._join_after = max(1, int(math.ceil(self._join_after_s * self._rate_hz)))
         self._tick_clock = TickClock(1.0 / self._rate_hz, self._join_after)
         self._heartbeat_s = self._neighbour_timeout_s / 5.0
         self._watch = NeighbourWatch(self._roles, self._neighbour_timeout_s)
@@ -201,9 +203,14 @@ class LegControllerNode(Node):
         self._max_lead = int(self._declare('max_lead_ticks', 2, _descriptor(
             'realtime: never more than this many ticks ahead of a present neighbour (waits '
             'for slower ones)', 1, 100000, integer=True)))
-        self._max_steps = int(self._declare('max_steps_per_tick', 4, _descriptor(
-            'realtime: most ticks computed in one timer callback when behind the clock', 1,
-            1000, integer=True)))
+        self._max_steps = int(self._declare('max_steps_per_tick', 100, _descriptor(
+            'realtime: most ticks computed in one timer callback when behind the clock (a '
+            'leg that was stalled or absent catches up with its neighbours)', 1, 100000,
+            integer=True)))
+        self._join_after_s = float(self._declare('join_after_s', 2.0, _descriptor(
+            'realtime: a neighbour more than this much model time behind is joining (not '
+            'waited for); a leg this far behind all its neighbours jumps to their tick (s)',
+            0.01, 3600.0)))
         self._neighbour_timeout_s = float(self._declare('neighbour_timeout_s', 0.25, _descriptor(
             'realtime: a neighbour silent for longer is absent (s)', 0.001, 60.0)))
         i = LEGS.index(self._leg)
