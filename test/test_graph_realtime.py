@@ -23,6 +23,7 @@ neighbour's absence or return there at once), so that it adds as little load as 
 to a 2-core machine.
 """
 
+import os
 import signal
 import subprocess
 import sys
@@ -57,11 +58,23 @@ per 7 s in the reference simulator).
 """
 
 
+TRANSPORT_ENV = {'FASTDDS_BUILTIN_TRANSPORTS': 'UDPv4'}
+"""The graph of this test talks over UDP on localhost, not Fast DDS's shared memory.
+
+This test SIGKILLs a leg. With the shared-memory transport, in about 1 of 15 such kills
+(measured on this project's 2-core VM, on the code before and after the realtime pacing
+alike) a neighbour process stalled for ~1 s right at the kill and the death was reported
+late; with UDPv4 none of 12. A process killed while it holds shared-memory state of its
+peers can hold them up; UDP shares nothing between processes. README "Known limits".
+"""
+
+
 def start_leg(leg: str) -> subprocess.Popen:
     return subprocess.Popen(
         [sys.executable, '-m', 'leg_controller.nodes.leg_node', '--ros-args',
          '-p', f'leg:={leg}', '-p', 'mode:=realtime', '-p', f'rate_hz:={RATE_HZ}',
          '-p', f'neighbour_timeout_s:={TIMEOUT_S}'],
+        env=dict(os.environ, **TRANSPORT_ENV),
         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
 
 
@@ -131,7 +144,9 @@ def overlaps(phases: np.ndarray, a: str, b: str, min_samples: int = 3) -> int:
 
 
 @pytest.fixture
-def graph():
+def graph(monkeypatch):
+    for key, value in TRANSPORT_ENV.items():  # the observer's participant too
+        monkeypatch.setenv(key, value)
     ctx = rclpy.context.Context()
     rclpy.init(context=ctx)
     node = rclpy.create_node('realtime_test_observer', context=ctx)
