@@ -20,110 +20,32 @@ No rclpy here, so the rules a leg node follows are unit-tested without a ROS gra
   the states of tick k-1 of all its neighbours; states arrive in any order and early.
 - :class:`NeighbourWatch`: in ``realtime`` mode a neighbour not heard from for
   ``timeout_s`` is absent (its influences neutral) until it is heard from again.
-- :func:`realtime_steps` and :class:`TickClock`: in ``realtime`` mode, how many ticks a
-  leg computes at a timer callback (due by the clock, but never more than a few ahead of a
-  present neighbour; a leg far behind joins its neighbours' tick numbering).
 """
 
 from collections import deque
 from dataclasses import dataclass
-from typing import Deque, Dict, List, Mapping, Optional, Sequence, Tuple
+from typing import Deque, Dict, List, Mapping, Optional, Tuple
 
 from leg_controller.model.controller import LegSnapshot
 
 
-class TickClock:
-    """Which tick the clock says a realtime leg should have reached.
+def realtime_tick_s(now_s: float, last_tick_s: Optional[float], nominal_s: float,
+                    max_tick_s: float) -> float:
+    """Return the length of a realtime tick: the time that really elapsed, limited.
 
-    Counts nominal ticks of ``dt_s`` from a start (tick, time). A leg that fell behind
-    (it waited for a neighbour, or its process stalled) may owe at most ``max_debt`` ticks:
-    beyond that the clock's count is moved forward, so that after a long pause the graph
-    does not race to catch up with all of it. A clock that goes backwards owes nothing.
+    A late timer callback moves the leg by the wall (or ROS) time that passed, but by at
+    most ``max(max_tick_s, nominal_s)``; a clock that went backwards gives 0; the first
+    tick (``last_tick_s`` None) is nominal. The limit bounds how far a leg moves between
+    two looks at its neighbours: after a stall it resumes where it stopped instead of
+    jumping ahead unheard. Measured on a 2-core VM whose processes all stall for 20-150 ms
+    about once a second, at 200 Hz: with ticks of up to 20 ms, 2 of 4 runs of 10 s had
+    overlapping ipsilateral swings; with up to 5 ms (the leg node's default), none of 16
+    (and 3 of 24 runs of test/test_graph_realtime.py). The walk then runs slower than the
+    clock while a process cannot keep its rate.
     """
-
-    def __init__(self, dt_s: float, max_debt: int) -> None:
-        if not dt_s > 0.0:
-            raise ValueError(f'dt_s = {dt_s!r} must be > 0')
-        if max_debt < 1:
-            raise ValueError(f'max_debt = {max_debt} must be at least 1')
-        self._dt = float(dt_s)
-        self._max_debt = int(max_debt)
-        self._tick0: Optional[int] = None
-        self._t0 = 0.0
-
-    def start(self, tick: int, now_s: float) -> None:
-        """Count from ``tick`` at ``now_s`` (at the first tick, and when a leg joins)."""
-        self._tick0, self._t0 = int(tick), float(now_s)
-
-    def due(self, own_tick: int, now_s: float) -> int:
-        """Return how many ticks ``own_tick`` is behind the clock at ``now_s`` (>= 0)."""
-        tick0 = self._tick0
-        if tick0 is None:
-            tick0, self._t0 = int(own_tick), float(now_s)
-        behind = tick0 + int((now_s - self._t0) / self._dt + 1e-9) - own_tick
-        if behind > self._max_debt:
-            tick0 -= behind - self._max_debt
-            behind = self._max_debt
-        self._tick0 = tick0
-        return max(0, behind)
-
-
-@dataclass(frozen=True)
-class Pacing:
-    """What a realtime leg does at one timer callback (:func:`realtime_steps`).
-
-    Attributes:
-        join_tick: the tick to move the counter to first (a leg far behind all its present
-            neighbours joins their numbering), or ``None``.
-        steps: how many model ticks to compute now (0 = wait).
-        waiting_for: indices (into the ``neighbour_ticks`` given) of the neighbours that
-            hold this leg back.
-
-    """
-
-    join_tick: Optional[int]
-    steps: int
-    waiting_for: Tuple[int, ...]
-
-
-def realtime_steps(own_tick: int, due_ticks: int, neighbour_ticks: Sequence[int], *,
-                   max_lead: int, max_steps: int, join_after: int) -> Pacing:
-    """Return how a realtime leg paces itself against the clock and its neighbours.
-
-    Realtime ticks are all one nominal ``dt`` long, so a tick number is a model time that
-    every leg shares. A leg computes the ticks the clock says are due (``due_ticks``, at
-    most ``max_steps`` per callback), but never gets more than ``max_lead`` ticks ahead of
-    a present neighbour (the latest tick heard from it): it waits for a neighbour that is
-    slower or stalled, and the neighbour, when it goes on, catches up. So a stall of one
-    process shifts no leg against its neighbours by more than ``max_lead`` ticks; the
-    graph as a whole goes at the pace of its slowest leg (``bench/bench_stall.py``: the
-    model itself overlaps after a 100-200 ms shift of one leg, never after 50 ms or less).
-
-    A neighbour more than ``join_after`` ticks behind is not waited for (it is joining: a
-    restarted leg begins at tick 0); a leg more than ``join_after`` behind every present
-    neighbour joins them at the slowest one's tick. ``neighbour_ticks`` are those of the
-    present neighbours only (absent ones, silent for longer than the timeout, never hold
-    a leg back).
-    """
-    for name, value in (('max_lead', max_lead), ('max_steps', max_steps),
-                        ('join_after', join_after)):
-        if value < 1:
-            raise ValueError(f'{name} = {value} must be at least 1')
-    join: Optional[int] = None
-    if neighbour_ticks and min(neighbour_ticks) > own_tick + join_after:
-        join = min(neighbour_ticks)
-        own_tick = join
-        due_ticks = min(due_ticks, 1)
-    allowed = max_steps
-    waiting: List[int] = []
-    for i, tick in enumerate(neighbour_ticks):
-        if own_tick - tick > join_after:
-            continue  # joining: not waited for
-        room = tick + max_lead - own_tick
-        if room < 1:
-            waiting.append(i)
-        allowed = min(allowed, room)
-    return Pacing(join, max(0, min(due_ticks, allowed)), tuple(waiting))
+    if last_tick_s is None:
+        return nominal_s
+    return min(max(now_s - last_tick_s, 0.0), max(max_tick_s, nominal_s))
 
 
 class LockstepInbox:
