@@ -53,3 +53,14 @@ def repo_root() -> pathlib.Path:
 def venv_python() -> str:
     """Return the interpreter running the tests (the venv's python under `make test`)."""
     return sys.executable
+
+
+@pytest.fixture
+def context():
+    """Yield an initialised rclpy Context of its own (in-process node tests), then shut it."""
+    import rclpy  # here, not at the top: the environment above must be set first
+
+    ctx = rclpy.context.Context()
+    rclpy.init(context=ctx)
+    yield ctx
+    rclpy.try_shutdown(context=ctx)

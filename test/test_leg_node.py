@@ -28,14 +28,6 @@ from leg_controller.model import ParameterError
 from leg_controller.nodes.leg_node import leg_from_arguments, LegControllerNode
 
 
-@pytest.fixture
-def context():
-    ctx = rclpy.context.Context()
-    rclpy.init(context=ctx)
-    yield ctx
-    rclpy.try_shutdown(context=ctx)
-
-
 def make_node(context, leg='L2', **overrides):
     params = [Parameter(k, value=v) for k, v in overrides.items()]
     return LegControllerNode(leg, parameter_overrides=params, context=context)
@@ -189,3 +181,10 @@ def test_realtime_ticks_follow_the_ros_clock_with_use_sim_time(context):
         ex.shutdown()
         node.destroy_node()
         peer.destroy_node()
+
+
+def test_stamp_conversions_round_trip():
+    from leg_controller.nodes.conversions import stamp_from_ns, stamp_to_s
+    t = stamp_from_ns(12_345_678_901)
+    assert (t.sec, t.nanosec) == (12, 345_678_901)
+    assert stamp_to_s(t) == pytest.approx(12.345678901, abs=1e-9)

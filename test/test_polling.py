@@ -34,14 +34,6 @@ from leg_controller.nodes.polling import PolledCallbackGroup, take_pending
 from leg_controller.qos import INFLUENCE_QOS, LEG_STATE_QOS
 
 
-@pytest.fixture
-def context():
-    ctx = rclpy.context.Context()
-    rclpy.init(context=ctx)
-    yield ctx
-    rclpy.try_shutdown(context=ctx)
-
-
 def spin_until(ex, condition, timeout_s=10.0):
     end = time.monotonic() + timeout_s
     while time.monotonic() < end and not condition():

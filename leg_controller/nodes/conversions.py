@@ -29,6 +29,11 @@ def stamp_from_ns(ns: int) -> Time:
     return Time(sec=int(ns // 1_000_000_000), nanosec=int(ns % 1_000_000_000))
 
 
+def stamp_to_s(stamp: Time) -> float:
+    """Return a ``builtin_interfaces/Time`` in s."""
+    return stamp.sec + stamp.nanosec * 1e-9
+
+
 def snapshot_to_msg(s: LegSnapshot, stamp: Time) -> LegState:
     """Return the ``LegState`` message of a leg's state."""
     msg = LegState()

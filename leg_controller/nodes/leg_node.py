@@ -61,7 +61,7 @@ from leg_controller.model.params import (
 from leg_controller.model.scheduling import LockstepInbox, NeighbourWatch, realtime_tick_s
 from leg_controller.model.topology import LEGS, neighbours
 from leg_controller.nodes.conversions import (
-    influence_to_msg, msg_to_snapshot, snapshot_to_msg, stamp_from_ns)
+    influence_to_msg, msg_to_snapshot, snapshot_to_msg, stamp_from_ns, stamp_to_s)
 from leg_controller.nodes.polling import PolledCallbackGroup, take_pending
 from leg_controller.qos import COMMAND_QOS, DIAGNOSTICS_QOS, INFLUENCE_QOS, LEG_STATE_QOS
 
@@ -292,8 +292,7 @@ class LegControllerNode(Node):
                                       throttle_duration_sec=5.0)
             return
         if self._mode == 'realtime':
-            stamp = msg.header.stamp
-            self._watch.heard(role, snap, self._now_s(), stamp.sec + stamp.nanosec * 1e-9)
+            self._watch.heard(role, snap, self._now_s(), stamp_to_s(msg.header.stamp))
             return
         try:
             self._inbox.offer(role, snap, self._controller.state.tick)
