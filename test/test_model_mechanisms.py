@@ -115,12 +115,45 @@ def test_effective_pep_sum_and_clamp():
 
 
 def test_transition_rules():
+    # transition(swing, x, r, PEP', AEP', min_stroke, pep_limit); MODEL.md step 2.
     t = mech.transition
-    assert bool(t(False, -10.5, -10.0, 10.0, -18.0))       # behind PEP': lift off
-    assert not bool(t(False, -10.0, -10.0, 10.0, -18.0))   # strictly behind only
-    assert bool(t(False, -18.0, -30.0, 10.0, -18.0))       # mechanical limit forces swing
-    assert bool(t(True, 10.0, -10.0, 10.0, -18.0))         # not yet past AEP': keep swinging
-    assert not bool(t(True, 10.2, -10.0, 10.0, -18.0))     # past AEP': touch down
+    assert bool(t(False, -10.5, 20.0, -10.0, 10.0, 5.0, -18.0))      # behind PEP': lift off
+    assert not bool(t(False, -10.0, 20.0, -10.0, 10.0, 5.0, -18.0))  # strictly behind only
+    assert bool(t(False, -18.0, 0.0, -30.0, 10.0, 5.0, -18.0))   # mechanical limit, any r
+    assert bool(t(True, 10.0, 0.0, -10.0, 10.0, 5.0, -18.0))     # not yet past AEP': swing
+    assert not bool(t(True, 10.2, 0.0, -10.0, 10.0, 5.0, -18.0))  # past AEP': touch down
+    # behind PEP' but not yet min_stroke retracted since touch-down: keep standing
+    assert not bool(t(False, 0.0, 4.999, 5.0, 10.0, 5.0, -18.0))
+    assert bool(t(False, 0.0, 5.0, 5.0 + 1e-9, 10.0, 5.0, -18.0))  # r >= min_stroke: lift
+    # arrays, bool and uint8 phases alike
+    got = t(np.array([0, 0, 1], dtype=np.uint8), np.array([0.0, 0.0, 0.0]),
+            np.array([1.0, 6.0, 0.0]), 4.0, 10.0, 5.0, -18.0)
+    assert got.tolist() == [0, 1, 1]
+
+
+def test_touchdown_below_cap_does_not_lift_before_min_stroke():
+    """A leg that targeting lands below ``aep - min_stroke`` retracts min_stroke first.
+
+    Reproduces the flaw of the first specification (MODEL.md step 2): with the AEP target at
+    2 mm (below the cap 10 - 5 = 5 mm) and an excited PEP' at the cap, the old rule
+    ``x < PEP'`` lifted the leg on the first stance tick. Now it stands until it has
+    retracted ``min_stroke_mm`` (5 mm at vr dt = 0.25 mm: 20 ticks).
+    """
+    p = Params()
+    vr_step = 0.25
+    x, r, swing = 2.2, 0.0, False   # just touched down past an AEP' of 2 mm
+    pep_eff = p.pep_cap_mm         # fully excited: PEP' at the cap, 5 mm
+    assert x < pep_eff             # the old rule would lift off at once
+    ticks = 0
+    while not swing:
+        swing = bool(mech.transition(False, x, r, pep_eff, 2.0, p.min_stroke_mm,
+                                     p.pep_limit_mm))
+        if not swing:
+            x, r = (float(v) for v in mech.move(False, x, r, vr_step, 1.0))
+            ticks += 1
+    assert r >= p.min_stroke_mm
+    assert ticks == 20
+    assert x == pytest.approx(2.2 - 20 * vr_step)
 
 
 def test_move_and_retracted_distance():

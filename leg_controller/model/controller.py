@@ -198,8 +198,9 @@ class LegController:
                          self._senders('caudal', snaps['caudal']),
                          self._senders('contra', snaps['contra']))
         s = self._state
-        swing = bool(mech.transition(s.swing, s.position_mm, inf.pep_threshold_mm,
-                                     inf.aep_threshold_mm, p.pep_limit_mm))
+        swing = bool(mech.transition(s.swing, s.position_mm, s.retracted_mm,
+                                     inf.pep_threshold_mm, inf.aep_threshold_mm,
+                                     p.min_stroke_mm, p.pep_limit_mm))
         dt = p.dt_s if dt_s is None else float(dt_s)
         x, r = mech.move(swing, s.position_mm, s.retracted_mm,
                          s.retraction_velocity_mm_s * dt,

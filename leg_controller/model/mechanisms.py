@@ -238,19 +238,25 @@ def effective_pep(pep_mm: float, m1_caudal: ArrayLike, m2_caudal: ArrayLike,
     return total, np.minimum(total, cap_mm, out=out)
 
 
-def transition(swing: BoolLike, position_mm: ArrayLike, pep_eff_mm: ArrayLike,
-               aep_eff_mm: ArrayLike, pep_limit_mm: float, *, out: Any = None) -> Any:
+def transition(swing: BoolLike, position_mm: ArrayLike, retracted_mm: ArrayLike,
+               pep_eff_mm: ArrayLike, aep_eff_mm: ArrayLike, min_stroke_mm: float,
+               pep_limit_mm: float, *, out: Any = None) -> Any:
     """Return the new phase (True = swing) after the threshold comparison of Box 2.
 
-    In stance: lift off when ``x < PEP'`` or ``x <= pep_limit`` (posterior mechanical
-    limit). In swing: touch down when ``x > AEP'``. ``swing`` may be bool or 0/1 integers;
-    ``out``: optional result array (bool or ``uint8``).
+    In stance: lift off when ``x < PEP'`` and the leg has retracted at least
+    ``min_stroke_mm`` since its last touch-down (``r >= min_stroke_mm``), or when
+    ``x <= pep_limit`` (posterior mechanical limit, whatever ``r``). The stroke condition
+    keeps the cap ``PEP' <= aep_mm - min_stroke_mm`` meaningful when targeting has put the
+    touch-down point below the cap (MODEL.md, step 2). In swing: touch down when
+    ``x > AEP'``. ``swing`` may be bool or 0/1 integers; ``out``: optional result array
+    (bool or ``uint8``).
 
-    Computed as ``x < max(PEP', next float above pep_limit)`` (for floats, ``x <= a`` is
-    ``x < nextafter(a, inf)`` and ``x < a or x < b`` is ``x < max(a, b)``) and
-    ``(lift | swing) ^ (swing & land)`` (``lift`` in stance, ``not land`` in swing).
+    Computed as ``(x < PEP' & r >= min_stroke) | x < nextafter(pep_limit, inf)`` (for
+    floats, ``x <= a`` is ``x < nextafter(a, inf)``) and ``(lift | swing) ^ (swing & land)``
+    (``lift`` in stance, ``not land`` in swing).
     """
-    lift = position_mm < np.maximum(pep_eff_mm, math.nextafter(pep_limit_mm, math.inf))
+    lift = ((position_mm < pep_eff_mm) & (retracted_mm >= min_stroke_mm)) | (
+        position_mm < math.nextafter(pep_limit_mm, math.inf))
     land = position_mm > aep_eff_mm
     swing = np.asarray(swing)
     return np.bitwise_xor(lift | swing, swing & land, out=out)

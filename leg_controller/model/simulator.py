@@ -165,14 +165,16 @@ def simulate(params: Params, *, steps: int,
         take(swing, index, axis=0, out=g_s, mode='clip')
 
     pep_limit = params.pep_limit_mm
+    min_stroke = params.min_stroke_mm
     if params.update_order != 'sequential':
         for k in range(1, t):
             x = pos[k - 1]
             gather(x, phase[k - 1], r)
             inf = coordinate(params, receiver, rostral, caudal, contra,
                              out_pep=pep_th[k], out_aep=aep_th[k])
-            swing = mech.transition(phase[k - 1], x, inf.pep_threshold_mm,
-                                    inf.aep_threshold_mm, pep_limit, out=phase[k])
+            swing = mech.transition(phase[k - 1], x, r, inf.pep_threshold_mm,
+                                    inf.aep_threshold_mm, min_stroke, pep_limit,
+                                    out=phase[k])
             mech.move(swing, x, r, vr_step, vp_step, out=(pos[k], r))
     else:
         x = pos[0].copy()
@@ -181,8 +183,8 @@ def simulate(params: Params, *, steps: int,
             for i in range(NUM_LEGS):
                 gather(x, swing, r)
                 inf = coordinate(params, receiver, rostral, caudal, contra)
-                s_i = mech.transition(swing[i], x[i], inf.pep_threshold_mm[i],
-                                      inf.aep_threshold_mm[i], pep_limit)
+                s_i = mech.transition(swing[i], x[i], r[i], inf.pep_threshold_mm[i],
+                                      inf.aep_threshold_mm[i], min_stroke, pep_limit)
                 x_i, r_i = mech.move(s_i, x[i], r[i], vr_step[i], vp_step)
                 swing[i] = s_i
                 x[i] = x_i
