@@ -1,0 +1,115 @@
+# Copyright 2026 The leg_controller Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""``hexapod stats FILE [--json]``: gait statistics of a footfall CSV, statistics YAML or bag."""
+
+import argparse
+import json
+import math
+from pathlib import Path
+from typing import Any, List, Optional, Tuple, Union
+
+from leg_controller.analysis import cliutil
+
+
+def register(subparsers: Any) -> None:
+    """Add the ``stats`` subcommand."""
+    parser = subparsers.add_parser(
+        'stats', help='gait statistics of a footfall table, a statistics YAML or a bag',
+        description='Per-leg period, swing, stance and duty; ipsilateral and contralateral '
+                    'lift-off phases (circular mean and SD); ipsilateral lag against period; '
+                    'fraction of time with 0..6 legs in swing. FILE is a footfall .csv '
+                    '(columns leg, lift_off_s, touch_down_s; optional trial, '
+                    'next_lift_off_s, stair_height_mm), a statistics .yaml, or a bag.')
+    parser.add_argument('file', metavar='FILE', help='footfall .csv, statistics .yaml or bag')
+    parser.add_argument('--trials', default=None, metavar='SEL',
+                        help='CSV only: "flat" (stair_height_mm == 0), "stairs", or trial '
+                             'name globs separated by commas (default: all trials)')
+    parser.add_argument('--after', type=float, default=0.0, metavar='S',
+                        help='ignore events before S seconds (default 0)')
+    parser.add_argument('--resolution', type=float, default=0.005, metavar='S',
+                        help='CSV time resolution in s (default 0.005)')
+    parser.add_argument('--json', action='store_true',
+                        help='print the statistics as JSON instead of a table')
+    parser.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run ``hexapod stats``."""
+    return cliutil.run_reporting_errors('stats', lambda: _stats(args))
+
+
+def _fmt(x: Any) -> str:
+    if isinstance(x, float) and not math.isfinite(x):
+        return '-'
+    return f'{x:.3f}' if isinstance(x, float) else str(x)
+
+
+def format_target(values: Any) -> List[str]:
+    """Return one line per statistic of a target ``{key: (mean, sd)}``."""
+    lines = []
+    for key, (mean, sd) in values.items():
+        if isinstance(mean, list):
+            lines.append(f'  {key:16s} ' + ' '.join(f'{m:.3f}' for m in mean))
+        else:
+            lines.append(f'  {key:16s} {mean:8.3f}  sd {sd:.3f}')
+    return lines
+
+
+def _stats(args: argparse.Namespace) -> int:
+    stats, target, recs = load_statistics_source(
+        args.file, trials=args.trials, after_s=float(args.after),
+        resolution_s=float(args.resolution))
+    if args.json:
+        doc = stats.to_dict() if stats is not None else {}
+        doc['target'] = {k: {'mean': m, 'sd': s} for k, (m, s) in target.values.items()}
+        doc['source'] = str(args.file)
+        print(json.dumps(doc, indent=1, allow_nan=False))
+        return 0
+    print(f'{args.file}' + (f': {len(recs)} recording(s)' if recs else ' (statistics YAML)'))
+    if stats is not None:
+        print('  leg   steps  period_s  swing_s  stance_s  duty')
+        for leg, e in stats.per_leg.items():
+            print(f'  {leg:4s} {int(e["steps"]):6d}  {_fmt(e["period_s"]):>8s} '
+                  f'{_fmt(e["swing_s"]):>8s} {_fmt(e["stance_s"]):>9s} {_fmt(e["duty"]):>5s}')
+        print('  pair    phase   sd     n')
+        for key, e in stats.per_pair.items():
+            print(f'  {key:6s} {_fmt(e["mean"]):>6s} {_fmt(e["sd"]):>6s} {int(e["n"]):4d}')
+        print(f'  legs in swing 0..6 over {stats.legs_in_swing_ticks} ticks: '
+              + ' '.join(_fmt(v) for v in stats.legs_in_swing))
+    print(' statistics (mean, sd):')
+    for line in format_target(target.values):
+        print(line)
+    return 0
+
+
+def load_statistics_source(path: Union[str, Path], *, trials: Optional[str] = None,
+                           after_s: float = 0.0, resolution_s: float = 0.005,
+                           ) -> Tuple[Any, Any, List[Any]]:
+    """Return (statistics or None, target, footfalls) of a CSV, statistics YAML or bag."""
+    from leg_controller.model import gaitstats
+    p = Path(path)
+    suffix = p.suffix.lower()
+    if suffix in ('.yaml', '.yml'):
+        if not p.is_file():
+            raise gaitstats.FootfallError(f'statistics file {str(p)!r} does not exist')
+        return None, gaitstats.read_target_yaml(p), []
+    if suffix == '.csv':
+        recs = gaitstats.read_footfall_csv(p, trials, resolution_s)
+    else:
+        from leg_controller.analysis.summary import load_bag
+        traj, _ = load_bag(p)
+        recs = gaitstats.footfalls_from_trajectory(traj, str(p))
+    stats = gaitstats.gait_statistics(recs, after_s)
+    return stats, gaitstats.target_from_statistics(stats, str(p)), recs
