@@ -22,6 +22,11 @@ of leg ``i``'s neighbour in that role (N runs). Same function, same operation or
 bit-identical results. Shortcuts taken here are exact: a role that is always present
 (``present is True``) is not multiplied by its mask, and mechanism 1c is not evaluated
 while ``m1_contra_shift_mm`` is 0 (its shift is then ``-0.0``, the additive identity).
+
+``params`` may also be the simulator's per-run parameter view, whose numbers are arrays of
+shape (N,) (one value per run, broadcasting against the (6, N) states) and whose switches
+(``targeting``) are shared by all runs: elementwise IEEE operations on an array of values
+give, in each run, exactly what the same operations on that run's scalars give.
 """
 
 from dataclasses import dataclass
@@ -115,6 +120,14 @@ def _heard(value: Any, present: Any) -> Any:
     return value if present is True else value * present
 
 
+def _is_off(shift: Any) -> bool:
+    """Return True when a shift is +0.0 (for per-run arrays: in every run)."""
+    if isinstance(shift, float):
+        return shift == 0.0 and math.copysign(1.0, shift) > 0.0
+    s = np.asarray(shift)
+    return bool(np.all(s == 0.0) and not np.any(np.signbit(s)))
+
+
 def coordinate(params: Params, receiver: Receiver, rostral: Senders, caudal: Senders,
                contra: Senders, *, out_pep: Any = None, out_aep: Any = None) -> Influences:
     """Return the receiver's mechanism shifts and effective thresholds for this tick.
@@ -156,7 +169,7 @@ def coordinate(params: Params, receiver: Receiver, rostral: Senders, caudal: Sen
     u_po = (mech.contra_po_position(contra.speed_ratio, p.contra_po_floor)
             if contra.po_u is None else contra.po_u)
     shift = p.m1_contra_shift_mm
-    if shift == 0.0 and math.copysign(1.0, shift) > 0.0:
+    if _is_off(shift):
         # off: swing * -0.0 is -0.0 whatever the sender does, heard or not
         m1_x = mech.NO_SHIFT
     else:

@@ -145,18 +145,84 @@ def footfalls_from_trajectory(traj: Trajectory, label: str = '') -> List[Footfal
     """Return the footfalls of each run of a trajectory (one element when unbatched).
 
     The events are :func:`metrics.swing_onsets` and :func:`metrics.touch_downs`; the speed
-    is the mean stance speed ``-(x[k] - x[k-1]) / dt`` over all ticks where a leg stood
-    both at ``k - 1`` and ``k``.
+    is the mean over the legs of each leg's stance speed ``-(x[k] - x[k-1]) / dt`` (ticks
+    where it stood both at ``k - 1`` and ``k``), i.e. the mean of the legs' ``vr``.
     """
     out = []
     for i, run in enumerate(metrics.map_runs(lambda t: t, traj)):
         stand = (run.phase[1:] == 0) & (run.phase[:-1] == 0)
         dx = -(run.position[1:] - run.position[:-1]) / run.dt
-        speed = float(np.mean(dx[stand])) if np.any(stand) else float('nan')
+        per_leg = [float(np.mean(dx[stand[:, j], j])) for j in range(NUM_LEGS)
+                   if np.any(stand[:, j])]
+        speed = float(np.mean(per_leg)) if per_leg else float('nan')
         name = label if not traj.batched else f'{label}run {i}'
         out.append(Footfalls(tuple(metrics.swing_onsets(run)), tuple(metrics.touch_downs(run)),
                              float(run.dt), name, speed))
     return out
+
+
+class FootfallBatch:
+    """The footfalls of N simulated runs, as the simulator's summary mode keeps them.
+
+    Stores per (leg, run) the ticks of its phase changes (int32, 4 bytes per event) and the
+    initial phase; the kind of each event follows from the alternation. :meth:`run` gives
+    run ``i`` as :class:`Footfalls`, equal to :func:`footfalls_from_trajectory` of the full
+    trajectory's run ``i`` (except the speed, here the mean of the legs' ``vr``).
+    """
+
+    def __init__(self, ticks: npt.NDArray[np.int32], offsets: npt.NDArray[np.int64],
+                 initial_phase: npt.NDArray[np.uint8], total_ticks: int, dt_s: float,
+                 speed_mm_s: npt.NDArray[np.float64]) -> None:
+        """Hold the events grouped by ``leg * N + run`` (see :meth:`from_flat_events`)."""
+        self.ticks = ticks
+        self.offsets = offsets
+        self.initial_phase = initial_phase
+        self.total_ticks = int(total_ticks)
+        self.dt_s = float(dt_s)
+        self.speed_mm_s = speed_mm_s
+        self.runs = int(initial_phase.shape[1])
+
+    @classmethod
+    def from_flat_events(cls, flat: npt.NDArray[np.int64], initial_phase: npt.NDArray[np.uint8],
+                         total_ticks: int, dt_s: float,
+                         speed_mm_s: npt.NDArray[np.float64]) -> 'FootfallBatch':
+        """Group events given as ``tick * 6N + leg * N + run`` (ascending in tick)."""
+        n = int(initial_phase.shape[1])
+        width = NUM_LEGS * n
+        group = flat % width
+        order = np.argsort(group, kind='stable')
+        ticks = (flat[order] // width).astype(np.int32)
+        del order
+        counts = np.bincount(group, minlength=width)
+        offsets = np.zeros(width + 1, dtype=np.int64)
+        np.cumsum(counts, out=offsets[1:])
+        return cls(ticks, offsets, initial_phase, total_ticks, dt_s, speed_mm_s)
+
+    @property
+    def nbytes(self) -> int:
+        """Return the memory held, in bytes."""
+        return int(self.ticks.nbytes + self.offsets.nbytes + self.initial_phase.nbytes
+                   + self.speed_mm_s.nbytes)
+
+    def run(self, i: int) -> Footfalls:
+        """Return the footfalls of run ``i``."""
+        if not 0 <= i < self.runs:
+            raise IndexError(f'run {i} of a batch of {self.runs}')
+        lift, down = [], []
+        for j in range(NUM_LEGS):
+            g = j * self.runs + i
+            ev = self.ticks[self.offsets[g]:self.offsets[g + 1]].astype(np.int64)
+            # the first change leaves the initial phase: lift-offs are the even-numbered
+            # events of a leg that starts in stance, the odd-numbered ones otherwise
+            first_lift = 0 if self.initial_phase[j, i] == 0 else 1
+            lift.append(ev[first_lift::2])
+            down.append(ev[1 - first_lift::2])
+        return Footfalls(tuple(lift), tuple(down), self.dt_s, f'run {i}',
+                         float(self.speed_mm_s[i]))
+
+    def footfalls(self) -> List[Footfalls]:
+        """Return every run's footfalls."""
+        return [self.run(i) for i in range(self.runs)]
 
 
 # ------------------------------------------------------------------ the statistics

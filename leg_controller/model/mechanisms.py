@@ -255,8 +255,11 @@ def transition(swing: BoolLike, position_mm: ArrayLike, retracted_mm: ArrayLike,
     floats, ``x <= a`` is ``x < nextafter(a, inf)``) and ``(lift | swing) ^ (swing & land)``
     (``lift`` in stance, ``not land`` in swing).
     """
+    # per-run limits (arrays, batch simulator) take np.nextafter: the same IEEE operation
+    limit = (math.nextafter(pep_limit_mm, math.inf) if isinstance(pep_limit_mm, float)
+             else np.nextafter(pep_limit_mm, np.inf))
     lift = ((position_mm < pep_eff_mm) & (retracted_mm >= min_stroke_mm)) | (
-        position_mm < math.nextafter(pep_limit_mm, math.inf))
+        position_mm < limit)
     land = position_mm > aep_eff_mm
     swing = np.asarray(swing)
     return np.bitwise_xor(lift | swing, swing & land, out=out)

@@ -14,14 +14,15 @@
 
 """The vectorised reference simulator: all six legs of N independent runs at once."""
 
-from typing import Optional
+from typing import Any, List, Optional, Sequence, Union
 
 import numpy as np
 import numpy.typing as npt
 
 from leg_controller.model import mechanisms as mech
 from leg_controller.model.coordination import coordinate, Receiver, receiver_constants, Senders
-from leg_controller.model.params import ParameterError, Params
+from leg_controller.model.gaitstats import FootfallBatch
+from leg_controller.model.params import ParameterError, Params, SPECS
 from leg_controller.model.topology import (
     CAUDAL_INDEX, CONTRA_INDEX, HAS_CAUDAL, HAS_CONTRA, HAS_ROSTRAL, NUM_LEGS, ROSTRAL_INDEX,
     SEGMENT_OF_LEG)
@@ -34,14 +35,75 @@ _ROLE_GATHER = (
 )
 
 
-def random_initial_positions(params: Params, batch: int,
+SHARED_KEYS = ('dt_s', 'targeting', 'update_order')
+"""Parameters that every run of one batch must share (they select code paths or the tick)."""
+
+
+class RunParams:
+    """Per-run parameters of a batch: each number an array over the runs.
+
+    Numbers have shape (N,) (broadcasting against the simulator's (6, N) states), per-leg
+    and per-segment lists shape (k, N); :data:`SHARED_KEYS` are the common scalar values.
+    The derived values are computed with the same operations as :class:`Params`', so that
+    run ``i`` sees exactly the numbers a single run with ``runs[i]`` sees.
+    """
+
+    def __init__(self, runs: Sequence[Params]) -> None:
+        """Stack the values of ``runs`` (a non-empty sequence of :class:`Params`)."""
+        if len(runs) == 0 or not all(isinstance(p, Params) for p in runs):
+            raise ParameterError('per-run parameters must be a non-empty sequence of Params')
+        self.runs = len(runs)
+        for name, spec in SPECS.items():
+            values = [getattr(p, name) for p in runs]
+            if name in SHARED_KEYS:
+                if any(v != values[0] for v in values):
+                    raise ParameterError(
+                        f'parameter {name!r} differs between runs of one batch; it must be '
+                        f'shared (run such batches separately)')
+                setattr(self, name, values[0])
+            elif spec.kind == 'floats':
+                setattr(self, name, np.array(values, dtype=np.float64).T.copy())
+            elif spec.kind == 'float':
+                setattr(self, name, np.array(values, dtype=np.float64))
+            else:
+                setattr(self, name, values[0] if all(v == values[0] for v in values)
+                        else np.array(values))
+
+    def __getattr__(self, name: str) -> Any:
+        """Fail like a missing attribute (for type checkers: values are set dynamically)."""
+        raise AttributeError(name)
+
+    @property
+    def amplitude_mm(self) -> Any:
+        """Return ``aep_mm - pep_mm`` per run (mm)."""
+        return self.aep_mm - self.pep_mm
+
+    @property
+    def pep_cap_mm(self) -> Any:
+        """Return ``aep_mm - min_stroke_mm`` per run (mm)."""
+        return self.aep_mm - self.min_stroke_mm
+
+    def retraction_velocities_mm_s(self) -> npt.NDArray[np.float64]:
+        """Return ``vr`` per leg and run, shape (6, N), in mm/s."""
+        out: npt.NDArray[np.float64] = (self.retraction_ratio * self.protraction_velocity_mm_s
+                                        * self.retraction_scale)
+        return out
+
+
+def random_initial_positions(params: Union[Params, RunParams], batch: int,
                              seed: Optional[int] = None) -> npt.NDArray[np.float64]:
-    """Return ``batch`` random starts, shape (batch, 6), uniform in [pep_mm, aep_mm] (mm)."""
+    """Return ``batch`` random starts, shape (batch, 6), uniform in [pep_mm, aep_mm] (mm).
+
+    With per-run parameters, run ``i`` is drawn in its own [pep_mm, aep_mm].
+    """
     rng = np.random.default_rng(seed)
+    if isinstance(params, RunParams):
+        return rng.uniform(params.pep_mm[:, None], params.aep_mm[:, None],
+                           size=(batch, NUM_LEGS))
     return rng.uniform(params.pep_mm, params.aep_mm, size=(batch, NUM_LEGS))
 
 
-def _as_starts(params: Params, initial_positions: Optional[npt.ArrayLike],
+def _as_starts(params: Any, initial_positions: Optional[npt.ArrayLike],
                initial_phases: Optional[npt.ArrayLike], batch: Optional[int],
                seed: Optional[int]) -> tuple:
     if batch is not None and (isinstance(batch, bool) or not isinstance(batch, (int, np.integer))
@@ -82,14 +144,18 @@ def _as_starts(params: Params, initial_positions: Optional[npt.ArrayLike],
     return x0, swing0, batched
 
 
-def simulate(params: Params, *, steps: int,
+def simulate(params: Union[Params, Sequence[Params]], *, steps: int,
              initial_positions: Optional[npt.ArrayLike] = None,
              initial_phases: Optional[npt.ArrayLike] = None,
-             batch: Optional[int] = None, seed: Optional[int] = None) -> Trajectory:
+             batch: Optional[int] = None, seed: Optional[int] = None,
+             summary: bool = False) -> Any:
     """Run the model for ``steps`` ticks from given (or random) starts.
 
     Args:
-        params: the model parameters (update order, speeds, mechanisms).
+        params: the model parameters (update order, speeds, mechanisms); or one
+            :class:`Params` per run (a sequence of N): a batch of N runs in one call, run
+            ``i`` bit-identical to a single run with ``params[i]`` (``dt_s``,
+            ``targeting`` and ``update_order`` must be shared).
         steps: number of model updates; the trajectory has ``steps + 1`` ticks (tick 0 is
             the initial state, tick k the state after k updates, as in Box 2).
         initial_positions: mm, leg frame, shape (6,) for one run or (N, 6) for N runs, leg
@@ -101,40 +167,60 @@ def simulate(params: Params, *, steps: int,
             touched down at the intrinsic AEP).
         batch: number of runs N (see above), or ``None``.
         seed: seed of the random starts.
+        summary: keep only the lift-off and touch-down ticks of every leg and run (memory
+            grows with the number of steps, not ticks) and return a
+            :class:`~leg_controller.model.gaitstats.FootfallBatch`.
 
     Returns:
         A :class:`Trajectory` with arrays of shape (T, 6) for one run or (N, T, 6) for a
         batch (``T = steps + 1``). Deterministic: equal inputs give bit-identical output.
         The arrays are views of one (T, 6, N) block per field (tick-major storage, which
         keeps the simulation cache-friendly); use ``np.ascontiguousarray`` if needed.
+        With ``summary=True`` a :class:`FootfallBatch` instead (always batched).
 
     """
     if isinstance(steps, bool) or not isinstance(steps, (int, np.integer)) or steps < 0:
         raise ParameterError(f'steps = {steps!r} must be a non-negative integer')
-    x0, swing0, batched = _as_starts(params, initial_positions, initial_phases, batch, seed)
+    per_run = not isinstance(params, Params)
+    p: Any = params if isinstance(params, Params) else RunParams(list(params))
+    if per_run:
+        if batch is not None and batch != p.runs:
+            raise ParameterError(f'batch = {batch} does not match the {p.runs} parameter sets')
+        batch = p.runs
+    if summary and p.update_order == 'sequential':
+        raise ParameterError("summary=True needs update_order 'synchronous'")
+    x0, swing0, batched = _as_starts(p, initial_positions, initial_phases, batch, seed)
     n = x0.shape[0]
+    if per_run and n != p.runs:
+        raise ParameterError(f'initial_positions have {n} rows for {p.runs} parameter sets')
     t = int(steps) + 1
     # Internal layout (T, 6, N): a tick is one contiguous block and gathering a role's
-    # senders is a copy of whole rows. The returned arrays are (N, T, 6) views of it.
-    pos = np.empty((t, NUM_LEGS, n), dtype=np.float64)
-    phase = np.empty((t, NUM_LEGS, n), dtype=np.uint8)
-    pep_th = np.empty((t, NUM_LEGS, n), dtype=np.float64)
-    aep_th = np.empty((t, NUM_LEGS, n), dtype=np.float64)
+    # senders is a copy of whole rows. The returned arrays are (N, T, 6) views of it. In
+    # summary mode only two ticks are kept (previous and current, alternating).
+    kept = 2 if summary else t
+    pos = np.empty((kept, NUM_LEGS, n), dtype=np.float64)
+    phase = np.empty((kept, NUM_LEGS, n), dtype=np.uint8)
+    pep_th = np.empty((kept, NUM_LEGS, n), dtype=np.float64)
+    aep_th = np.empty((kept, NUM_LEGS, n), dtype=np.float64)
 
-    col = (slice(None), None)  # per-leg constants as (6, 1) columns
-    vr = params.retraction_velocities_mm_s()
-    vr_step = (vr * params.dt_s)[col]
-    vp_step = params.protraction_velocity_mm_s * params.dt_s
-    speed_ratio = (vr / params.protraction_velocity_mm_s)[col]
-    origins = np.asarray(params.segment_origin_mm, dtype=np.float64)[SEGMENT_OF_LEG][col]
-    rec = receiver_constants(params, SEGMENT_OF_LEG)
-    receiver = Receiver(rec.origin_mm[col], rec.m2_contra_shift_mm[col], rec.m4_strength[col])
+    def col(a: Any) -> Any:
+        """Per-leg constants (6,) as (6, 1) columns; per-run ones are (6, N) already."""
+        a = np.asarray(a)
+        return a[:, None] if a.ndim == 1 else a
+
+    vr = p.retraction_velocities_mm_s()
+    vr_step = col(vr * p.dt_s)
+    vp_step = p.protraction_velocity_mm_s * p.dt_s
+    speed_ratio = col(vr / p.protraction_velocity_mm_s)
+    origins = col(np.asarray(p.segment_origin_mm, dtype=np.float64)[SEGMENT_OF_LEG])
+    rec = receiver_constants(p, SEGMENT_OF_LEG)
+    receiver = Receiver(col(rec.origin_mm), col(rec.m2_contra_shift_mm), col(rec.m4_strength))
 
     pos[0] = x0.T
     phase[0] = swing0.T
-    pep_th[0] = params.pep_mm
-    aep_th[0] = params.aep_mm
-    r = np.ascontiguousarray(mech.initial_retracted(swing0.T, x0.T, params.aep_mm))
+    pep_th[0] = p.pep_mm
+    aep_th[0] = p.aep_mm
+    r = np.ascontiguousarray(mech.initial_retracted(swing0.T, x0.T, p.aep_mm))
 
     # The senders' state as each receiver sees it: one gather per field for all three roles
     # (rows 0-5 rostral, 6-11 caudal, 12-17 contra) into buffers that the Senders of the
@@ -149,10 +235,10 @@ def simulate(params: Params, *, steps: int,
         rows = slice(j * NUM_LEGS, (j + 1) * NUM_LEGS)
         q = speed_ratio[idx]
         roles[name] = Senders(
-            present=True if present.all() else present.astype(np.float64)[col],
+            present=True if present.all() else col(present.astype(np.float64)),
             swing=g_s[rows], position_mm=g_x[rows], retracted_mm=g_r[rows], speed_ratio=q,
             origin_mm=origins[idx], neutral_u=mech.neutral_position(q),
-            po_u=mech.contra_po_position(q, params.contra_po_floor))
+            po_u=mech.contra_po_position(q, p.contra_po_floor))
     rostral, caudal, contra = roles['rostral'], roles['caudal'], roles['contra']
     take = np.take
 
@@ -164,13 +250,32 @@ def simulate(params: Params, *, steps: int,
         take(r, index, axis=0, out=g_r, mode='clip')
         take(swing, index, axis=0, out=g_s, mode='clip')
 
-    pep_limit = params.pep_limit_mm
-    min_stroke = params.min_stroke_mm
-    if params.update_order != 'sequential':
+    pep_limit = p.pep_limit_mm
+    min_stroke = p.min_stroke_mm
+    if summary:
+        events: List[npt.NDArray[np.int64]] = []
+        for k in range(1, t):
+            a, b = (k - 1) % 2, k % 2
+            x = pos[a]
+            gather(x, phase[a], r)
+            inf = coordinate(p, receiver, rostral, caudal, contra,
+                             out_pep=pep_th[b], out_aep=aep_th[b])
+            swing = mech.transition(phase[a], x, r, inf.pep_threshold_mm,
+                                    inf.aep_threshold_mm, min_stroke, pep_limit,
+                                    out=phase[b])
+            mech.move(swing, x, r, vr_step, vp_step, out=(pos[b], r))
+            changed = np.flatnonzero(phase[b] != phase[a])
+            if changed.size:
+                events.append(changed + k * (NUM_LEGS * n))
+        speed = np.mean(np.broadcast_to(col(vr), (NUM_LEGS, n)), axis=0)
+        flat = np.concatenate(events) if events else np.zeros(0, dtype=np.int64)
+        return FootfallBatch.from_flat_events(flat, swing0.T.astype(np.uint8), t,
+                                              float(p.dt_s), speed)
+    if p.update_order != 'sequential':
         for k in range(1, t):
             x = pos[k - 1]
             gather(x, phase[k - 1], r)
-            inf = coordinate(params, receiver, rostral, caudal, contra,
+            inf = coordinate(p, receiver, rostral, caudal, contra,
                              out_pep=pep_th[k], out_aep=aep_th[k])
             swing = mech.transition(phase[k - 1], x, r, inf.pep_threshold_mm,
                                     inf.aep_threshold_mm, min_stroke, pep_limit,
@@ -182,7 +287,7 @@ def simulate(params: Params, *, steps: int,
         for k in range(1, t):
             for i in range(NUM_LEGS):
                 gather(x, swing, r)
-                inf = coordinate(params, receiver, rostral, caudal, contra)
+                inf = coordinate(p, receiver, rostral, caudal, contra)
                 s_i = mech.transition(swing[i], x[i], r[i], inf.pep_threshold_mm[i],
                                       inf.aep_threshold_mm[i], min_stroke, pep_limit)
                 x_i, r_i = mech.move(s_i, x[i], r[i], vr_step[i], vp_step)
@@ -195,5 +300,5 @@ def simulate(params: Params, *, steps: int,
             phase[k] = swing
     pos_v, phase_v, pep_v, aep_v = (np.moveaxis(a, 2, 0) for a in (pos, phase, pep_th, aep_th))
     if not batched:
-        return Trajectory(pos_v[0], phase_v[0], pep_v[0], aep_v[0], params.dt_s)
-    return Trajectory(pos_v, phase_v, pep_v, aep_v, params.dt_s)
+        return Trajectory(pos_v[0], phase_v[0], pep_v[0], aep_v[0], p.dt_s)
+    return Trajectory(pos_v, phase_v, pep_v, aep_v, p.dt_s)
