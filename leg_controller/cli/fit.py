@@ -39,6 +39,12 @@ def register(subparsers: Any) -> None:
     parser.add_argument('--free', default=None, metavar='NAME,...',
                         help='free parameters, e.g. m1_shift_mm,m3_contra_strength[0] '
                              '(default: speeds and every mechanism strength)')
+    parser.add_argument('--fix', default=None, metavar='NAME=VALUE,...',
+                        help='hold parameters at these values (e.g. m1_shift_mm=0 to test a '
+                             'fit without mechanism 1); they leave the free set')
+    parser.add_argument('--ignore', default=None, metavar='NAME,...',
+                        help='target statistics left out of the score (e.g. '
+                             'lag_slope,lag_intercept_s)')
     parser.add_argument('--speed-from-target', action='store_true',
                         help='set retraction_ratio = target speed_mm_s / protraction velocity')
     parser.add_argument('--speed', type=float, default=None, metavar='MM_S',
@@ -81,10 +87,25 @@ def _fit(args: argparse.Namespace) -> int:
         values = dict(target.values)
         values['speed_mm_s'] = (float(args.speed), gaitstats.DEFAULT_SD['speed_mm_s'])
         target = gaitstats.Target(values, target.source)
+    if args.ignore:
+        drop = [k.strip() for k in args.ignore.split(',') if k.strip()]
+        unknown = [k for k in drop if k not in target.values]
+        if unknown:
+            raise InputError(f'--ignore {",".join(unknown)}: not in the target (it has '
+                             f'{", ".join(target.keys())})')
+        target = gaitstats.Target({k: v for k, v in target.values.items() if k not in drop},
+                                  target.source)
     base = load_params(args.params)
     free = fit.parse_free(args.free.split(',') if args.free else list(fit.DEFAULT_FREE))
     if args.speed_from_target:
         free = [f for f in free if f.name != 'retraction_ratio'] if not args.free else free
+    if args.fix:
+        fixed = fit.parse_fixed(args.fix)
+        base = fit.apply(base, [f for f, _ in fixed], [v for _, v in fixed])
+        labels = {f.label for f, _ in fixed}
+        free = [f for f in free if f.label not in labels]
+        if not free:
+            raise InputError('--fix leaves no free parameter')
     for name, value in (('--starts', args.starts), ('--popsize', args.popsize)):
         if value < 1:
             raise InputError(f'{name} must be a positive integer, got {value}')
@@ -121,7 +142,8 @@ def _fit(args: argparse.Namespace) -> int:
     stats = {'target': target_stats, 'default': result.default_stats,
              'fitted': result.fitted_stats}
     report: Dict[str, Any] = {
-        'target_file': str(args.target), 'trials': args.trials,
+        'target_file': str(args.target), 'trials': args.trials, 'fixed': args.fix,
+        'ignored': args.ignore,
         'free': [f.label for f in result.free],
         'ranges': {f.label: [f.low, f.high] for f in result.free},
         'default_values': fit.current_values(result.default, result.free).tolist(),

@@ -40,6 +40,10 @@ def register(subparsers: Any) -> None:
                         help='ignore events before S seconds (default 0)')
     parser.add_argument('--resolution', type=float, default=0.005, metavar='S',
                         help='CSV time resolution in s (default 0.005)')
+    parser.add_argument('--model', default=None, metavar='PARAMS',
+                        help='also run the model with this params YAML ("default" for the '
+                             'built-in defaults; settings of hexapod fit) and print its '
+                             'distance to FILE')
     parser.add_argument('--json', action='store_true',
                         help='print the statistics as JSON instead of a table')
     parser.set_defaults(func=run)
@@ -71,8 +75,11 @@ def _stats(args: argparse.Namespace) -> int:
     stats, target, recs = load_statistics_source(
         args.file, trials=args.trials, after_s=float(args.after),
         resolution_s=float(args.resolution))
+    model = _model_comparison(args.model, target) if args.model else None
     if args.json:
         doc = stats.to_dict() if stats is not None else {}
+        if model is not None:
+            doc['model'] = model
         doc['target'] = {k: {'mean': m, 'sd': s} for k, (m, s) in target.values.items()}
         doc['source'] = str(args.file)
         print(json.dumps(doc, indent=1, allow_nan=False))
@@ -91,7 +98,29 @@ def _stats(args: argparse.Namespace) -> int:
     print(' statistics (mean, sd):')
     for line in format_target(target.values):
         print(line)
+    if model is not None:
+        print(f' model {args.model}: distance {model["distance"]:.4g}')
+        for key, term in model['terms'].items():
+            value = model['statistics'][key]
+            shown = (' '.join(f'{v:.3f}' for v in value) if isinstance(value, list)
+                     else f'{value:.3f}')
+            print(f'  {key:16s} {shown}  (z^2 {term:.3g})')
     return 0
+
+
+def _model_comparison(params_path: str, target: Any) -> Any:
+    """Return the statistics, distance terms and distance of a model run against target."""
+    from leg_controller.analysis.summary import load_params
+    from leg_controller.model import fit, gaitstats
+    from leg_controller.model.metrics import _jsonable
+    st = fit.evaluate([load_params(params_path)], fit.FitSettings())[0]
+    keys = [k for k in target.keys() if k != 'speed_mm_s']
+    values = fit.statistic_values(st, keys)
+    sub = gaitstats.Target({k: target.values[k] for k in keys}, target.source)
+    terms = gaitstats.distance_terms(sub, values)
+    return _jsonable({'params': params_path, 'statistics': values,
+                      'terms': {k: float(v) for k, v in terms.items()},
+                      'distance': float(gaitstats.distance(sub, values))})
 
 
 def load_statistics_source(path: Union[str, Path], *, trials: Optional[str] = None,

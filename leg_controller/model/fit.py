@@ -122,6 +122,21 @@ def parse_free(names: Sequence[str]) -> List[FreeParameter]:
     return out
 
 
+def parse_fixed(text: str) -> List[Tuple[FreeParameter, float]]:
+    """Parse ``NAME=VALUE,...`` (names as for :func:`parse_free`) into (parameter, value)."""
+    out = []
+    for item in (t.strip() for t in text.split(',') if t.strip()):
+        name, sep, value = item.partition('=')
+        if not sep:
+            raise ParameterError(f'fixed parameter {item!r} must be NAME=VALUE')
+        try:
+            v = float(value)
+        except ValueError:
+            raise ParameterError(f'fixed parameter {item!r}: {value!r} is not a number') from None
+        out.append((parse_free([name])[0], v))
+    return out
+
+
 def apply(base: Params, free: Sequence[FreeParameter], values: Sequence[float],
           speed_mm_s: Optional[float] = None) -> Params:
     """Return ``base`` with the free parameters set to ``values`` (validated).
@@ -282,12 +297,16 @@ def fit(target: gaitstats.Target, base: Params, free: Sequence[FreeParameter], *
                       for s in stats])
         return np.where(np.isfinite(d), d, FAILED_DISTANCE)
 
+    best_seen = [math.inf]
+
     def objective(x: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
         nonlocal evaluations
         cols = x.T if x.ndim == 2 else x[None, :]
         cands = [candidate(c) for c in cols]
         evaluations += len(cands)
-        return score(evaluate(cands, settings))
+        d = score(evaluate(cands, settings))
+        best_seen[0] = min(best_seen[0], float(np.min(d)))
+        return d
 
     start = current_values(base, free)
     start = np.clip(start, [b[0] for b in bounds], [b[1] for b in bounds])
@@ -297,8 +316,9 @@ def fit(target: gaitstats.Target, base: Params, free: Sequence[FreeParameter], *
     t0 = time.perf_counter()
     history: List[float] = []
 
-    def callback(intermediate_result: Any) -> bool:
-        history.append(float(intermediate_result.fun))
+    def callback(xk: Any, convergence: Any = None) -> bool:
+        # the (xk, convergence) form works with every SciPy that has vectorized=True
+        history.append(best_seen[0])
         elapsed = time.perf_counter() - t0
         if progress is not None:
             progress(len(history), history[-1], elapsed)
