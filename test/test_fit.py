@@ -75,10 +75,20 @@ def test_fit_command_outputs(tmp_path, capsys):
     assert set(report['statistics']['ipsi_phase']) == {'target', 'target_sd', 'default',
                                                        'fitted'}
     assert set(report['uncertainty']['m3_contra_strength[2]']) == {
-        'population_sd', 'distance_rise_10pct', 'identifiable'}
+        'population_sd', 'distance_rise_10pct', 'identifiable', 'at_bound'}
     assert out.with_suffix('.png').stat().st_size > 10_000
     # the leg nodes read the same file (their own section merged on /**)
     assert Params.from_yaml(out, node='leg_L1') == fitted
+
+
+def test_fix_and_ignore_errors(capsys):
+    base = ['fit', '--target', str(DATA / 'aretaon_flat.yaml'), '--out', 'x.yaml']
+    assert cli.main(base + ['--fix', 'm1_shift_mm']) == 2
+    assert 'must be NAME=VALUE' in capsys.readouterr().err
+    assert cli.main(base + ['--ignore', 'stride']) == 2
+    assert '--ignore stride: not in the target' in capsys.readouterr().err
+    assert cli.main(base + ['--free', 'm1_shift_mm', '--fix', 'm1_shift_mm=0']) == 2
+    assert 'leaves no free parameter' in capsys.readouterr().err
 
 
 @pytest.mark.parametrize('free, message', [

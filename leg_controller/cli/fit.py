@@ -159,8 +159,10 @@ def _fit(args: argparse.Namespace) -> int:
                                               'fitted': result.fitted_stats}),
         'uncertainty': {f.label: {'population_sd': result.population_sd[f.label],
                                   'distance_rise_10pct': result.sensitivity[f.label],
-                                  'identifiable': result.identifiable[f.label]}
-                        for f in result.free},
+                                  'identifiable': result.identifiable[f.label],
+                                  'at_bound': fit.at_bound(f, v)}
+                        for f, v in zip(result.free,
+                                        fit.current_values(result.fitted, result.free))},
         'generations': result.generations, 'evaluations': result.evaluations,
         'wall_s': result.wall_s, 'history': result.history,
         'settings': vars(settings),
@@ -174,7 +176,8 @@ def _fit(args: argparse.Namespace) -> int:
           f'{result.fitted_distance:.4g} (fitted) after {result.generations} generations, '
           f'{result.evaluations} candidates, {result.wall_s:.0f} s')
     for f, v0, v1 in zip(result.free, report['default_values'], report['fitted_values']):
-        flag = '' if result.identifiable[f.label] else '  (not identifiable)'
+        flag = ('' if result.identifiable[f.label] else '  (not identifiable)') + (
+            '  (at the range bound)' if fit.at_bound(f, v1) else '')
         print(f'  {f.label:28s} {v0:9.4g} -> {v1:9.4g}  '
               f'sd {result.population_sd[f.label]:.3g}{flag}')
     print(f'wrote {out} and {report_path}')

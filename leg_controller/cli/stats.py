@@ -44,6 +44,14 @@ def register(subparsers: Any) -> None:
                         help='also run the model with this params YAML ("default" for the '
                              'built-in defaults; settings of hexapod fit) and print its '
                              'distance to FILE')
+    parser.add_argument('--starts', type=int, default=3, help='--model: random starts')
+    parser.add_argument('--seed', type=int, default=0, help='--model: seed of the starts')
+    parser.add_argument('--duration', type=float, default=20.0, metavar='S',
+                        help='--model: simulated time per start (default 20 s)')
+    parser.add_argument('--settle', type=float, default=4.0, metavar='S',
+                        help='--model: transient ignored per start (default 4 s)')
+    parser.add_argument('--ignore', default='', metavar='NAME,...',
+                        help='--model: statistics left out of the distance')
     parser.add_argument('--json', action='store_true',
                         help='print the statistics as JSON instead of a table')
     parser.set_defaults(func=run)
@@ -75,7 +83,7 @@ def _stats(args: argparse.Namespace) -> int:
     stats, target, recs = load_statistics_source(
         args.file, trials=args.trials, after_s=float(args.after),
         resolution_s=float(args.resolution))
-    model = _model_comparison(args.model, target) if args.model else None
+    model = _model_comparison(args, target) if args.model else None
     if args.json:
         doc = stats.to_dict() if stats is not None else {}
         if model is not None:
@@ -104,21 +112,31 @@ def _stats(args: argparse.Namespace) -> int:
             value = model['statistics'][key]
             shown = (' '.join(f'{v:.3f}' for v in value) if isinstance(value, list)
                      else f'{value:.3f}')
-            print(f'  {key:16s} {shown}  (z^2 {term:.3g})')
+            sd = model['sd'].get(key)
+            extra = f' sd {sd:.3f}' if sd is not None else ''
+            print(f'  {key:16s} {shown}{extra}  (z^2 {term:.3g})')
     return 0
 
 
-def _model_comparison(params_path: str, target: Any) -> Any:
+def _model_comparison(args: argparse.Namespace, target: Any) -> Any:
     """Return the statistics, distance terms and distance of a model run against target."""
-    from leg_controller.analysis.summary import load_params
+    from leg_controller.analysis.summary import InputError, load_params
     from leg_controller.model import fit, gaitstats
     from leg_controller.model.metrics import _jsonable
-    st = fit.evaluate([load_params(params_path)], fit.FitSettings())[0]
-    keys = [k for k in target.keys() if k != 'speed_mm_s']
+    params_path = str(args.model)
+    if args.starts < 1 or not args.duration > args.settle >= 0.0:
+        raise InputError('--starts must be >= 1 and --duration > --settle >= 0')
+    settings = fit.FitSettings(float(args.duration), float(args.settle), int(args.starts),
+                               int(args.seed))
+    st = fit.evaluate([load_params(params_path)], settings)[0]
+    drop = {k.strip() for k in args.ignore.split(',') if k.strip()}
+    keys = [k for k in target.keys() if k != 'speed_mm_s' and k not in drop]
     values = fit.statistic_values(st, keys)
     sub = gaitstats.Target({k: target.values[k] for k in keys}, target.source)
     terms = gaitstats.distance_terms(sub, values)
-    return _jsonable({'params': params_path, 'statistics': values,
+    sds = {k: (st.summary[k][1] if st is not None else float('nan'))
+           for k in ('period_s', 'swing_s', 'stance_s', 'ipsi_phase', 'contra_phase')}
+    return _jsonable({'params': params_path, 'statistics': values, 'sd': sds,
                       'terms': {k: float(v) for k, v in terms.items()},
                       'distance': float(gaitstats.distance(sub, values))})
 

@@ -122,6 +122,12 @@ def parse_free(names: Sequence[str]) -> List[FreeParameter]:
     return out
 
 
+def at_bound(fp: FreeParameter, value: float) -> bool:
+    """Return True when ``value`` lies within 1 % of the range from one of its bounds."""
+    margin = 0.01 * (fp.high - fp.low)
+    return bool(value <= fp.low + margin or value >= fp.high - margin)
+
+
 def parse_fixed(text: str) -> List[Tuple[FreeParameter, float]]:
     """Parse ``NAME=VALUE,...`` (names as for :func:`parse_free`) into (parameter, value)."""
     out = []
