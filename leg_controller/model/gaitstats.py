@@ -183,19 +183,29 @@ class FootfallBatch:
         self.runs = int(initial_phase.shape[1])
 
     @classmethod
-    def from_flat_events(cls, flat: npt.NDArray[np.int64], initial_phase: npt.NDArray[np.uint8],
-                         total_ticks: int, dt_s: float,
+    def from_tick_chunks(cls, chunks: Sequence[npt.NDArray[np.int32]],
+                         initial_phase: npt.NDArray[np.uint8], total_ticks: int, dt_s: float,
                          speed_mm_s: npt.NDArray[np.float64]) -> 'FootfallBatch':
-        """Group events given as ``tick * 6N + leg * N + run`` (ascending in tick)."""
+        """Group events given per tick: ``chunks[k - 1]`` holds ``leg * N + run`` of tick k.
+
+        Two passes without a sort (a leg changes phase at most once per tick): count the
+        events per group, then place each tick's events at the groups' next free slots.
+        Peak memory is about 8 bytes per event.
+        """
         n = int(initial_phase.shape[1])
         width = NUM_LEGS * n
-        group = flat % width
-        order = np.argsort(group, kind='stable')
-        ticks = (flat[order] // width).astype(np.int32)
-        del order
-        counts = np.bincount(group, minlength=width)
+        counts = np.zeros(width, dtype=np.int64)
+        for c in chunks:
+            counts[c] += 1
         offsets = np.zeros(width + 1, dtype=np.int64)
         np.cumsum(counts, out=offsets[1:])
+        del counts
+        cursor = offsets[:-1].copy()
+        ticks = np.empty(int(offsets[-1]), dtype=np.int32)
+        for k, c in enumerate(chunks, start=1):
+            if c.size:
+                ticks[cursor[c]] = k
+                cursor[c] += 1
         return cls(ticks, offsets, initial_phase, total_ticks, dt_s, speed_mm_s)
 
     @property

@@ -253,7 +253,7 @@ def simulate(params: Union[Params, Sequence[Params]], *, steps: int,
     pep_limit = p.pep_limit_mm
     min_stroke = p.min_stroke_mm
     if summary:
-        events: List[npt.NDArray[np.int64]] = []
+        events: List[npt.NDArray[np.int32]] = []  # per tick: leg * N + run of the changes
         for k in range(1, t):
             a, b = (k - 1) % 2, k % 2
             x = pos[a]
@@ -264,12 +264,9 @@ def simulate(params: Union[Params, Sequence[Params]], *, steps: int,
                                     inf.aep_threshold_mm, min_stroke, pep_limit,
                                     out=phase[b])
             mech.move(swing, x, r, vr_step, vp_step, out=(pos[b], r))
-            changed = np.flatnonzero(phase[b] != phase[a])
-            if changed.size:
-                events.append(changed + k * (NUM_LEGS * n))
+            events.append(np.flatnonzero(phase[b] != phase[a]).astype(np.int32))
         speed = np.mean(np.broadcast_to(col(vr), (NUM_LEGS, n)), axis=0)
-        flat = np.concatenate(events) if events else np.zeros(0, dtype=np.int64)
-        return FootfallBatch.from_flat_events(flat, swing0.T.astype(np.uint8), t,
+        return FootfallBatch.from_tick_chunks(events, swing0.T.astype(np.uint8), t,
                                               float(p.dt_s), speed)
     if p.update_order != 'sequential':
         for k in range(1, t):
