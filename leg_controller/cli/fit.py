@@ -16,6 +16,7 @@
 
 import argparse
 import json
+import math
 from pathlib import Path
 from typing import Any, Dict
 
@@ -124,7 +125,8 @@ def _fit(args: argparse.Namespace) -> int:
         if total:
             cliutil.progress_bar(gen, total, note)
         else:
-            cliutil.progress_bar(min(elapsed, args.budget), args.budget, f'gen {gen}, {note}')
+            cliutil.progress_bar(int(min(elapsed, args.budget)), int(math.ceil(args.budget)),
+                                 f's, generation {gen}, {note}')
 
     result = fit.fit(target, base, free, settings=settings, generations=generations,
                      budget_s=args.budget, popsize=int(args.popsize),
