@@ -31,6 +31,7 @@ from leg_controller.bag.reader import BagError, influences_from_bag, read_bag
 from leg_controller.bag.reader import trajectory_from_bag
 from leg_controller.bag.writer import BagWriter
 from leg_controller.model.topology import LEGS
+from leg_controller.topics import influence_topic, resolve, state_topic
 
 DT_NS = 5_000_000
 T0_NS = 1_000_000_000_000
@@ -45,60 +46,123 @@ def state(leg, tick, stamp_ns, rng):
     return msg
 
 
-def write_bag(directory: Path, ticks_per_leg, *, custom=None, stamp=None, skip=(),
-              types=None, influences=False, seed=3):
-    """Write LegStates; ticks_per_leg: leg -> list of ticks; stamp(leg, tick) -> ns."""
-    rng = np.random.default_rng(seed)
+def write_states(writer, ticks_per_leg, rng, *, namespace='', stamp=None, skip=(),
+                 types=None, influences=False):
+    """Add the leg topics of ``namespace`` and write their messages; return what was sent."""
     stamp = stamp or (lambda leg, tick: tick * DT_NS)
     types = types or {}
     sent = {leg: {} for leg in LEGS}
-    with BagWriter(directory, custom_data=custom if custom is not None else {}) as writer:
-        for leg in LEGS:
-            if leg in skip:
-                continue
-            writer.add_topic(f'/legs/{leg}/state',
-                             types.get(leg, 'coordinator_msgs/msg/LegState'), [default_offer()])
+    for leg in LEGS:
+        if leg in skip:
+            continue
+        writer.add_topic(resolve(state_topic(leg), namespace),
+                         types.get(leg, 'coordinator_msgs/msg/LegState'), [default_offer()])
+        if influences:
+            writer.add_topic(resolve(influence_topic(leg), namespace),
+                             'coordinator_msgs/msg/Influence', [default_offer()])
+    for leg in LEGS:
+        if leg in skip:
+            continue
+        for tick in ticks_per_leg[leg]:
+            stamp_ns = stamp(leg, tick)
+            if leg in types:
+                data = serialize_message(String(data='not a leg state'))
+            else:
+                msg = state(leg, tick, stamp_ns, rng)
+                sent[leg].setdefault(tick, []).append(msg)
+                data = serialize_message(msg)
+            writer.write(resolve(state_topic(leg), namespace), data, T0_NS + stamp_ns)
             if influences:
-                writer.add_topic(f'/legs/{leg}/influence', 'coordinator_msgs/msg/Influence',
-                                 [default_offer()])
-        for leg in LEGS:
-            if leg in skip:
-                continue
-            for tick in ticks_per_leg[leg]:
-                stamp_ns = stamp(leg, tick)
-                if leg in types:
-                    data = serialize_message(String(data='not a leg state'))
-                else:
-                    msg = state(leg, tick, stamp_ns, rng)
-                    sent[leg].setdefault(tick, []).append(msg)
-                    data = serialize_message(msg)
-                writer.write(f'/legs/{leg}/state', data, T0_NS + stamp_ns)
-                if influences:
-                    inf = Influence(leg=leg, tick=tick, m1_caudal_mm=-8.0 * (tick % 2),
-                                    m2_contra_mm=0.5 * tick, caudal_present=bool(tick % 3))
-                    inf.header.stamp = msg.header.stamp
-                    writer.write(f'/legs/{leg}/influence', serialize_message(inf),
-                                 T0_NS + stamp_ns)
+                inf = Influence(leg=leg, tick=tick, m1_caudal_mm=-8.0 * (tick % 2),
+                                m2_contra_mm=0.5 * tick, caudal_present=bool(tick % 3))
+                inf.header.stamp = msg.header.stamp
+                writer.write(resolve(influence_topic(leg), namespace), serialize_message(inf),
+                             T0_NS + stamp_ns)
     return sent
+
+
+def write_bag(directory: Path, ticks_per_leg, *, custom=None, seed=3, namespaces=('',),
+              **options):
+    """Write LegStates; ticks_per_leg: leg -> list of ticks; stamp(leg, tick) -> ns.
+
+    Return what was sent (leg -> tick -> messages), per namespace if there are several.
+    """
+    rng = np.random.default_rng(seed)
+    with BagWriter(directory, custom_data=custom if custom is not None else {}) as writer:
+        sent = {ns: write_states(writer, ticks_per_leg, rng, namespace=ns, **options)
+                for ns in namespaces}
+    return sent[namespaces[0]] if len(namespaces) == 1 else sent
 
 
 def all_ticks(n):
     return {leg: list(range(n)) for leg in LEGS}
 
 
-def test_lockstep_bag_gives_the_recorded_trajectory(tmp_path):
-    sent = write_bag(tmp_path / 'b', all_ticks(120), custom={'mode': 'lockstep', 'dt_s': '0.005'})
-    traj = trajectory_from_bag(tmp_path / 'b')
-    assert traj.position.shape == (120, 6)
-    assert traj.dt == 0.005
+def assert_trajectory_is(traj, sent, ticks):
+    assert traj.position.shape == (ticks, 6)
     for i, leg in enumerate(LEGS):
-        for tick in range(120):
+        for tick in range(ticks):
             msg = sent[leg][tick][0]
             assert traj.position[tick, i] == msg.position
             assert traj.phase[tick, i] == msg.phase
             assert traj.pep_threshold[tick, i] == msg.pep_threshold
             assert traj.aep_threshold[tick, i] == msg.aep_threshold
+
+
+def test_lockstep_bag_gives_the_recorded_trajectory(tmp_path):
+    sent = write_bag(tmp_path / 'b', all_ticks(120), custom={'mode': 'lockstep', 'dt_s': '0.005'})
+    traj = trajectory_from_bag(tmp_path / 'b')
+    assert traj.dt == 0.005
+    assert_trajectory_is(traj, sent, 120)
     assert traj.phase.dtype == np.uint8
+
+
+@pytest.mark.parametrize('namespace', ['', '/robot1', '/lab/robot_2'])
+def test_leg_topics_are_found_in_the_one_namespace_of_the_bag(tmp_path, namespace):
+    sent = write_bag(tmp_path / 'b', all_ticks(30), custom={'mode': 'lockstep', 'dt_s': '0.005'},
+                     namespaces=(namespace,), influences=True)
+    bag = read_bag(tmp_path / 'b')
+    assert f'{namespace}/legs/L1/state' in bag.topics
+    assert bag.leg_namespaces() == [namespace]
+    assert bag.leg_namespace() == namespace
+    assert_trajectory_is(trajectory_from_bag(bag), sent, 30)
+    inf = influences_from_bag(bag)
+    np.testing.assert_array_equal(inf['R3']['m2_contra_mm'], 0.5 * np.arange(30))
+    # naming the namespace, with or without the leading '/', reads the same topics
+    assert_trajectory_is(trajectory_from_bag(bag, namespace=namespace.lstrip('/')), sent, 30)
+
+
+def test_several_namespaces_need_a_choice_and_the_choice_is_read(tmp_path):
+    sent = write_bag(tmp_path / 'b', all_ticks(20), custom={'mode': 'lockstep', 'dt_s': '0.005'},
+                     namespaces=('/robot1', '/robot2'))
+    bag = read_bag(tmp_path / 'b')
+    assert bag.leg_namespaces() == ['/robot1', '/robot2']
+    with pytest.raises(BagError, match=r'leg topics in 2 namespaces \(/robot1, /robot2\)'):
+        trajectory_from_bag(bag)
+    with pytest.raises(BagError, match='/robot1, /robot2'):
+        bag.leg_namespace()
+    for namespace in ('/robot1', '/robot2'):
+        assert bag.leg_namespace(namespace) == namespace
+        assert_trajectory_is(trajectory_from_bag(bag, namespace=namespace), sent[namespace], 20)
+    # the two namespaces hold different messages, so reading the wrong one would show
+    assert sent['/robot1']['L1'][0][0].position != sent['/robot2']['L1'][0][0].position
+    with pytest.raises(BagError, match='no state topic for legs L1, L2') as info:
+        trajectory_from_bag(bag, namespace='/robot3')
+    assert '/robot3/legs/L1/state' in str(info.value)
+    assert 'leg topics exist in /robot1, /robot2' in str(info.value)
+    with pytest.raises(BagError, match='namespace .*invalid'):
+        trajectory_from_bag(bag, namespace='/1robot')
+
+
+def test_root_and_a_namespace_together_are_listed_with_the_root_as_slash(tmp_path):
+    sent = write_bag(tmp_path / 'b', all_ticks(10), custom={'mode': 'lockstep', 'dt_s': '0.005'},
+                     namespaces=('', '/robot1'))
+    bag = read_bag(tmp_path / 'b')
+    assert bag.leg_namespaces() == ['', '/robot1']
+    with pytest.raises(BagError, match=r'namespaces \(/, /robot1\)'):
+        trajectory_from_bag(bag)
+    assert_trajectory_is(trajectory_from_bag(bag, namespace=''), sent[''], 10)
+    assert_trajectory_is(trajectory_from_bag(bag, namespace='/'), sent[''], 10)
 
 
 def test_tick_alignment_without_custom_data_takes_dt_from_stamps(tmp_path):

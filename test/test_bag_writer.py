@@ -31,11 +31,13 @@ import numpy as np
 import pytest
 from rclpy.serialization import serialize_message
 from rosbags.highlevel import AnyReader
+from rosbags.rosbag2 import Reader
+from rosbags.typesys import get_types_from_msg, get_typestore, Stores
 from std_msgs.msg import String
 import yaml
 
 from coordinator_msgs.msg import LegState
-from leg_controller.bag import msgdefs
+from leg_controller.bag import msgdefs, qos_yaml
 from leg_controller.bag.qos_yaml import default_offer, dump_qos_string, parse_qos_string
 from leg_controller.bag.reader import read_bag
 from leg_controller.bag.repair import recover
@@ -327,3 +329,69 @@ def test_message_definition_follows_rosbag2_order():
         msgdefs.message_definition('no_such_pkg/msg/Nope')
     with pytest.raises(msgdefs.MessageDefinitionError, match='not of the form'):
         msgdefs.message_definition('bad name')
+
+
+def test_custom_data_strings_read_back_exactly_with_rosbags(tmp_path):
+    # values a hand-made YAML emitter gets wrong: YAML keywords, numbers, quotes, newlines,
+    # empty strings, non-ASCII, and a line longer than PyYAML's default folding width
+    custom = {'yes': 'no', 'number': '1.5', 'null': '~', 'quotes': 'a "b" \'c\'',
+              'params': 'a: 1\nb: "two"\n', 'empty': '', 'unit': 'µm', 'long': 'x ' * 100,
+              '# not a comment': ': [not, a, list]'}
+    bag_dir = tmp_path / 'custom'
+    with BagWriter(bag_dir, custom_data=custom) as writer:
+        writer.add_topic('/chatter', 'std_msgs/msg/String', [default_offer()])
+        writer.write('/chatter', serialize_message(String(data='a')), T0_NS)
+    text = (bag_dir / 'metadata.yaml').read_text(encoding='utf-8')
+    info = yaml.safe_load(text)['rosbag2_bagfile_information']
+    assert info['custom_data'] == custom
+    # no anchors or aliases (PyYAML writes them for a map used twice)
+    assert all(getattr(event, 'anchor', None) is None for event in yaml.parse(text))
+    with Reader(bag_dir) as reader:
+        assert reader.storage.metadata.custom == custom
+        assert reader.message_count == 1
+        assert reader.ros_distro == 'jazzy'
+    # without custom data the key is there and null, as rosbag2 writes it (`~`)
+    with BagWriter(tmp_path / 'plain'):
+        pass
+    info = yaml.safe_load((tmp_path / 'plain' / 'metadata.yaml').read_text())
+    assert info['rosbag2_bagfile_information']['custom_data'] is None
+
+
+def test_qos_of_rclpy_profiles_and_clear_errors_for_bad_ones():
+    from rclpy.duration import Duration
+    from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+
+    profile = QoSProfile(depth=5, reliability=ReliabilityPolicy.BEST_EFFORT,
+                         durability=DurabilityPolicy.TRANSIENT_LOCAL,
+                         deadline=Duration(seconds=1, nanoseconds=500_000_000))
+    # rosbag2 version-9 names: lower-case policies, {sec, nsec} durations
+    expected = {'history': 'keep_last', 'depth': 5, 'reliability': 'best_effort',
+                'durability': 'transient_local', 'deadline': {'sec': 1, 'nsec': 500_000_000},
+                'lifespan': {'sec': 0, 'nsec': 0}, 'liveliness': 'system_default',
+                'liveliness_lease_duration': {'sec': 0, 'nsec': 0},
+                'avoid_ros_namespace_conventions': False}
+    assert qos_yaml.profile_to_dict(profile) == expected
+    assert parse_qos_string(dump_qos_string([profile])) == [expected]
+    assert dump_qos_string([]) == ''
+    with pytest.raises(ValueError, match='lacks the keys lifespan'):
+        qos_yaml.to_qos({k: v for k, v in expected.items() if k != 'lifespan'})
+    with pytest.raises(ValueError, match="unknown reliability policy 'relaible'.*best_effort"):
+        qos_yaml.to_qos({**expected, 'reliability': 'relaible'})
+    with pytest.raises(ValueError, match='durations must be >= 0 ns'):
+        qos_yaml.to_qos({**expected, 'deadline': -1})
+    with pytest.raises(ValueError, match='offered_qos_profiles is not a list of QoS maps'):
+        qos_yaml.offered_profiles('- history: [unclosed')
+
+
+def test_type_hash_agrees_with_rosbags_hash_of_the_msg_files():
+    # rosbags computes RIHS01 from the parsed definitions; ours is rosidl's installed value
+    store = get_typestore(Stores.ROS2_JAZZY)
+    for base in ('LegState', 'Influence'):
+        name = f'coordinator_msgs/msg/{base}'
+        text = msgdefs.find_msg_file('coordinator_msgs', base).read_text()
+        store.register(get_types_from_msg(text, name))
+    for name in ('coordinator_msgs/msg/LegState', 'coordinator_msgs/msg/Influence',
+                 'diagnostic_msgs/msg/DiagnosticArray', 'geometry_msgs/msg/Twist'):
+        ours = msgdefs.type_description_hash(name)
+        assert ours.startswith('RIHS01_')
+        assert ours == store.hash_rihs01(name), name

@@ -30,52 +30,28 @@ Layout (keys in rosbag2's order)::
       compression_mode: ''
       relative_file_paths: [<name>_0.mcap]
       files: [{path, starting_time, duration, message_count}]
-      custom_data: {key: value} or ~
+      custom_data: {key: value} or null
       ros_distro: jazzy
 
-The text is emitted here (block style, two-space indentation like yaml-cpp), so the writer
-needs no YAML library; strings are quoted whenever a plain scalar would read back as
-something else.
+The text is written by PyYAML's safe dumper (block style, keys in the order above);
+the QoS maps come from :func:`leg_controller.bag.qos_yaml.qos_dicts`.
 """
 
 from dataclasses import dataclass, field
 import os
 from pathlib import Path
-import re
-from typing import Dict, List, Sequence
+from typing import Any, Dict, List, Sequence
 
-from leg_controller.bag.qos_yaml import qos_lines, QosDict
+import yaml
+
+from leg_controller.bag.qos_yaml import qos_dicts, QosLike
 
 METADATA_VERSION = 9
 """rosbag2 metadata version of Jazzy."""
 
 ROS_DISTRO = 'jazzy'
 
-_PLAIN = re.compile(r'^[A-Za-z_/][A-Za-z0-9_./:+-]*$')
-_RESERVED = frozenset(('true', 'false', 'yes', 'no', 'on', 'off', 'null', 'y', 'n'))
-
-
-def yaml_string(value: str) -> str:
-    """Return ``value`` as a YAML scalar that reads back as exactly this string."""
-    if _PLAIN.match(value) and value.lower() not in _RESERVED:
-        return value
-    out = ['"']
-    for char in value:
-        if char == '"':
-            out.append('\\"')
-        elif char == '\\':
-            out.append('\\\\')
-        elif char == '\n':
-            out.append('\\n')
-        elif char == '\t':
-            out.append('\\t')
-        elif not char.isprintable():
-            code = ord(char)
-            out.append(f'\\u{code:04x}' if code <= 0xFFFF else f'\\U{code:08x}')
-        else:
-            out.append(char)
-    out.append('"')
-    return ''.join(out)
+_DUMPER = getattr(yaml, 'CSafeDumper', yaml.SafeDumper)
 
 
 @dataclass
@@ -84,7 +60,7 @@ class TopicInfo:
 
     name: str
     type: str
-    offered_qos_profiles: List[QosDict]
+    offered_qos_profiles: Sequence[QosLike]
     type_description_hash: str = ''
     message_count: int = 0
     serialization_format: str = 'cdr'
@@ -106,65 +82,49 @@ class BagInfo:
         return sum(topic.message_count for topic in self.topics)
 
 
-def _indent(lines: Sequence[str], spaces: int) -> List[str]:
-    pad = ' ' * spaces
-    return [pad + line for line in lines]
+def metadata_dict(info: BagInfo) -> Dict[str, Any]:
+    """Return the ``metadata.yaml`` content of ``info`` as plain data."""
+    # new maps at each use: PyYAML writes a map used twice as an anchor and an alias
+    def duration() -> Dict[str, int]:
+        return {'nanoseconds': int(info.duration_ns)}
+
+    def start() -> Dict[str, int]:
+        return {'nanoseconds_since_epoch': int(info.starting_time_ns)}
+
+    topics = [{
+        'topic_metadata': {
+            'name': topic.name,
+            'type': topic.type,
+            'serialization_format': topic.serialization_format,
+            'offered_qos_profiles': qos_dicts(topic.offered_qos_profiles),
+            'type_description_hash': topic.type_description_hash,
+        },
+        'message_count': int(topic.message_count),
+    } for topic in info.topics]
+    return {'rosbag2_bagfile_information': {
+        'version': METADATA_VERSION,
+        'storage_identifier': 'mcap',
+        'duration': duration(),
+        'starting_time': start(),
+        'message_count': info.message_count,
+        'topics_with_message_count': topics,
+        'compression_format': '',
+        'compression_mode': '',
+        'relative_file_paths': [info.file_name],
+        'files': [{'path': info.file_name, 'starting_time': start(), 'duration': duration(),
+                   'message_count': info.message_count}],
+        'custom_data': {str(k): str(v) for k, v in info.custom_data.items()} or None,
+        'ros_distro': ROS_DISTRO,
+    }}
 
 
 def render_metadata(info: BagInfo) -> str:
     """Return the text of ``metadata.yaml`` for ``info``."""
-    lines = ['rosbag2_bagfile_information:']
-    body = [
-        f'version: {METADATA_VERSION}',
-        'storage_identifier: mcap',
-        'duration:',
-        f'  nanoseconds: {int(info.duration_ns)}',
-        'starting_time:',
-        f'  nanoseconds_since_epoch: {int(info.starting_time_ns)}',
-        f'message_count: {info.message_count}',
-    ]
-    if info.topics:
-        body.append('topics_with_message_count:')
-        for topic in info.topics:
-            entry = [
-                '- topic_metadata:',
-                f'    name: {yaml_string(topic.name)}',
-                f'    type: {yaml_string(topic.type)}',
-                f'    serialization_format: {yaml_string(topic.serialization_format)}',
-            ]
-            qos = qos_lines(topic.offered_qos_profiles)
-            if qos:
-                entry.append('    offered_qos_profiles:')
-                entry.extend(_indent(qos, 6))
-            else:
-                entry.append('    offered_qos_profiles: []')
-            entry.append(f'    type_description_hash: {yaml_string(topic.type_description_hash)}')
-            entry.append(f'  message_count: {int(topic.message_count)}')
-            body.extend(_indent(entry, 2))
-    else:
-        body.append('topics_with_message_count: []')
-    body += [
-        'compression_format: ""',
-        'compression_mode: ""',
-        'relative_file_paths:',
-        f'  - {yaml_string(info.file_name)}',
-        'files:',
-        f'  - path: {yaml_string(info.file_name)}',
-        '    starting_time:',
-        f'      nanoseconds_since_epoch: {int(info.starting_time_ns)}',
-        '    duration:',
-        f'      nanoseconds: {int(info.duration_ns)}',
-        f'    message_count: {info.message_count}',
-    ]
-    if info.custom_data:
-        body.append('custom_data:')
-        for key, value in info.custom_data.items():
-            body.append(f'  {yaml_string(str(key))}: {yaml_string(str(value))}')
-    else:
-        body.append('custom_data: ~')
-    body.append(f'ros_distro: {ROS_DISTRO}')
-    lines.extend(_indent(body, 2))
-    return '\n'.join(lines) + '\n'
+    # yaml.safe_dump's dumper, with libyaml's emitter when PyYAML has it (same text, about
+    # 6 times faster; the writer rewrites this file after every chunk). width: no folding
+    # of long custom_data strings.
+    return str(yaml.dump(metadata_dict(info), Dumper=_DUMPER, sort_keys=False,
+                         allow_unicode=True, width=2 ** 20))
 
 
 def write_metadata(directory: Path, info: BagInfo) -> Path:

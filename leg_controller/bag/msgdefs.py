@@ -19,7 +19,14 @@ type verbatim, then, depth first, for every type it depends on that has not appe
 newline, a line of 80 ``=``, a line ``MSG: <type as written in the field>`` and that type's
 ``.msg`` text, recursively. The dependencies of one file are visited in sorted order of
 their names (rosbag2 keeps them in a ``std::set``). A field type without a package refers to
-the same package, except ``Header``, which means ``std_msgs/Header``.
+the same package, except ``Header``, which means ``std_msgs/Header``. The fields are read
+with ``rosbags``' ``.msg`` parser.
+
+``rosbags`` also generates a ``ros2msg`` text from its type store (``generate_msgdef``), but
+not this one: it drops the comments (units and meanings of our fields) and orders the
+dependencies by first use, while rosbag2 keeps each file verbatim in sorted order. Its
+``hash_rihs01`` agrees with the ``RIHS01`` hash that rosidl installs (tested), which is read
+here from the ``.json`` next to the ``.msg`` file, so no type store is needed.
 
 ``.msg`` files are found as ``<share>/<pkg>/msg/<Type>.msg``, where ``<share>`` is the
 package's share directory from ``ament_index_python`` when importable, otherwise the
@@ -33,18 +40,16 @@ import os
 from pathlib import Path
 import re
 import sys
-from typing import Dict, List, Optional, Set, Tuple
+from typing import Any, cast, Dict, List, Optional, Set, Tuple
 
-PRIMITIVE_TYPES = frozenset((
-    'bool', 'byte', 'char', 'float32', 'float64', 'int8', 'uint8', 'int16', 'uint16',
-    'int32', 'uint32', 'int64', 'uint64', 'string', 'wstring'))
-"""Builtin field types of the ROS 2 ``.msg`` language (no definition of their own)."""
+from rosbags.interfaces import Nodetype
+from rosbags.typesys import get_types_from_msg, TypesysError
+from rosbags.typesys.msg import denormalize_msgtype
 
 SEPARATOR = '=' * 80
 """The line between two definitions in a ``ros2msg`` schema."""
 
 _TYPE_NAME = re.compile(r'^([A-Za-z][A-Za-z0-9_]*)/(?:msg/)?([A-Za-z][A-Za-z0-9_]*)$')
-_FIELD_TYPE = re.compile(r'^([A-Za-z][A-Za-z0-9_/]*)')
 
 
 class MessageDefinitionError(LookupError):
@@ -95,32 +100,29 @@ def find_msg_file(package: str, type_base: str) -> Path:
 
 
 def field_types(text: str, package: str) -> Set[str]:
-    """Return the non-primitive field types of a ``.msg`` text, as rosbag2 names them.
+    """Return the message types the fields of a ``.msg`` text use, as rosbag2 names them.
 
-    Comments and constants are ignored; array and bound suffixes (``[]``, ``[3]``,
-    ``[<=5]``, ``string<=10``) are removed. A type without a package gets ``package``
-    (``Header`` gets ``std_msgs``).
+    The text is parsed by ``rosbags``' ``.msg`` parser (constants, comments, arrays, bounds;
+    a type without a package is of ``package``, ``Header`` is ``std_msgs/Header``); names
+    are returned without ``/msg/`` (``std_msgs/Header``), as rosbag2 writes them.
+
+    Raises:
+        MessageDefinitionError: the text is not a valid ``.msg`` definition.
+
     """
+    try:
+        parsed = get_types_from_msg(text, f'{package}/msg/Parsed')
+    except TypesysError as exc:
+        raise MessageDefinitionError(f'not a valid .msg definition of package {package}: '
+                                     f'{exc}') from None
     types: Set[str] = set()
-    for raw_line in text.splitlines():
-        line = raw_line.split('#', 1)[0].strip()
-        if not line:
-            continue
-        parts = line.split(None, 1)
-        if len(parts) < 2:
-            continue
-        match = _FIELD_TYPE.match(parts[0])
-        if match is None:
-            continue
-        base = match.group(1)
-        if base in PRIMITIVE_TYPES:
-            continue
-        if '/' in base:
-            types.add(base)
-        elif base == 'Header':
-            types.add('std_msgs/Header')
-        else:
-            types.add(f'{package}/{base}')
+    for _constants, fields in parsed.values():
+        for _name, desc in fields:
+            node, arg = cast(Tuple[Nodetype, Any], desc)
+            if node in (Nodetype.ARRAY, Nodetype.SEQUENCE):  # arg: (element type, size)
+                node, arg = arg[0]
+            if node == Nodetype.NAME:
+                types.add(denormalize_msgtype(str(arg)))
     return types
 
 

@@ -12,166 +12,134 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""Offered QoS profiles in the form rosbag2 (Jazzy, metadata version 9) stores them.
+"""Offered QoS profiles of a recorded topic, as rosbag2 (Jazzy, metadata version 9) stores them.
 
-rosbag2 keeps one entry per publisher that offered the topic when recording started, each a
-map with the keys ``history depth reliability durability deadline lifespan liveliness
-liveliness_lease_duration avoid_ros_namespace_conventions`` (in that order). From version 9
-on, the policies are lower-case names (``keep_last``, ``reliable``, ``volatile``,
-``automatic``, ``unknown``, ...) and durations are ``{sec, nsec}`` maps, with an infinite
-duration written as ``sec: 9223372036, nsec: 854775807`` (``RMW_DURATION_INFINITE``).
+The profiles are ``rosbags`` :class:`~rosbags.interfaces.Qos` tuples; ``rosbags`` also turns
+them into the version-9 maps (``dump_qos_v9``: lower-case policy names, ``{sec, nsec}``
+durations) and parses them back (``parse_qos``). This module only adds what ``rosbags`` does
+not have: taking an ``rclpy.qos.QoSProfile`` (or any object with its attributes, so no ROS
+import here), a clear error for a malformed profile, and the YAML *string* of the MCAP
+channel metadata.
 
 The same list appears twice in a bag: as a YAML *sequence* under ``offered_qos_profiles`` in
-``metadata.yaml`` (Jazzy's metadata writer emits the list as a node) and as a YAML *string*
-in the MCAP channel metadata key ``offered_qos_profiles``. Both must describe the same
-profiles or the ``rosbags`` reader silently yields no messages for the topic; this module
-produces both from one list of dicts, so they cannot disagree.
-
-No ROS import: profiles are read from any object with the attributes of
-``rclpy.qos.QoSProfile`` (policies as enums or ints, durations as objects with
-``nanoseconds``).
+``metadata.yaml`` and as a YAML *string* in the MCAP channel metadata key
+``offered_qos_profiles``. Both must describe the same profiles or the ``rosbags`` reader
+yields no messages for the topic; :func:`qos_dicts` and :func:`dump_qos_string` produce both
+from one list, so they cannot disagree.
 """
 
-from typing import Any, Dict, Iterable, List, Union
+import functools
+from typing import Any, Callable, Dict, Iterable, List, Union
+
+from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability
+from rosbags.interfaces import QosTime
+from rosbags.rosbag2.errors import ReaderError
+from rosbags.rosbag2.metadata import dump_qos_v9, parse_qos
+import yaml
 
 QosDict = Dict[str, Any]
-"""One offered profile as rosbag2 writes it (keys in rosbag2's order)."""
+"""One offered profile as a rosbag2 version-9 map."""
 
-INFINITE_DURATION = {'sec': 9223372036, 'nsec': 854775807}
-"""``RMW_DURATION_INFINITE`` as rosbag2 writes it (2**63 - 1 ns split into sec and nsec)."""
+QosLike = Union[Qos, QosDict, Any]
+"""A ``rosbags`` ``Qos``, a rosbag2 map, or an object with ``rclpy.qos.QoSProfile``'s fields."""
 
-_HISTORY = {0: 'system_default', 1: 'keep_last', 2: 'keep_all', 3: 'unknown'}
-_RELIABILITY = {0: 'system_default', 1: 'reliable', 2: 'best_effort', 3: 'unknown',
-                4: 'best_available'}
-_DURABILITY = {0: 'system_default', 1: 'transient_local', 2: 'volatile', 3: 'unknown',
-               4: 'best_available'}
-_LIVELINESS = {0: 'system_default', 1: 'automatic', 3: 'manual_by_topic', 4: 'unknown',
-               5: 'best_available'}
+INFINITE = QosTime(9223372036, 854775807)
+"""``RMW_DURATION_INFINITE`` (2**63 - 1 ns) as rosbag2 writes it."""
 
-QOS_KEYS = ('history', 'depth', 'reliability', 'durability', 'deadline', 'lifespan',
-            'liveliness', 'liveliness_lease_duration', 'avoid_ros_namespace_conventions')
-"""Keys of one profile, in the order rosbag2 writes them."""
-
-_DURATION_KEYS = ('deadline', 'lifespan', 'liveliness_lease_duration')
+_POLICIES = {'history': QosHistory, 'reliability': QosReliability,
+             'durability': QosDurability, 'liveliness': QosLiveliness}
+_DURATIONS = ('deadline', 'lifespan', 'liveliness_lease_duration')
 
 
-def _policy_name(value: Any, table: Dict[int, str], what: str) -> str:
-    """Return the rosbag2 name of a policy given as an rclpy enum, an int or a name."""
-    if isinstance(value, str):
-        name = value.lower()
-        if name not in table.values():
-            raise ValueError(f'unknown {what} policy {value!r}: allowed are '
-                             f'{", ".join(sorted(table.values()))}')
-        return name
+def _policy(value: Any, enum: Any, key: str) -> Any:
+    """Return the ``rosbags`` enum member of a policy given as a name, an int or an enum."""
+    name = value.upper() if isinstance(value, str) else getattr(value, 'name', None)
+    if name in enum.__members__:
+        return enum.__members__[name]
     try:
-        return table[int(value)]
-    except (KeyError, TypeError, ValueError):
-        raise ValueError(f'unknown {what} policy {value!r}: allowed are the integer codes '
-                         f'{sorted(table)}') from None
+        return enum(int(value))
+    except (TypeError, ValueError):
+        allowed = ', '.join(m.lower() for m in enum.__members__)
+        raise ValueError(f'unknown {key} policy {value!r}: allowed are {allowed} or their '
+                         'integer codes') from None
 
 
-def _duration(value: Any) -> Dict[str, int]:
-    """Return a ``{sec, nsec}`` map from an rclpy Duration, an int of ns or a map."""
+def _time(value: Any) -> QosTime:
+    """Return a duration given as an rclpy ``Duration``, ns, or a ``{sec, nsec}`` map."""
     if isinstance(value, dict):
-        return {'sec': int(value['sec']), 'nsec': int(value['nsec'])}
+        return QosTime(int(value['sec']), int(value['nsec']))
     nanoseconds = int(getattr(value, 'nanoseconds', value))
     if nanoseconds < 0:
         raise ValueError(f'QoS durations must be >= 0 ns, got {nanoseconds}')
-    return {'sec': nanoseconds // 1_000_000_000, 'nsec': nanoseconds % 1_000_000_000}
+    return QosTime(*divmod(nanoseconds, 1_000_000_000))
 
 
-def profile_to_dict(profile: Any) -> QosDict:
-    """Return one profile (an ``rclpy.qos.QoSProfile`` or alike) as a rosbag2 QoS map."""
-    return {
-        'history': _policy_name(profile.history, _HISTORY, 'history'),
-        'depth': int(profile.depth),
-        'reliability': _policy_name(profile.reliability, _RELIABILITY, 'reliability'),
-        'durability': _policy_name(profile.durability, _DURABILITY, 'durability'),
-        'deadline': _duration(profile.deadline),
-        'lifespan': _duration(profile.lifespan),
-        'liveliness': _policy_name(profile.liveliness, _LIVELINESS, 'liveliness'),
-        'liveliness_lease_duration': _duration(profile.liveliness_lease_duration),
-        'avoid_ros_namespace_conventions': bool(profile.avoid_ros_namespace_conventions),
-    }
+def to_qos(profile: QosLike) -> Qos:
+    """Return ``profile`` as a ``rosbags`` ``Qos``.
+
+    Raises:
+        ValueError: a map lacks a key, or a policy or duration is not valid.
+
+    """
+    if isinstance(profile, Qos):
+        return profile
+    if isinstance(profile, dict):
+        missing = [key for key in Qos._fields if key not in profile]
+        if missing:
+            raise ValueError(f'QoS profile map lacks the keys {", ".join(missing)}')
+        get: Callable[[str], Any] = profile.__getitem__
+    else:
+        get = functools.partial(getattr, profile)
+    fields = {key: _policy(get(key), enum, key) for key, enum in _POLICIES.items()}
+    fields.update({key: _time(get(key)) for key in _DURATIONS})
+    return Qos(depth=int(get('depth')),
+               avoid_ros_namespace_conventions=bool(get('avoid_ros_namespace_conventions')),
+               **fields)
 
 
 def default_offer(*, depth: int = 10, reliability: str = 'reliable',
-                  durability: str = 'volatile') -> QosDict:
-    """Return a profile like one a publisher with infinite deadline and lifespan offers."""
-    return {
-        'history': 'keep_last',
-        'depth': int(depth),
-        'reliability': _policy_name(reliability, _RELIABILITY, 'reliability'),
-        'durability': _policy_name(durability, _DURABILITY, 'durability'),
-        'deadline': dict(INFINITE_DURATION),
-        'lifespan': dict(INFINITE_DURATION),
-        'liveliness': 'automatic',
-        'liveliness_lease_duration': dict(INFINITE_DURATION),
-        'avoid_ros_namespace_conventions': False,
-    }
+                  durability: str = 'volatile') -> Qos:
+    """Return a profile like one a keep-last publisher with infinite durations offers."""
+    return Qos(QosHistory.KEEP_LAST, int(depth),
+               _policy(reliability, QosReliability, 'reliability'),
+               _policy(durability, QosDurability, 'durability'), INFINITE, INFINITE,
+               QosLiveliness.AUTOMATIC, INFINITE, False)
 
 
-def normalize(profiles: Iterable[Union[QosDict, Any]]) -> List[QosDict]:
-    """Return ``profiles`` (maps or QoSProfile-like objects) as rosbag2 maps in key order."""
-    result = []
-    for profile in profiles:
-        if isinstance(profile, dict):
-            missing = [key for key in QOS_KEYS if key not in profile]
-            if missing:
-                raise ValueError(f'QoS profile map lacks the keys {", ".join(missing)}')
-            item = {key: profile[key] for key in QOS_KEYS}
-            for key in _DURATION_KEYS:
-                item[key] = _duration(item[key])
-            item['depth'] = int(item['depth'])
-            item['avoid_ros_namespace_conventions'] = bool(
-                item['avoid_ros_namespace_conventions'])
-            result.append(item)
-        else:
-            result.append(profile_to_dict(profile))
-    return result
+def offered_profiles(value: Union[str, Iterable[QosLike]]) -> List[Qos]:
+    """Return the profiles of a channel-metadata YAML string or of a list of profiles.
+
+    Raises:
+        ValueError: the YAML is unreadable or a profile is malformed.
+
+    """
+    if isinstance(value, str):
+        try:
+            value = parse_qos(value)
+        except (ReaderError, KeyError, TypeError) as exc:
+            raise ValueError(f'offered_qos_profiles is not a list of QoS maps ({exc})') from None
+    return [to_qos(profile) for profile in value]
 
 
-def _scalar(value: Any) -> str:
-    """Return a QoS scalar as yaml-cpp writes it."""
-    if isinstance(value, bool):
-        return 'true' if value else 'false'
-    return str(value)
+def profile_to_dict(profile: QosLike) -> QosDict:
+    """Return one profile (an ``rclpy.qos.QoSProfile`` or alike) as a rosbag2 map."""
+    return qos_dicts([profile])[0]
 
 
-def qos_lines(profiles: List[QosDict]) -> List[str]:
-    """Return the block-sequence lines of ``profiles`` (no indentation, no newlines)."""
-    lines: List[str] = []
-    for profile in normalize(profiles):
-        first = True
-        for key in QOS_KEYS:
-            prefix = '- ' if first else '  '
-            first = False
-            value = profile[key]
-            if isinstance(value, dict):
-                lines.append(f'{prefix}{key}:')
-                lines.append(f'    sec: {value["sec"]}')
-                lines.append(f'    nsec: {value["nsec"]}')
-            else:
-                lines.append(f'{prefix}{key}: {_scalar(value)}')
-    return lines
+def qos_dicts(profiles: Union[str, Iterable[QosLike]]) -> List[QosDict]:
+    """Return ``profiles`` as the rosbag2 version-9 maps of ``metadata.yaml``."""
+    return [dict(profile) for profile in dump_qos_v9(offered_profiles(profiles))]
 
 
-def dump_qos_string(profiles: List[QosDict]) -> str:
+def dump_qos_string(profiles: Union[str, Iterable[QosLike]]) -> str:
     """Return ``profiles`` as the YAML string rosbag2 puts in the MCAP channel metadata.
 
-    An empty list gives ``''`` (rosbag2 writes nothing for a topic without offers); the text
-    has no trailing newline, like ``YAML::Dump``.
+    An empty list gives ``''`` (rosbag2 writes nothing for a topic without offers).
     """
-    return '\n'.join(qos_lines(profiles))
+    dicts = qos_dicts(profiles)
+    return yaml.safe_dump(dicts, sort_keys=False).rstrip('\n') if dicts else ''
 
 
 def parse_qos_string(text: str) -> List[QosDict]:
-    """Return the profiles of a channel's ``offered_qos_profiles`` string (needs PyYAML)."""
-    import yaml  # local import: only readers need PyYAML
-
-    if not text.strip():
-        return []
-    loaded = yaml.safe_load(text)
-    if not isinstance(loaded, list):
-        raise ValueError(f'offered_qos_profiles must be a YAML sequence, got {type(loaded)}')
-    return normalize(loaded)
+    """Return the profiles of a channel's ``offered_qos_profiles`` string as rosbag2 maps."""
+    return qos_dicts(text)

@@ -17,7 +17,14 @@
 Messages are decoded with ``mcap_ros2``'s pure-Python CDR decoder from the ``ros2msg``
 schemas stored in the file, so neither rclpy nor ``coordinator_msgs`` must be installed.
 
-Turning the six ``/legs/<ID>/state`` topics into a :class:`Trajectory`
+Leg topics are found in any namespace: a graph started in namespace ``/robot1`` records
+``/robot1/legs/L1/state`` (the names of :mod:`leg_controller.topics`, resolved). With leg
+topics in exactly one namespace (the root included) that one is read; with several, the
+caller must name one (``namespace=``), else :class:`BagError` lists them.
+:meth:`Bag.leg_namespaces` and :meth:`Bag.leg_namespace` tell which were found and which is
+read.
+
+Turning the six ``legs/<ID>/state`` topics into a :class:`Trajectory`
 (:func:`trajectory_from_bag`) has two alignments:
 
 - ``'tick'`` (lockstep runs): row ``k`` holds each leg's state of model tick ``k``. Every
@@ -36,25 +43,28 @@ Turning the six ``/legs/<ID>/state`` topics into a :class:`Trajectory`
 
 Every problem with the input raises :class:`BagError` (a ``ValueError``) whose message says
 what is wrong: a missing path, a file that is not MCAP, a truncated file (with the hint to
-run ``hexapod recover``), missing leg topics, a topic of the wrong type, bad ticks.
+run ``hexapod recover``), missing leg topics, leg topics in several namespaces, a topic
+of the wrong type, bad ticks.
 """
 
 from dataclasses import dataclass, field
 import io
 import os
 from pathlib import Path
-from typing import Any, Dict, Iterable, Iterator, List, Optional, Sequence, Tuple, Union
+from typing import Any, Callable, Dict, Iterable, Iterator, List, Optional, Sequence, Tuple
+from typing import Union
 
 import numpy as np
 
 from leg_controller.model.topology import LEGS
 from leg_controller.model.trajectory import Trajectory
+from leg_controller.topics import influence_topic, normalise_namespace, resolve, state_topic
 
 LEG_STATE_TYPE = 'coordinator_msgs/msg/LegState'
-"""Message type of ``/legs/<ID>/state``."""
+"""Message type of ``legs/<ID>/state``."""
 
 INFLUENCE_TYPE = 'coordinator_msgs/msg/Influence'
-"""Message type of ``/legs/<ID>/influence``."""
+"""Message type of ``legs/<ID>/influence``."""
 
 MCAP_MAGIC = b'\x89MCAP0\r\n'
 
@@ -63,16 +73,6 @@ PathLike = Union[str, 'os.PathLike[str]']
 
 class BagError(ValueError):
     """A bag cannot be read, or does not hold what was asked for; the message says why."""
-
-
-def state_topic(leg: str) -> str:
-    """Return the state topic of ``leg``."""
-    return f'/legs/{leg}/state'
-
-
-def influence_topic(leg: str) -> str:
-    """Return the influence topic of ``leg``."""
-    return f'/legs/{leg}/influence'
 
 
 @dataclass(frozen=True)
@@ -140,6 +140,35 @@ class Bag:
                 raise BagError(f'{self.mcap_path}: cannot read messages ({exc}); the file may '
                                f'be damaged, try `hexapod recover {self.path}`') from None
 
+    def leg_namespaces(self) -> List[str]:
+        """Return, sorted, every namespace with a leg topic (``''`` is the root namespace)."""
+        suffixes = ['/' + topic(leg) for leg in LEGS for topic in (state_topic, influence_topic)]
+        return sorted({name[:-len(suffix)] for name in self.topics for suffix in suffixes
+                       if name.endswith(suffix)})
+
+    def leg_namespace(self, namespace: Optional[str] = None) -> str:
+        """Return the namespace whose leg topics are read: ``namespace``, else the one found.
+
+        Without leg topics at all the root namespace ``''`` is returned (reading them then
+        names the missing topics).
+
+        Raises:
+            BagError: ``namespace`` is not a valid namespace, or it is None and the bag has
+                leg topics in more than one namespace.
+
+        """
+        if namespace is not None:
+            try:
+                return normalise_namespace(namespace)
+            except ValueError as exc:
+                raise BagError(str(exc)) from None
+        found = self.leg_namespaces()
+        if len(found) > 1:
+            raise BagError(f'{self.path}: leg topics in {len(found)} namespaces '
+                           f'({_namespace_list(found)}); name the one to read '
+                           '(namespace argument)')
+        return found[0] if found else ''
+
     def require_topics(self, wanted: Dict[str, str]) -> None:
         """Raise :class:`BagError` unless every topic of ``wanted`` exists with that type."""
         missing = [name for name in wanted if name not in self.topics]
@@ -151,6 +180,10 @@ class Bag:
             if found != expected:
                 raise BagError(f'{self.path}: topic {name} has type {found}, '
                                f'expected {expected}')
+
+
+def _namespace_list(namespaces: Iterable[str]) -> str:
+    return ', '.join(namespace or '/' for namespace in namespaces)
 
 
 def _load_metadata(directory: Path) -> Dict[str, Any]:
@@ -166,7 +199,7 @@ def _load_metadata(directory: Path) -> Dict[str, Any]:
     if not isinstance(loaded, dict) or not isinstance(
             loaded.get('rosbag2_bagfile_information'), dict):
         raise BagError(f'{path}: no rosbag2_bagfile_information mapping')
-    return loaded['rosbag2_bagfile_information']
+    return dict(loaded['rosbag2_bagfile_information'])
 
 
 def _locate(path: Path) -> Tuple[Path, Path, Dict[str, Any]]:
@@ -292,36 +325,51 @@ def _per_leg(bag: Bag, topics: Dict[str, str], type_name: str) -> LegArrays:
     return {leg: _columns(by_topic[topic], topic, leg) for leg, topic in topics.items()}
 
 
-def _missing_legs_error(bag: Bag, topics: Dict[str, str], what: str) -> None:
-    missing = [leg for leg, topic in topics.items() if topic not in bag.topics]
+def _leg_topics(bag: Bag, topic: Callable[[str], str], namespace: Optional[str],
+                what: str) -> Dict[str, str]:
+    """Return ``{leg: absolute topic}`` in the bag's (or the given) namespace; all must exist."""
+    chosen = bag.leg_namespace(namespace)
+    topics = {leg: resolve(topic(leg), chosen) for leg in LEGS}
+    missing = [leg for leg, name in topics.items() if name not in bag.topics]
     if missing:
+        others = [ns for ns in bag.leg_namespaces() if ns != chosen]
+        hint = f'; leg topics exist in {_namespace_list(others)}' if others else ''
         raise BagError(f'{bag.path}: no {what} topic for legs {", ".join(missing)} (missing '
-                       f'{", ".join(topics[leg] for leg in missing)})')
+                       f'{", ".join(topics[leg] for leg in missing)}{hint})')
+    return topics
 
 
-def leg_states_from_bag(path: Union[PathLike, Bag]) -> Dict[str, Dict[str, np.ndarray]]:
+def leg_states_from_bag(path: Union[PathLike, Bag], *,
+                        namespace: Optional[str] = None) -> LegArrays:
     """Return per leg the LegState fields as arrays, in the order recorded.
 
     Keys per leg: every numeric field of ``LegState`` (``tick``, ``phase``, ``position``,
     ...), ``stamp_ns`` (header stamp) and ``log_time_ns`` (receive time at the recorder).
-    """
-    bag = path if isinstance(path, Bag) else read_bag(path)
-    topics = {leg: state_topic(leg) for leg in LEGS}
-    _missing_legs_error(bag, topics, 'state')
-    return _per_leg(bag, topics, LEG_STATE_TYPE)
-
-
-def influences_from_bag(path: Union[PathLike, Bag]) -> Dict[str, Dict[str, np.ndarray]]:
-    """Return per leg the ``Influence`` fields as arrays (numeric fields, stamp, log time).
+    ``namespace``: see :meth:`Bag.leg_namespace` (default: the one the bag holds).
 
     Raises:
-        BagError: an influence topic is missing or has the wrong type.
+        BagError: a state topic is missing or has the wrong type, or the namespace is not
+            given and the bag has leg topics in several.
 
     """
     bag = path if isinstance(path, Bag) else read_bag(path)
-    topics = {leg: influence_topic(leg) for leg in LEGS}
-    _missing_legs_error(bag, topics, 'influence')
-    return _per_leg(bag, topics, INFLUENCE_TYPE)
+    return _per_leg(bag, _leg_topics(bag, state_topic, namespace, 'state'), LEG_STATE_TYPE)
+
+
+def influences_from_bag(path: Union[PathLike, Bag], *,
+                        namespace: Optional[str] = None) -> LegArrays:
+    """Return per leg the ``Influence`` fields as arrays (numeric fields, stamp, log time).
+
+    ``namespace``: as for :func:`leg_states_from_bag`.
+
+    Raises:
+        BagError: an influence topic is missing or has the wrong type, or the namespace is
+            not given and the bag has leg topics in several.
+
+    """
+    bag = path if isinstance(path, Bag) else read_bag(path)
+    return _per_leg(bag, _leg_topics(bag, influence_topic, namespace, 'influence'),
+                    INFLUENCE_TYPE)
 
 
 # -- Trajectory ------------------------------------------------------------------------------
@@ -419,16 +467,20 @@ def _trajectory_by_time(states: Dict[str, Dict[str, np.ndarray]],
 
 
 def trajectory_from_bag(path: Union[PathLike, Bag], *, align: str = 'auto',
-                        dt_s: Optional[float] = None) -> Trajectory:
+                        dt_s: Optional[float] = None,
+                        namespace: Optional[str] = None) -> Trajectory:
     """Return the :class:`Trajectory` recorded in a bag (see the module docstring).
 
     Args:
         path: bag directory, ``.mcap`` file, or a :class:`Bag` from :func:`read_bag`.
         align: ``'auto'``, ``'tick'`` or ``'time'``.
         dt_s: grid step in s for ``'time'`` (default from the bag).
+        namespace: the namespace of the leg topics (default: the one the bag holds, see
+            :meth:`Bag.leg_namespace`).
 
     Raises:
-        BagError: the bag cannot be read, a leg topic is missing or of the wrong type, or
+        BagError: the bag cannot be read, a leg topic is missing or of the wrong type, the
+            bag has leg topics in several namespaces and ``namespace`` is None, or
             (``'tick'``) a leg has a duplicate or missing tick.
 
     """
@@ -437,7 +489,7 @@ def trajectory_from_bag(path: Union[PathLike, Bag], *, align: str = 'auto',
     if dt_s is not None and not (dt_s > 0.0):
         raise BagError(f'dt_s must be > 0 s, got {dt_s}')
     bag = path if isinstance(path, Bag) else read_bag(path)
-    states = leg_states_from_bag(bag)
+    states = leg_states_from_bag(bag, namespace=namespace)
     if align == 'auto':
         mode = bag.custom_data.get('mode', '')
         if mode == 'lockstep':

@@ -45,7 +45,7 @@ from mcap.writer import CompressionType, Writer
 from leg_controller.bag.metadata import BagInfo, TopicInfo, write_metadata
 from leg_controller.bag.msgdefs import message_definition as lookup_definition
 from leg_controller.bag.msgdefs import type_description_hash as lookup_hash
-from leg_controller.bag.qos_yaml import dump_qos_string, normalize, parse_qos_string
+from leg_controller.bag.qos_yaml import dump_qos_string, offered_profiles, QosLike
 
 DEFAULT_CHUNK_SIZE_BYTES = 4 * 1024 * 1024
 """Upper bound of the uncompressed size of one chunk (about 4 MiB)."""
@@ -63,7 +63,6 @@ LIBRARY = 'leg_controller BagWriter'
 class _Topic:
     info: TopicInfo
     channel_id: int
-    qos_string: str
     count: int = 0
     closed_count: int = 0
 
@@ -133,7 +132,7 @@ class BagWriter:
 
     # -- topics ---------------------------------------------------------------------------
     def add_topic(self, name: str, type_name: str,
-                  offered_qos_yaml: Union[str, List[Any]] = '',
+                  offered_qos_yaml: Union[str, List[QosLike]] = '',
                   message_definition: Optional[str] = None,
                   type_description_hash: Optional[str] = None) -> None:
         """Register a topic before its first message.
@@ -142,13 +141,14 @@ class BagWriter:
             name: topic name, e.g. ``/legs/L1/state``.
             type_name: ``pkg/msg/Type``.
             offered_qos_yaml: the publishers' offered profiles, as the rosbag2 YAML string
-                or as a list of rosbag2 maps or ``QoSProfile`` objects.
+                or as a list of ``rosbags`` ``Qos``, rosbag2 maps or ``QoSProfile`` objects.
             message_definition: the ``ros2msg`` schema text; default: built from the
                 installed ``.msg`` files.
             type_description_hash: ``RIHS01_...``; default: from the installed ``.json``.
 
         Raises:
-            ValueError: the topic exists with another type, or the writer is closed.
+            ValueError: the topic exists with another type, a QoS profile is malformed, or
+                the writer is closed.
 
         """
         self._check_open()
@@ -157,11 +157,7 @@ class BagWriter:
             if known != type_name:
                 raise ValueError(f'topic {name} is already recorded as {known}, not {type_name}')
             return
-        if isinstance(offered_qos_yaml, str):
-            profiles = parse_qos_string(offered_qos_yaml)
-        else:
-            profiles = normalize(offered_qos_yaml)
-        qos_string = dump_qos_string(profiles)
+        profiles = offered_profiles(offered_qos_yaml)
         if type_name not in self._schemas:
             text = message_definition if message_definition is not None \
                 else lookup_definition(type_name)
@@ -169,7 +165,7 @@ class BagWriter:
                 name=type_name, encoding='ros2msg', data=text.encode('utf-8'))
         hash_string = type_description_hash if type_description_hash is not None \
             else lookup_hash(type_name)
-        metadata = {'offered_qos_profiles': qos_string}
+        metadata = {'offered_qos_profiles': dump_qos_string(profiles)}
         if hash_string:
             metadata['topic_type_hash'] = hash_string
         channel_id = self._mcap.register_channel(
@@ -177,7 +173,7 @@ class BagWriter:
             metadata=metadata)
         self._topics[name] = _Topic(
             TopicInfo(name=name, type=type_name, offered_qos_profiles=profiles,
-                      type_description_hash=hash_string), channel_id, qos_string)
+                      type_description_hash=hash_string), channel_id)
 
     @property
     def topics(self) -> Dict[str, str]:
@@ -302,9 +298,9 @@ class BagWriter:
     def _write_metadata(self, *, final: bool) -> None:
         topics = []
         for topic in self._topics.values():
-            info = TopicInfo(**vars(topic.info))
-            info.message_count = topic.count if final else topic.closed_count
-            topics.append(info)
+            topic_info = TopicInfo(**vars(topic.info))
+            topic_info.message_count = topic.count if final else topic.closed_count
+            topics.append(topic_info)
         start = self._start_ns if final else self._closed_start_ns
         end = self._end_ns if final else self._closed_end_ns
         info = BagInfo(file_name=self.file_name, topics=topics,
