@@ -132,37 +132,30 @@ def test_leg_topics_are_found_in_the_one_namespace_of_the_bag(tmp_path, namespac
     assert_trajectory_is(trajectory_from_bag(bag, namespace=namespace.lstrip('/')), sent, 30)
 
 
-def test_several_namespaces_need_a_choice_and_the_choice_is_read(tmp_path):
+@pytest.mark.parametrize('namespaces, listed', [
+    (('/robot1', '/robot2'), '/robot1, /robot2'), (('', '/robot1'), '/, /robot1')])
+def test_several_namespaces_need_a_choice_and_the_choice_is_read(tmp_path, namespaces, listed):
     sent = write_bag(tmp_path / 'b', all_ticks(20), custom={'mode': 'lockstep', 'dt_s': '0.005'},
-                     namespaces=('/robot1', '/robot2'))
+                     namespaces=namespaces)
     bag = read_bag(tmp_path / 'b')
-    assert bag.leg_namespaces() == ['/robot1', '/robot2']
-    with pytest.raises(BagError, match=r'leg topics in 2 namespaces \(/robot1, /robot2\)'):
+    assert bag.leg_namespaces() == list(namespaces)
+    with pytest.raises(BagError, match=rf'leg topics in 2 namespaces \({listed}\)'):
         trajectory_from_bag(bag)
-    with pytest.raises(BagError, match='/robot1, /robot2'):
+    with pytest.raises(BagError, match=listed):
         bag.leg_namespace()
-    for namespace in ('/robot1', '/robot2'):
+    for namespace in namespaces:
         assert bag.leg_namespace(namespace) == namespace
         assert_trajectory_is(trajectory_from_bag(bag, namespace=namespace), sent[namespace], 20)
+    assert bag.leg_namespace('/') == ''  # the root, as ROS writes it
     # the two namespaces hold different messages, so reading the wrong one would show
-    assert sent['/robot1']['L1'][0][0].position != sent['/robot2']['L1'][0][0].position
+    first, second = namespaces
+    assert sent[first]['L1'][0][0].position != sent[second]['L1'][0][0].position
     with pytest.raises(BagError, match='no state topic for legs L1, L2') as info:
         trajectory_from_bag(bag, namespace='/robot3')
     assert '/robot3/legs/L1/state' in str(info.value)
-    assert 'leg topics exist in /robot1, /robot2' in str(info.value)
+    assert f'leg topics exist in {listed}' in str(info.value)
     with pytest.raises(BagError, match='namespace .*invalid'):
         trajectory_from_bag(bag, namespace='/1robot')
-
-
-def test_root_and_a_namespace_together_are_listed_with_the_root_as_slash(tmp_path):
-    sent = write_bag(tmp_path / 'b', all_ticks(10), custom={'mode': 'lockstep', 'dt_s': '0.005'},
-                     namespaces=('', '/robot1'))
-    bag = read_bag(tmp_path / 'b')
-    assert bag.leg_namespaces() == ['', '/robot1']
-    with pytest.raises(BagError, match=r'namespaces \(/, /robot1\)'):
-        trajectory_from_bag(bag)
-    assert_trajectory_is(trajectory_from_bag(bag, namespace=''), sent[''], 10)
-    assert_trajectory_is(trajectory_from_bag(bag, namespace='/'), sent[''], 10)
 
 
 def test_tick_alignment_without_custom_data_takes_dt_from_stamps(tmp_path):
