@@ -120,9 +120,9 @@ def metadata_dict(info: BagInfo) -> Dict[str, Any]:
 
 def render_metadata(info: BagInfo) -> str:
     """Return the text of ``metadata.yaml`` for ``info``."""
-    # yaml.safe_dump's dumper, with libyaml's emitter when PyYAML has it (same text, about
-    # 6 times faster; the writer rewrites this file after every chunk). width: no folding
-    # of long custom_data strings.
+    # yaml.safe_dump's dumper, in C (libyaml) when PyYAML has it: the same text, many times
+    # faster, and the writer rewrites this file after every chunk. width: no folding of
+    # long custom_data strings.
     return str(yaml.dump(metadata_dict(info), Dumper=_DUMPER, sort_keys=False,
                          allow_unicode=True, width=2 ** 20))
 

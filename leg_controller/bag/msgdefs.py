@@ -16,7 +16,7 @@
 
 The text is what rosbag2's MCAP storage plugin stores as a schema: the ``.msg`` file of the
 type verbatim, then, depth first, for every type it depends on that has not appeared yet, a
-newline, a line of 80 ``=``, a line ``MSG: <type as written in the field>`` and that type's
+newline, a line of 80 ``=``, a line ``MSG: <pkg>/<Type>`` and that type's
 ``.msg`` text, recursively. The dependencies of one file are visited in sorted order of
 their names (rosbag2 keeps them in a ``std::set``). A field type without a package refers to
 the same package, except ``Header``, which means ``std_msgs/Header``. The fields are read

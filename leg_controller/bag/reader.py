@@ -190,7 +190,7 @@ def _load_metadata(directory: Path) -> Dict[str, Any]:
     path = directory / 'metadata.yaml'
     if not path.is_file():
         return {}
-    import yaml  # local import: writing bags needs no YAML library
+    import yaml  # local import: loaded when a bag is read
 
     try:
         loaded = yaml.safe_load(path.read_text(encoding='utf-8'))
