@@ -110,33 +110,42 @@ def test_cli_does_not_import_matplotlib():
     assert out.stdout.strip() == 'False'
 
 
-def write_trajectory_bag(directory, traj, ratio):
-    """Write ``traj`` as the six /legs/<ID>/state topics of a lockstep bag."""
+def write_trajectory_bag(directory, traj, ratio, namespaces=('',), others=()):
+    """Write ``traj`` as the six ``legs/<ID>/state`` topics of a lockstep bag.
+
+    One graph per namespace: ``traj`` in ``namespaces[0]``, then one trajectory of
+    ``others`` in each further namespace.
+    """
     from coordinator_msgs.msg import LegState
     from rclpy.serialization import serialize_message
 
     from leg_controller.bag.qos_yaml import default_offer, dump_qos_string
     from leg_controller.bag.writer import BagWriter
     from leg_controller.model.topology import LEGS
+    from leg_controller.topics import resolve, state_topic
     dt_ns = int(round(traj.dt * 1e9))
     custom = {'mode': 'lockstep', 'dt_s': repr(traj.dt), 'retraction_ratio': repr(ratio)}
+    graphs = list(zip(namespaces, (traj,) + tuple(others)))
     with BagWriter(directory, custom_data=custom) as writer:
-        for leg in LEGS:
-            writer.add_topic(f'/legs/{leg}/state', 'coordinator_msgs/msg/LegState',
-                             dump_qos_string([default_offer(depth=1000)]))
-        for tick in range(traj.ticks):
-            for j, leg in enumerate(LEGS):
-                msg = LegState()
-                stamp = tick * dt_ns
-                msg.header.stamp.sec = stamp // 1_000_000_000
-                msg.header.stamp.nanosec = stamp % 1_000_000_000
-                msg.leg = leg
-                msg.tick = tick
-                msg.phase = int(traj.phase[tick, j])
-                msg.position = float(traj.position[tick, j])
-                msg.pep_threshold = float(traj.pep_threshold[tick, j])
-                msg.aep_threshold = float(traj.aep_threshold[tick, j])
-                writer.write(f'/legs/{leg}/state', serialize_message(msg), stamp, stamp)
+        for ns, _ in graphs:
+            for leg in LEGS:
+                writer.add_topic(resolve(state_topic(leg), ns), 'coordinator_msgs/msg/LegState',
+                                 dump_qos_string([default_offer(depth=1000)]))
+        for ns, run in graphs:
+            for tick in range(run.ticks):
+                for j, leg in enumerate(LEGS):
+                    msg = LegState()
+                    stamp = tick * dt_ns
+                    msg.header.stamp.sec = stamp // 1_000_000_000
+                    msg.header.stamp.nanosec = stamp % 1_000_000_000
+                    msg.leg = leg
+                    msg.tick = tick
+                    msg.phase = int(run.phase[tick, j])
+                    msg.position = float(run.position[tick, j])
+                    msg.pep_threshold = float(run.pep_threshold[tick, j])
+                    msg.aep_threshold = float(run.aep_threshold[tick, j])
+                    writer.write(resolve(state_topic(leg), ns), serialize_message(msg), stamp,
+                                 stamp)
 
 
 def test_analyze_and_plot_a_bag(tmp_path, capsys):
@@ -157,3 +166,23 @@ def test_analyze_and_plot_a_bag(tmp_path, capsys):
     not_blank(png, style.figure_size_px(steps.WIDTH_IN, steps.HEIGHT_IN))
     # The speed ratio comes from the bag's custom_data.
     assert 'vr/vp = 0.4' in capsys.readouterr().out
+
+
+def test_analyze_picks_the_namespace_of_a_bag_with_two_graphs(tmp_path, capsys):
+    pytest.importorskip('coordinator_msgs.msg')
+    params = Params().replace(retraction_ratio=0.4)
+    first = summary.simulate_run(params, steps=300, seed=5)
+    second = summary.simulate_run(params, steps=300, seed=6)
+    bag = tmp_path / 'two'
+    write_trajectory_bag(bag, first, 0.4, namespaces=('/robot1', '/robot2'), others=(second,))
+    capsys.readouterr()
+    assert cli.main(['analyze', str(bag)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and '/robot1' in err[0] and '/robot2' in err[0]
+    assert '--namespace' in err[0]
+    for ns, run in (('robot1', first), ('/robot2', second)):
+        out = tmp_path / f'{ns.strip("/")}.json'
+        assert cli.main(['analyze', str(bag), '--namespace', ns, '--json', str(out)]) == 0
+        doc = json.loads(out.read_text(encoding='utf-8'))
+        doc.pop('source')
+        assert doc == metrics.compute_gait_metrics(run, geometry=Params()).to_dict()

@@ -45,6 +45,9 @@ def add_source_arguments(parser: argparse.ArgumentParser) -> None:
                         help='override retraction_ratio vr/vp with --simulate')
     parser.add_argument('--seed', type=int, default=0,
                         help='seed of the random start with --simulate (default 0)')
+    parser.add_argument('--namespace', metavar='NS', default=None,
+                        help='the graph to read when the bag holds several namespaces '
+                             '(hexapod run --namespace NS; default: the only one)')
 
 
 def load_source(args: argparse.Namespace) -> Tuple[Trajectory, Optional[float], str, Params]:
@@ -59,7 +62,7 @@ def load_source(args: argparse.Namespace) -> Tuple[Trajectory, Optional[float], 
         traj = simulate_run(params, steps=int(args.steps), seed=int(args.seed))
         return traj, float(params.retraction_ratio), f'simulation ({args.simulate})', params
     params = load_params(getattr(args, 'params', None))
-    traj, custom = load_bag(args.bag)
+    traj, custom = load_bag(args.bag, namespace=getattr(args, 'namespace', None))
     ratio: Optional[float] = args.ratio
     if ratio is None and 'retraction_ratio' in custom:
         try:

@@ -43,8 +43,12 @@ def load_params(path: Optional[Union[str, Path]]) -> Params:
     return Params.from_yaml(p)
 
 
-def load_bag(path: Union[str, Path]) -> Tuple[Trajectory, Dict[str, str]]:
+def load_bag(path: Union[str, Path], namespace: Optional[str] = None
+             ) -> Tuple[Trajectory, Dict[str, str]]:
     """Return the trajectory recorded in a bag and its ``custom_data`` (maybe empty).
+
+    ``namespace``: which graph to read when the bag holds leg topics of several namespaces
+    (``None``: the only one there is).
 
     Raises:
         InputError: the path does not exist.
@@ -56,7 +60,7 @@ def load_bag(path: Union[str, Path]) -> Tuple[Trajectory, Dict[str, str]]:
     from leg_controller.bag import reader
     bag = reader.read_bag(path)
     custom = dict(getattr(bag, 'custom_data', {}) or {})
-    return reader.trajectory_from_bag(bag), custom
+    return reader.trajectory_from_bag(bag, namespace=namespace), custom
 
 
 def simulate_run(params: Params, *, steps: int, seed: int) -> Trajectory:

@@ -166,7 +166,7 @@ class Bag:
         if len(found) > 1:
             raise BagError(f'{self.path}: leg topics in {len(found)} namespaces '
                            f'({_namespace_list(found)}); name the one to read '
-                           '(namespace argument)')
+                           '(namespace=..., or --namespace NS in the hexapod tools)')
         return found[0] if found else ''
 
     def require_topics(self, wanted: Dict[str, str]) -> None:
