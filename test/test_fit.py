@@ -81,6 +81,17 @@ def test_fit_command_outputs(tmp_path, capsys):
     assert Params.from_yaml(out, node='leg_L1') == fitted
 
 
+def test_budget_stops_and_progress_reports_the_best_so_far():
+    target = gaitstats.read_target_yaml(DATA / 'aretaon_flat.yaml')
+    seen = []
+    result = fit.fit(target, Params(), fit.parse_free(['protraction_velocity_mm_s']),
+                     settings=fit.FitSettings(4.0, 1.0, 1, 0), generations=50, popsize=3,
+                     budget_s=0.0, progress=lambda g, best, s: seen.append((g, best)))
+    # a zero budget ends the fit after its first generation
+    assert result.generations == 1 and [g for g, _ in seen] == [1]
+    assert seen[0][1] <= result.default_distance
+
+
 def test_fix_and_ignore_errors(capsys):
     base = ['fit', '--target', str(DATA / 'aretaon_flat.yaml'), '--out', 'x.yaml']
     assert cli.main(base + ['--fix', 'm1_shift_mm']) == 2
