@@ -440,22 +440,22 @@ def _parse_trials(spec: Optional[str], rows: List[Dict[str, str]]) -> List[Dict[
     """Keep the rows of the trials named by ``spec`` ('flat', 'stairs' or globs)."""
     if not spec:
         return rows
-    kept = []
+    keep = [False] * len(rows)
     for pattern in (p.strip() for p in spec.split(',')):
         if pattern in ('flat', 'stairs'):
             if rows and 'stair_height_mm' not in rows[0]:
                 raise FootfallError(f'--trials {pattern} needs a stair_height_mm column')
-            for r in rows:
+            for i, r in enumerate(rows):
                 try:
                     h = float(r['stair_height_mm'])
                 except ValueError:
                     raise FootfallError(f'stair_height_mm {r["stair_height_mm"]!r} is not a '
                                         f'number') from None
-                if (h == 0.0) == (pattern == 'flat') and r not in kept:
-                    kept.append(r)
+                keep[i] = keep[i] or (h == 0.0) == (pattern == 'flat')
         else:
-            kept.extend(r for r in rows if fnmatch.fnmatchcase(r.get('trial', ''), pattern)
-                        and r not in kept)
+            for i, r in enumerate(rows):
+                keep[i] = keep[i] or fnmatch.fnmatchcase(r.get('trial', ''), pattern)
+    kept = [r for r, k in zip(rows, keep) if k]
     if not kept:
         raise FootfallError(f'no trial matches {spec!r} (give flat, stairs, or trial-name '
                             f'globs separated by commas)')
