@@ -159,10 +159,14 @@ def test_trajectory_footfalls_and_bag_agree_exactly(tmp_path):
     pytest.importorskip('coordinator_msgs.msg')
     from test_cli_analysis import write_trajectory_bag
     bag = tmp_path / 'run'
-    write_trajectory_bag(bag, traj, 0.4)
+    other = summary.simulate_run(Params(retraction_ratio=0.6), steps=1200, seed=5)
+    write_trajectory_bag(bag, traj, 0.4, namespaces=('/a', '/b'), others=(other,))
     from leg_controller.cli.stats import load_statistics_source
-    stats, _, _ = load_statistics_source(bag, after_s=1.0)
+    stats, _, _ = load_statistics_source(bag, after_s=1.0, namespace='/a')
     assert stats.to_dict() == direct.to_dict()
+    stats_b, _, _ = load_statistics_source(bag, after_s=1.0, namespace='/b')
+    assert stats_b.to_dict() == gaitstats.gait_statistics(
+        gaitstats.footfalls_from_trajectory(other), after_s=1.0).to_dict()
 
 
 def test_aretaon_flat_trials():

@@ -40,6 +40,9 @@ def register(subparsers: Any) -> None:
                         help='ignore events before S seconds (default 0)')
     parser.add_argument('--resolution', type=float, default=0.005, metavar='S',
                         help='CSV time resolution in s (default 0.005)')
+    parser.add_argument('--namespace', metavar='NS', default=None,
+                        help='bag only: the graph to read when the bag holds several '
+                             'namespaces (default: the only one)')
     parser.add_argument('--model', default=None, metavar='PARAMS',
                         help='also run the model with this params YAML ("default" for the '
                              'built-in defaults; settings of hexapod fit) and print its '
@@ -82,7 +85,7 @@ def format_target(values: Any) -> List[str]:
 def _stats(args: argparse.Namespace) -> int:
     stats, target, recs = load_statistics_source(
         args.file, trials=args.trials, after_s=float(args.after),
-        resolution_s=float(args.resolution))
+        resolution_s=float(args.resolution), namespace=args.namespace)
     model = _model_comparison(args, target) if args.model else None
     if args.json:
         doc = stats.to_dict() if stats is not None else {}
@@ -143,7 +146,7 @@ def _model_comparison(args: argparse.Namespace, target: Any) -> Any:
 
 def load_statistics_source(path: Union[str, Path], *, trials: Optional[str] = None,
                            after_s: float = 0.0, resolution_s: float = 0.005,
-                           ) -> Tuple[Any, Any, List[Any]]:
+                           namespace: Optional[str] = None) -> Tuple[Any, Any, List[Any]]:
     """Return (statistics or None, target, footfalls) of a CSV, statistics YAML or bag."""
     from leg_controller.model import gaitstats
     p = Path(path)
@@ -156,7 +159,7 @@ def load_statistics_source(path: Union[str, Path], *, trials: Optional[str] = No
         recs = gaitstats.read_footfall_csv(p, trials, resolution_s)
     else:
         from leg_controller.analysis.summary import load_bag
-        traj, _ = load_bag(p)
+        traj, _ = load_bag(p, namespace=namespace)
         recs = gaitstats.footfalls_from_trajectory(traj, str(p))
     stats = gaitstats.gait_statistics(recs, after_s)
     return stats, gaitstats.target_from_statistics(stats, str(p)), recs
