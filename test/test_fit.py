@@ -81,6 +81,25 @@ def test_fit_command_outputs(tmp_path, capsys):
     assert Params.from_yaml(out, node='leg_L1') == fitted
 
 
+def test_starts_at_spread_speeds():
+    f = fit.speed_factors(3, 0.1)
+    assert f[1] == 1.0 and f[0] == pytest.approx(2.0 - f[2]) and f[0] < 1.0 < f[2]
+    p = Params(retraction_ratio=0.5)
+    settings = fit.FitSettings(6.0, 1.0, 2, 3, speed_factors=(1.0, 1.5))
+    pooled = fit.evaluate([p], settings)[0]
+    # the same two runs, one at vr/vp 0.5 and one at 0.75, simulated one by one
+    unit = np.random.default_rng(3).uniform(0.0, 1.0, (2, 6))
+    recs = []
+    for s, ratio in enumerate((0.5, 0.75)):
+        q = p.replace(retraction_ratio=ratio)
+        one = simulate([q], steps=1200, initial_positions=(q.pep_mm + unit[s] * q.amplitude_mm)
+                       [None, :], summary=True)
+        recs.append(one.run(0))
+    assert pooled.to_dict() == gaitstats.gait_statistics(recs, after_s=1.0).to_dict()
+    with pytest.raises(ParameterError, match='too large'):
+        fit.speed_factors(8, 0.9)
+
+
 def test_budget_stops_and_progress_reports_the_best_so_far():
     target = gaitstats.read_target_yaml(DATA / 'aretaon_flat.yaml')
     seen = []

@@ -48,8 +48,13 @@ def register(subparsers: Any) -> None:
                              'lag_slope,lag_intercept_s)')
     parser.add_argument('--speed-from-target', action='store_true',
                         help='set retraction_ratio = target speed_mm_s / protraction velocity')
-    parser.add_argument('--speed', type=float, default=None, metavar='MM_S',
-                        help='walking speed of the target in mm/s when the file has none')
+    parser.add_argument('--speed', default=None, metavar='MM_S[:SD]',
+                        help='walking speed of the target in mm/s (and its SD) when the file '
+                             'has none')
+    parser.add_argument('--vary-speed', action='store_true',
+                        help='with --speed-from-target: the starts of a candidate walk at '
+                             'speeds spread by the target speed SD (so the period varies '
+                             'and the lag-against-period line means something)')
     group = parser.add_mutually_exclusive_group()
     group.add_argument('--budget', type=float, default=None, metavar='SECONDS',
                        help='stop after the generation that exceeds this wall time')
@@ -85,8 +90,13 @@ def _fit(args: argparse.Namespace) -> int:
     from leg_controller.model import fit, gaitstats
     target_stats, target, recs = load_statistics_source(args.target, trials=args.trials)
     if args.speed is not None:
+        mean_s, _, sd_s = str(args.speed).partition(':')
+        try:
+            speed = (float(mean_s), float(sd_s) if sd_s else gaitstats.DEFAULT_SD['speed_mm_s'])
+        except ValueError:
+            raise InputError(f'--speed {args.speed!r} must be MM_S or MM_S:SD') from None
         values = dict(target.values)
-        values['speed_mm_s'] = (float(args.speed), gaitstats.DEFAULT_SD['speed_mm_s'])
+        values['speed_mm_s'] = speed
         target = gaitstats.Target(values, target.source)
     if args.ignore:
         drop = [k.strip() for k in args.ignore.split(',') if k.strip()]
@@ -113,8 +123,14 @@ def _fit(args: argparse.Namespace) -> int:
     if not args.duration > args.settle >= 0.0:
         raise InputError(f'--duration ({args.duration} s) must exceed --settle '
                          f'({args.settle} s) >= 0')
+    factors = None
+    if args.vary_speed:
+        if not args.speed_from_target or 'speed_mm_s' not in target.values:
+            raise InputError('--vary-speed needs --speed-from-target and a target speed')
+        mean, sd = target.values['speed_mm_s']
+        factors = fit.speed_factors(int(args.starts), float(sd) / float(mean))
     settings = fit.FitSettings(float(args.duration), float(args.settle), int(args.starts),
-                               int(args.seed))
+                               int(args.seed), factors)
     generations = 10_000 if args.budget is not None else int(args.generations)
     total = generations if args.budget is None else 0
 

@@ -53,6 +53,9 @@ def register(subparsers: Any) -> None:
                         help='--model: simulated time per start (default 20 s)')
     parser.add_argument('--settle', type=float, default=4.0, metavar='S',
                         help='--model: transient ignored per start (default 4 s)')
+    parser.add_argument('--speed-spread', type=float, default=0.0, metavar='F',
+                        help='--model: the starts walk at speeds spread by this fraction '
+                             '(SD over mean, as hexapod fit --vary-speed; default 0)')
     parser.add_argument('--ignore', default='', metavar='NAME,...',
                         help='--model: statistics left out of the distance')
     parser.add_argument('--json', action='store_true',
@@ -129,8 +132,10 @@ def _model_comparison(args: argparse.Namespace, target: Any) -> Any:
     params_path = str(args.model)
     if args.starts < 1 or not args.duration > args.settle >= 0.0:
         raise InputError('--starts must be >= 1 and --duration > --settle >= 0')
+    factors = (fit.speed_factors(int(args.starts), float(args.speed_spread))
+               if args.speed_spread > 0.0 else None)
     settings = fit.FitSettings(float(args.duration), float(args.settle), int(args.starts),
-                               int(args.seed))
+                               int(args.seed), factors)
     st = fit.evaluate([load_params(params_path)], settings)[0]
     drop = {k.strip() for k in args.ignore.split(',') if k.strip()}
     keys = [k for k in target.keys() if k != 'speed_mm_s' and k not in drop]

@@ -179,6 +179,9 @@ class FitSettings:
         settle_s: transient ignored before the statistics (s).
         starts: random starts per candidate (statistics pooled over them).
         seed: seed of the starts and of the optimiser.
+        speed_factors: per start, a factor on the candidate's ``retraction_ratio`` (so
+            the starts walk at different speeds, as an animal does between steps and
+            trials); None for all at the candidate's own speed.
 
     """
 
@@ -186,6 +189,22 @@ class FitSettings:
     settle_s: float = 4.0
     starts: int = 3
     seed: int = 0
+    speed_factors: Optional[Tuple[float, ...]] = None
+
+
+def speed_factors(starts: int, relative_sd: float) -> Tuple[float, ...]:
+    """Return ``starts`` factors ``1 + relative_sd * z`` at the normal quantiles ``z``.
+
+    ``z`` are the quantiles at ``(s + 0.5) / starts``: mean 1 and (for many starts) SD
+    ``relative_sd``, the same for every candidate.
+    """
+    from statistics import NormalDist
+    z = [NormalDist().inv_cdf((s + 0.5) / starts) for s in range(starts)]
+    out = tuple(1.0 + relative_sd * v for v in z)
+    if min(out) <= 0.0:
+        raise ParameterError(f'speed SD {relative_sd:.3g} of the mean is too large for '
+                             f'{starts} starts (a start would walk at speed <= 0)')
+    return out
 
 
 def _unit_starts(settings: FitSettings) -> npt.NDArray[np.float64]:
@@ -210,7 +229,11 @@ def evaluate(candidates: Sequence[Optional[Params]], settings: FitSettings,
         if c is None:
             continue
         for s in range(settings.starts):
-            runs.append(c)
+            if settings.speed_factors is None:
+                runs.append(c)
+            else:
+                runs.append(c.replace(
+                    retraction_ratio=c.retraction_ratio * settings.speed_factors[s]))
             x0.append(c.pep_mm + unit[s] * (c.aep_mm - c.pep_mm))
     steps = int(round(settings.duration_s / runs[0].dt_s))
     batch = simulate(runs, steps=steps, initial_positions=np.array(x0), summary=True)
