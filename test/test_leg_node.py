@@ -63,7 +63,7 @@ def test_bad_runtime_change_is_refused_and_old_value_kept(context):
         assert node.controller.params.pep_mm == -10.0
         # read-only at run time
         res = node.set_parameters([Parameter('leg', value='R1')])[0]
-        assert not res.successful and 'cannot change at run time' in res.reason
+        assert not res.successful and 'read-only' in res.reason
         # a good change is applied to the controller
         assert node.set_parameters([Parameter('m2_shift_mm', value=3.0)])[0].successful
         assert node.controller.params.m2_shift_mm == 3.0
@@ -133,6 +133,13 @@ def test_cmd_vel_sets_speed_with_limits_and_bad_messages_do_not_crash(context):
         t.linear.x, t.angular.z = 5.0, 0.0  # far too fast: limited to vr/vp = 1
         cmd.publish(t)
         assert spin_until(ex, lambda: node.controller.state.retraction_velocity_mm_s == 100.0)
+        # the limits change at run time (applied after validation) ...
+        assert node.set_parameters([Parameter('max_speed_ratio', value=0.6)])[0].successful
+        cmd.publish(t)
+        assert spin_until(ex, lambda: node.controller.state.retraction_velocity_mm_s == 60.0)
+        # ... but never so that the lower exceeds the upper
+        res = node.set_parameters([Parameter('min_speed_ratio', value=0.7)])[0]
+        assert not res.successful and 'max_speed_ratio' in res.reason
         t.linear.x = float('nan')  # ignored, node keeps the last good speed
         cmd.publish(t)
         bad = LegState()
@@ -140,7 +147,7 @@ def test_cmd_vel_sets_speed_with_limits_and_bad_messages_do_not_crash(context):
         bad.phase = 7  # not STANCE or SWING
         fake.publish(bad)
         assert spin_until(ex, lambda: node._bad_messages >= 2)
-        assert node.controller.state.retraction_velocity_mm_s == 100.0
+        assert node.controller.state.retraction_velocity_mm_s == 60.0
         tick = node.controller.state.tick
         assert spin_until(ex, lambda: node.controller.state.tick > tick + 5)  # still ticking
     finally:

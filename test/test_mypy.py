@@ -20,7 +20,8 @@ import sys
 from typing import List
 
 REPO = pathlib.Path(__file__).resolve().parent.parent
-TYPED_PACKAGES = ['leg_controller/model']
+TYPED_PACKAGES = ['leg_controller/model', 'leg_controller/node_params.py',
+                  'leg_controller/topics.py']
 
 
 def _mypy(paths: List[str]) -> 'subprocess.CompletedProcess[str]':

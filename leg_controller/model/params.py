@@ -23,7 +23,7 @@ in :data:`SPECS`; validation and the ROS parameter descriptors both read it.
 from dataclasses import dataclass, fields, replace as dc_replace
 import math
 from pathlib import Path
-from typing import Any, Dict, Mapping, Optional, Tuple, Union
+from typing import AbstractSet, Any, Dict, Mapping, Optional, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -42,15 +42,17 @@ class Spec:
     """What one parameter may be.
 
     Attributes:
-        kind: ``'float'``, ``'bool'``, ``'str'`` or ``'floats'`` (a fixed-length list).
+        kind: ``'float'``, ``'int'``, ``'bool'``, ``'str'`` or ``'floats'`` (a fixed-length
+            list).
         default: the default value (a tuple for ``'floats'``).
         description: one line with the unit, shown in ROS parameter descriptors.
-        low: smallest allowed value (floats), or ``None``.
-        high: largest allowed value (floats), or ``None``.
+        low: smallest allowed value (floats, ints), or ``None``.
+        high: largest allowed value (floats, ints), or ``None``.
         low_open: the bound ``low`` itself is not allowed.
         high_open: the bound ``high`` itself is not allowed.
         length: the list length for ``'floats'``.
         choices: allowed strings for ``'str'``.
+        read_only: fixed when the node starts; a change at run time is refused.
 
     """
 
@@ -63,12 +65,15 @@ class Spec:
     high_open: bool = False
     length: int = 0
     choices: Tuple[str, ...] = ()
+    read_only: bool = False
 
     def allowed(self) -> str:
         """Describe the allowed values in words, for error messages."""
         if self.kind == 'bool':
             return 'true or false'
         if self.kind == 'str':
+            if not self.choices:
+                return 'any text'
             return 'one of ' + ', '.join(repr(c) for c in self.choices)
         lo = '-inf' if self.low is None else repr(self.low)
         hi = 'inf' if self.high is None else repr(self.high)
@@ -76,12 +81,16 @@ class Spec:
               f'{")" if self.high is None or self.high_open else "]"}'
         if self.kind == 'floats':
             return f'a list of {self.length} finite numbers, each in {rng}'
+        if self.kind == 'int':
+            return f'a whole number in {rng}'
         return f'a finite number in {rng}'
 
 
 def _f(default: float, description: str, low: Optional[float] = None,
-       high: Optional[float] = None, low_open: bool = False, high_open: bool = False) -> Spec:
-    return Spec('float', float(default), description, low, high, low_open, high_open)
+       high: Optional[float] = None, low_open: bool = False, high_open: bool = False,
+       read_only: bool = False) -> Spec:
+    return Spec('float', float(default), description, low, high, low_open, high_open,
+                read_only=read_only)
 
 
 def _fs(default: Tuple[float, ...], description: str, low: Optional[float] = None,
@@ -91,7 +100,7 @@ def _fs(default: Tuple[float, ...], description: str, low: Optional[float] = Non
 
 
 SPECS: Dict[str, Spec] = {
-    'dt_s': _f(0.005, 'tick length in s (200 Hz)', 0.0, 1.0, low_open=True),
+    'dt_s': _f(0.005, 'tick length in s (200 Hz)', 0.0, 1.0, low_open=True, read_only=True),
     'aep_mm': _f(10.0, 'intrinsic anterior extreme position (AEP) in mm, leg frame',
                  -100.0, 100.0),
     'pep_mm': _f(-10.0, 'intrinsic posterior extreme position (PEP) in mm, leg frame',
@@ -136,23 +145,28 @@ SPECS: Dict[str, Spec] = {
                            'front middle rear (stability)', 0.0, 1000.0, low_open=True),
     'com_x_mm': _f(-20.0, 'centre of mass on the body axis (mm, stability)', -1000.0, 1000.0),
     'update_order': Spec('str', 'synchronous', 'synchronous (graph) or sequential (Box 2 loop)',
-                         choices=UPDATE_ORDERS),
+                         choices=UPDATE_ORDERS, read_only=True),
 }
-"""Every model parameter: kind, default, description and allowed range."""
+"""Every model parameter: kind, default, description, allowed range and read-only-ness.
 
-NODE_KEYS = frozenset({
-    'leg', 'mode', 'rate_hz', 'neighbour_timeout_s', 'initial_position', 'initial_phase',
-    'max_ticks', 'start_subscribers', 'start_influence_subscribers', 'min_speed_ratio',
-    'max_speed_ratio', 'use_sim_time',
-})
-"""Keys of a params file that belong to the leg node, not to the model (ignored here)."""
+``dt_s`` and ``update_order`` are read-only: a running graph cannot change its time step or
+its update order consistently in all legs at once."""
 
-ParamValue = Union[float, bool, str, Tuple[float, ...]]
+ParamValue = Union[float, int, bool, str, Tuple[float, ...]]
 
 
 def _check(name: str, value: Any) -> ParamValue:
-    """Validate ``value`` for parameter ``name`` and return it in canonical form."""
-    spec = SPECS[name]
+    """Validate ``value`` for model parameter ``name`` and return it in canonical form."""
+    return check_value(name, SPECS[name], value)
+
+
+def check_value(name: str, spec: Spec, value: Any) -> ParamValue:
+    """Validate ``value`` against ``spec`` and return it in canonical form.
+
+    Raises:
+        ParameterError: naming ``name``, the value and what is allowed.
+
+    """
 
     def bad(why: str) -> ParameterError:
         return ParameterError(
@@ -170,12 +184,17 @@ def _check(name: str, value: Any) -> ParamValue:
             raise bad('above the allowed range')
         return f
 
+    if spec.kind == 'int':
+        if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+            raise bad(f'expected a whole number, got {type(value).__name__}')
+        number(value)
+        return int(value)
     if spec.kind == 'bool':
         if not isinstance(value, (bool, np.bool_)):
             raise bad(f'expected true or false, got {type(value).__name__}')
         return bool(value)
     if spec.kind == 'str':
-        if not isinstance(value, str) or value not in spec.choices:
+        if not isinstance(value, str) or (spec.choices and value not in spec.choices):
             raise bad('not an allowed choice')
         return value
     if spec.kind == 'floats':
@@ -244,8 +263,17 @@ class Params:
     # ----------------------------------------------------------------- construction
     @classmethod
     def from_mapping(cls, values: Mapping[str, Any], *,
-                     ignore: frozenset = NODE_KEYS) -> 'Params':
-        """Build from a mapping of parameter names; unknown keys (not in ``ignore``) raise."""
+                     ignore: Optional[AbstractSet[str]] = None) -> 'Params':
+        """Build from a mapping of parameter names; unknown keys (not in ``ignore``) raise.
+
+        ``ignore`` defaults to the keys the nodes own (``leg_controller.node_params.NODE_KEYS``,
+        read from the nodes' parameter tables, so a params file that a node accepts is
+        accepted here too).
+        """
+        if ignore is None:
+            # Imported here: node_params builds its tables on this module's Spec and SPECS.
+            from leg_controller.node_params import NODE_KEYS
+            ignore = NODE_KEYS
         unknown = sorted(k for k in values if k not in SPECS and k not in ignore)
         if unknown:
             raise ParameterError(
@@ -258,8 +286,9 @@ class Params:
         """Read a ROS 2 params file (``/**: ros__parameters: {...}``).
 
         The ``/**`` section holds the model; when ``node`` (e.g. ``'leg_L1'``) is given, its
-        own section (``leg_L1:`` or ``/leg_L1:``) is merged on top. Node-only keys
-        (:data:`NODE_KEYS`) are ignored; any other unknown key raises.
+        own section (``leg_L1:`` or ``/leg_L1:``) is merged on top. Keys of the nodes'
+        parameter tables (``leg_controller.node_params.NODE_KEYS``) are ignored; any other
+        unknown key raises.
         """
         values = read_params_file(path, node)
         return cls.from_mapping(values)

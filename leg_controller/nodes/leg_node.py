@@ -36,17 +36,14 @@ Walking speed: ``geometry_msgs/Twist`` on ``/cmd_vel`` (see
 import argparse
 import signal
 import sys
-from typing import Any, Dict, List, Optional, Sequence
+from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import Twist
-from rcl_interfaces.msg import (
-    FloatingPointRange, IntegerRange, ParameterDescriptor, SetParametersResult)
+from rcl_interfaces.msg import SetParametersResult
 import rclpy
 from rclpy.duration import Duration
-from rclpy.exceptions import (
-    InvalidParameterTypeException, InvalidParameterValueException,
-    ParameterUninitializedException)
+from rclpy.exceptions import ParameterUninitializedException
 from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -54,20 +51,20 @@ from rclpy.signals import SignalHandlerOptions
 from rclpy.utilities import remove_ros_args
 
 from coordinator_msgs.msg import Influence, LegState
-from leg_controller.model.command import MAX_RATIO, MIN_RATIO, retraction_from_twist
+from leg_controller.model.command import retraction_from_twist
 from leg_controller.model.controller import LegController, LegSnapshot, StepResult
-from leg_controller.model.params import (
-    DEFAULT_INITIAL_POSITIONS_MM, ParameterError, Params, SPECS)
+from leg_controller.model.params import check_value, ParameterError, Params, SPECS
 from leg_controller.model.scheduling import LockstepInbox, NeighbourWatch, realtime_tick_s
 from leg_controller.model.topology import LEGS, neighbours
+from leg_controller.node_params import leg_node_defaults, LEG_NODE_SPECS, read_only_names
 from leg_controller.nodes.conversions import (
     influence_to_msg, msg_to_snapshot, snapshot_to_msg, stamp_from_ns, stamp_to_s)
+from leg_controller.nodes.parameters import declare_table
 from leg_controller.nodes.polling import PolledCallbackGroup, take_pending
 from leg_controller.qos import COMMAND_QOS, DIAGNOSTICS_QOS, INFLUENCE_QOS, LEG_STATE_QOS
 
-MODES = ('lockstep', 'realtime')
-READ_ONLY = ('leg', 'mode', 'rate_hz', 'max_tick_s', 'initial_position',
-             'initial_phase', 'dt_s', 'update_order')
+READ_ONLY = read_only_names(LEG_NODE_SPECS)
+"""Parameters fixed at start (their descriptors say ``read_only``)."""
 
 
 def state_topic(leg: str) -> str:
@@ -78,20 +75,6 @@ def state_topic(leg: str) -> str:
 def influence_topic(leg: str) -> str:
     """Return the influence topic of ``leg``."""
     return f'/legs/{leg}/influence'
-
-
-def _descriptor(description: str, low: Optional[float] = None, high: Optional[float] = None,
-                integer: bool = False, read_only: bool = False,
-                constraints: str = '') -> ParameterDescriptor:
-    d = ParameterDescriptor(description=description, read_only=False,
-                            additional_constraints=constraints)
-    if low is not None and high is not None:
-        if integer:
-            d.integer_range = [IntegerRange(from_value=int(low), to_value=int(high), step=1)]
-        else:
-            d.floating_point_range = [FloatingPointRange(from_value=float(low),
-                                                         to_value=float(high), step=0.0)]
-    return d
 
 
 def _node_name(leg: str) -> str:
@@ -149,102 +132,86 @@ class LegControllerNode(Node):
             self._tick_timer = self.create_timer(1.0 / self._rate_hz, self._on_tick)
         self._diag_timer = self.create_timer(1.0, self._publish_diagnostics)
         self.add_on_set_parameters_callback(self._on_set_parameters)
+        self.add_post_set_parameters_callback(self._on_parameters_set)
         self.get_logger().info(
             f'leg {leg} ({self._mode}), neighbours '
             f'{", ".join(f"{r}={n}" for r, n in self._roles.items())}, start at '
             f'{self._initial_position:.3f} mm {"swing" if self._initial_phase else "stance"}')
 
     # ------------------------------------------------------------------ parameters
-    def _declare(self, name: str, default: Any, descriptor: ParameterDescriptor) -> Any:
-        try:
-            return self.declare_parameter(name, default, descriptor).value
-        except InvalidParameterValueException as exc:
-            raise ParameterError(f'parameter {name!r}: {exc}; allowed: '
-                                 f'{descriptor.description}') from None
-        except InvalidParameterTypeException as exc:
-            kind = type(default).__name__
-            raise ParameterError(
-                f'parameter {name!r} has the wrong type ({exc}); expected {kind}'
-                + (' (write e.g. 10.0, not 10)' if isinstance(default, float) else '')
-            ) from None
-
     def _declare_and_read(self, leg: Optional[str]) -> None:
-        leg_value = self._declare('leg', leg or '', _descriptor(
-            'which leg this node controls', constraints='one of ' + ' '.join(LEGS)))
-        if leg_value not in LEGS:
-            raise ParameterError(f"parameter 'leg' = {leg_value!r} is invalid; allowed: one "
-                                 f'of {", ".join(LEGS)}')
+        leg_value = declare_table(self, {'leg': LEG_NODE_SPECS['leg']}, {'leg': leg or ''})['leg']
         if leg and leg_value != leg:
             raise ParameterError(f"parameter 'leg' = {leg_value!r} contradicts the node "
                                  f'created for {leg}')
         self._leg = str(leg_value)
-        mode = self._declare('mode', 'lockstep', _descriptor(
-            'lockstep (deterministic, no clock) or realtime (timer at rate_hz)',
-            constraints='one of lockstep realtime'))
-        if mode not in MODES:
-            raise ParameterError(f"parameter 'mode' = {mode!r} is invalid; allowed: "
-                                 f'{", ".join(MODES)}')
-        self._mode = str(mode)
-        self._rate_hz = float(self._declare('rate_hz', 200.0, _descriptor(
-            'realtime tick rate in Hz', 1.0, 5000.0)))
-        self._max_tick_s = float(self._declare('max_tick_s', 0.005, _descriptor(
-            'realtime: a late tick integrates the time that passed, but at most this long (s; '
-            'never less than 1 / rate_hz)', 0.0001, 1.0)))
-        self._neighbour_timeout_s = float(self._declare('neighbour_timeout_s', 0.25, _descriptor(
-            'realtime: a neighbour silent for longer is absent (s)', 0.001, 60.0)))
-        i = LEGS.index(self._leg)
-        self._initial_position = float(self._declare(
-            'initial_position', DEFAULT_INITIAL_POSITIONS_MM[i], _descriptor(
-                'position at tick 0 in mm (leg frame)', -1000.0, 1000.0)))
-        self._initial_phase = int(self._declare('initial_phase', 0, _descriptor(
-            'phase at tick 0: 0 stance, 1 swing', 0, 1, integer=True)))
-        self._max_ticks = int(self._declare('max_ticks', 0, _descriptor(
-            'lockstep: stop computing after this tick (0 = never)', 0, 2**62, integer=True)))
-        self._start_subscribers = int(self._declare('start_subscribers', 0, _descriptor(
-            'lockstep: also wait for this many subscribers of the state topic beyond the '
-            'neighbours before tick 0 (e.g. recorder and monitor)', 0, 100, integer=True)))
-        self._start_influence_subscribers = int(self._declare(
-            'start_influence_subscribers', 0, _descriptor(
-                'lockstep: wait for this many subscribers of the influence topic (e.g. the '
-                'recorder) before tick 0, so that no influence is lost', 0, 100,
-                integer=True)))
-        self._min_ratio = float(self._declare('min_speed_ratio', MIN_RATIO, _descriptor(
-            'cmd_vel: smallest commanded vr / vp', 0.001, 10.0)))
-        self._max_ratio = float(self._declare('max_speed_ratio', MAX_RATIO, _descriptor(
-            'cmd_vel: largest commanded vr / vp', 0.001, 10.0)))
-        values: Dict[str, Any] = {}
-        for pname, spec in SPECS.items():
-            default = list(spec.default) if spec.kind == 'floats' else spec.default
-            desc = _descriptor(f'{spec.description}; allowed: {spec.allowed()}',
-                               spec.low if spec.kind == 'float' else None,
-                               spec.high if spec.kind == 'float' else None)
-            v = self._declare(pname, default, desc)
-            values[pname] = tuple(v) if spec.kind == 'floats' else v
+        rest = {k: v for k, v in LEG_NODE_SPECS.items() if k != 'leg'}
+        values = declare_table(self, rest, leg_node_defaults(self._leg))
+        self._mode = str(values['mode'])
+        self._rate_hz = float(values['rate_hz'])
+        self._max_tick_s = float(values['max_tick_s'])
+        self._neighbour_timeout_s = float(values['neighbour_timeout_s'])
+        self._initial_position = float(values['initial_position'])
+        self._initial_phase = int(values['initial_phase'])
+        self._max_ticks = int(values['max_ticks'])
+        self._start_subscribers = int(values['start_subscribers'])
+        self._start_influence_subscribers = int(values['start_influence_subscribers'])
+        self._min_ratio, self._max_ratio = self._speed_ratios(values)
+        model = {k: values[k] for k in SPECS}
         if self._mode == 'realtime':
-            values['dt_s'] = 1.0 / self._rate_hz
-        self._params = Params.from_mapping(values)
+            model['dt_s'] = 1.0 / self._rate_hz
+        self._params = Params.from_mapping(model)
+
+    @staticmethod
+    def _speed_ratios(values: Dict[str, Any]) -> Tuple[float, float]:
+        low, high = float(values['min_speed_ratio']), float(values['max_speed_ratio'])
+        if low > high:
+            raise ParameterError(f"parameter 'min_speed_ratio' = {low!r} must not exceed "
+                                 f"'max_speed_ratio' = {high!r}")
+        return low, high
+
+    def _after_change(self, params: List[Parameter]) -> Tuple[Params, Tuple[float, float]]:
+        """Return the model parameters and speed ratios that ``params`` would give.
+
+        Raises:
+            ParameterError: a value outside its range or a broken cross-parameter rule.
+
+        """
+        model: Dict[str, Any] = {}
+        ratios: Dict[str, Any] = {'min_speed_ratio': self._min_ratio,
+                                  'max_speed_ratio': self._max_ratio}
+        for p in params:
+            spec = LEG_NODE_SPECS.get(p.name)
+            if spec is None:  # a parameter of rclpy itself (use_sim_time)
+                continue
+            value = check_value(p.name, spec, p.value)
+            if p.name in SPECS:
+                model[p.name] = value
+            elif p.name in ratios:
+                ratios[p.name] = value
+        return (self._params.replace(**model) if model else self._params,
+                self._speed_ratios(ratios))
 
     def _on_set_parameters(self, params: List[Parameter]) -> SetParametersResult:
-        changes: Dict[str, Any] = {}
-        for p in params:
-            if p.name in READ_ONLY:
-                return SetParametersResult(
-                    successful=False, reason=f'parameter {p.name!r} cannot change at run time')
-            if p.name in SPECS:
-                v = p.value
-                changes[p.name] = tuple(v) if SPECS[p.name].kind == 'floats' else v
+        """Validate a run-time change (rclpy has refused read-only ones already)."""
         try:
-            candidate = self._params.replace(**changes) if changes else self._params
+            self._after_change(params)
         except ParameterError as exc:
             return SetParametersResult(successful=False, reason=str(exc))
-        if changes:
+        return SetParametersResult(successful=True)
+
+    def _on_parameters_set(self, params: List[Parameter]) -> None:
+        """Apply a validated run-time change to the controller and the cmd_vel limits."""
+        candidate, (self._min_ratio, self._max_ratio) = self._after_change(params)
+        names = {p.name for p in params}
+        if candidate is not self._params:
             self._params = candidate
             self._controller.set_params(candidate)
-            if 'retraction_ratio' in changes or 'retraction_scale' in changes:
+            if names & {'retraction_ratio', 'retraction_scale'}:
                 self._controller.set_retraction_velocity(
                     candidate.retraction_velocity_mm_s(self._leg))
-            self.get_logger().info(f'parameters changed: {changes}')
-        return SetParametersResult(successful=True)
+        self.get_logger().info(
+            'parameters changed: ' + ', '.join(f'{p.name}={p.value!r}' for p in params))
 
     def stop(self) -> None:
         """Stop ticking and publishing (the node stays valid until it is destroyed)."""

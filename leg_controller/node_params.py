@@ -1,0 +1,135 @@
+# Copyright 2026 The leg_controller Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""The parameters of every node, as data: one table of :class:`Spec` per kind of node.
+
+Each entry states a parameter's kind, default, description, allowed range and whether it
+is fixed at start (``read_only``). Everything else derives from these tables: the ROS
+parameter descriptors and the declaration of a node (``leg_controller.nodes.parameters``),
+the keys that ``Params.from_yaml`` accepts beside the model's (:data:`NODE_KEYS`), the
+run-time checks, and the README's parameter table (:func:`markdown_table`, kept equal by a
+test). A new kind of node (a bridge, a simulator) adds its table to :data:`NODE_TABLES`.
+
+Pure Python, no rclpy.
+"""
+
+from typing import AbstractSet, Any, Dict, FrozenSet, Iterable, Mapping, Optional
+
+from leg_controller.model.command import MAX_RATIO, MIN_RATIO
+from leg_controller.model.params import (
+    check_value, DEFAULT_INITIAL_POSITIONS_MM, ParameterError, ParamValue, Spec, SPECS)
+from leg_controller.model.topology import LEGS
+
+MODES = ('lockstep', 'realtime')
+"""Values of the leg node's ``mode`` parameter."""
+
+LEG_NODE_OWN_SPECS: Dict[str, Spec] = {
+    'leg': Spec('str', '', 'which leg this node controls', choices=LEGS, read_only=True),
+    'mode': Spec('str', 'lockstep', 'lockstep (deterministic, no clock) or realtime (timer at '
+                 'rate_hz)', choices=MODES, read_only=True),
+    'rate_hz': Spec('float', 200.0, 'realtime tick rate in Hz', 1.0, 5000.0, read_only=True),
+    'max_tick_s': Spec('float', 0.005, 'realtime: a late tick integrates the time that '
+                       'passed, but at most this long (s; never less than 1 / rate_hz)',
+                       0.0001, 1.0, read_only=True),
+    'neighbour_timeout_s': Spec('float', 0.25, 'realtime: a neighbour silent for longer is '
+                                'absent (s)', 0.001, 60.0, read_only=True),
+    'initial_position': Spec('float', None, 'position at tick 0 in mm (leg frame); default '
+                             'per leg L1..R3: ' + ', '.join(
+                                 f'{v:g}' for v in DEFAULT_INITIAL_POSITIONS_MM),
+                             -1000.0, 1000.0, read_only=True),
+    'initial_phase': Spec('int', 0, 'phase at tick 0: 0 stance, 1 swing', 0, 1,
+                          read_only=True),
+    'max_ticks': Spec('int', 0, 'lockstep: stop computing after this tick (0 = never)',
+                      0, 2**62, read_only=True),
+    'start_subscribers': Spec('int', 0, 'lockstep: also wait for this many subscribers of the '
+                              'state topic beyond the neighbours before tick 0 (e.g. recorder '
+                              'and monitor)', 0, 100, read_only=True),
+    'start_influence_subscribers': Spec('int', 0, 'lockstep: wait for this many subscribers '
+                                        'of the influence topic (e.g. the recorder) before '
+                                        'tick 0, so that no influence is lost', 0, 100,
+                                        read_only=True),
+    'min_speed_ratio': Spec('float', MIN_RATIO, 'cmd_vel: smallest commanded vr / vp',
+                            0.001, 10.0),
+    'max_speed_ratio': Spec('float', MAX_RATIO, 'cmd_vel: largest commanded vr / vp',
+                            0.001, 10.0),
+}
+"""The leg node's own parameters (those that are not the model's)."""
+
+LEG_NODE_SPECS: Dict[str, Spec] = {**LEG_NODE_OWN_SPECS, **SPECS}
+"""Every parameter of a leg node: its own, then every model parameter (:data:`SPECS`)."""
+
+NODE_TABLES: Dict[str, Mapping[str, Spec]] = {'leg_node': LEG_NODE_SPECS}
+"""The parameter table of each kind of node, by executable name."""
+
+ROS_KEYS: FrozenSet[str] = frozenset({'use_sim_time'})
+"""Parameters that rclpy declares on every node itself."""
+
+NODE_KEYS: FrozenSet[str] = frozenset(
+    name for table in NODE_TABLES.values() for name in table if name not in SPECS) | ROS_KEYS
+"""Keys of a params file that belong to a node, not to the model."""
+
+
+def read_only_names(specs: Mapping[str, Spec]) -> FrozenSet[str]:
+    """Return the names in ``specs`` that are fixed at start."""
+    return frozenset(name for name, spec in specs.items() if spec.read_only)
+
+
+def leg_node_defaults(leg: str) -> Dict[str, Any]:
+    """Return the default of every leg-node parameter for ``leg`` (the per-leg ones filled)."""
+    i = LEGS.index(leg)
+    out = {name: spec.default for name, spec in LEG_NODE_SPECS.items()}
+    out['leg'] = leg
+    out['initial_position'] = DEFAULT_INITIAL_POSITIONS_MM[i]
+    return out
+
+
+def check(specs: Mapping[str, Spec], name: str, value: Any) -> ParamValue:
+    """Validate ``value`` of parameter ``name`` of a node with table ``specs``.
+
+    Raises:
+        ParameterError: an unknown name, or a value outside what the table allows.
+
+    """
+    if name not in specs:
+        raise ParameterError(f'unknown parameter {name!r}; known: {", ".join(specs)}')
+    return check_value(name, specs[name], value)
+
+
+def _default_text(spec: Spec) -> str:
+    if spec.default is None:
+        return 'per leg'
+    if spec.kind == 'floats':
+        return '[' + ', '.join(f'{v:g}' for v in spec.default) + ']'
+    if spec.kind == 'bool':
+        return 'true' if spec.default else 'false'
+    if spec.kind == 'str':
+        return f'`{spec.default}`' if spec.default else '(required)'
+    return f'{spec.default:g}'
+
+
+def markdown_table(specs: Mapping[str, Spec], names: Optional[Iterable[str]] = None,
+                   skip: AbstractSet[str] = frozenset()) -> str:
+    """Return a Markdown table of ``specs`` (name, default, allowed, fixed, meaning).
+
+    ``names`` picks and orders the rows (default: all), ``skip`` leaves some out.
+    """
+    rows = ['| parameter | default | allowed | fixed at start | meaning |',
+            '|---|---|---|---|---|']
+    for name in (names if names is not None else specs):
+        if name in skip:
+            continue
+        spec = specs[name]
+        rows.append(f'| `{name}` | {_default_text(spec)} | {spec.allowed()} | '
+                    f'{"yes" if spec.read_only else "no"} | {spec.description} |')
+    return '\n'.join(rows) + '\n'

@@ -1,0 +1,154 @@
+# Copyright 2026 The leg_controller Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""The node parameter tables: one source for the model loader, the nodes and the README.
+
+A params file with every parameter the README lists must load through ``Params.from_yaml``
+(as ``hexapod run --params`` reads it) and through a leg node, with the values arriving;
+the descriptors a node serves (``describe_parameters``) carry the tables' read-only flags
+and ranges, and rclpy refuses a change of a read-only parameter.
+"""
+
+from pathlib import Path
+import re
+
+import pytest
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.parameter import Parameter
+import yaml
+
+from leg_controller.model import Params, SPECS
+from leg_controller.node_params import (
+    LEG_NODE_OWN_SPECS, LEG_NODE_SPECS, markdown_table, NODE_KEYS,
+    read_only_names)
+
+README = Path(__file__).resolve().parent.parent / 'README.md'
+
+
+def readme_parameters() -> list:
+    """Return the parameter names of the README's leg-node table."""
+    return re.findall(r'^\| `([a-z_0-9]+)` \|', README.read_text(encoding='utf-8'), re.M)
+
+
+def non_default(name: str):
+    """Return a valid value of node parameter ``name`` that differs from its default."""
+    spec = LEG_NODE_OWN_SPECS[name]
+    if spec.kind == 'str':
+        return spec.default if name == 'mode' else 'L2'
+    if spec.kind == 'int':
+        return int(spec.high)
+    if spec.default is None:  # per-leg default
+        return 0.5
+    return (spec.low + spec.high) / 2.0
+
+
+def write_params_file(path: Path) -> dict:
+    """Write every README parameter (node ones changed, model ones as in MODEL.md)."""
+    values = {name: non_default(name) for name in readme_parameters()}
+    values.update({name: list(s.default) if s.kind == 'floats' else s.default
+                   for name, s in SPECS.items()})
+    path.write_text(yaml.safe_dump({'/**': {'ros__parameters': values}}), encoding='utf-8')
+    return values
+
+
+def test_the_readme_table_is_the_node_table():
+    text = README.read_text(encoding='utf-8')
+    table = markdown_table(LEG_NODE_OWN_SPECS)
+    assert table in text, 'README.md: replace the leg node parameter table with:\n' + table
+    assert set(readme_parameters()) == set(LEG_NODE_OWN_SPECS)
+
+
+def test_node_keys_and_read_only_come_from_the_table():
+    assert set(LEG_NODE_OWN_SPECS) | {'use_sim_time'} == NODE_KEYS
+    assert 'max_tick_s' in NODE_KEYS  # once missing here, while the node accepted it
+    fixed = read_only_names(LEG_NODE_SPECS)
+    assert {'leg', 'mode', 'rate_hz', 'max_tick_s', 'dt_s', 'update_order'} <= fixed
+    assert 'm1_shift_mm' not in fixed and 'min_speed_ratio' not in fixed
+
+
+def test_every_readme_parameter_loads_through_from_yaml_and_a_node(tmp_path, context):
+    f = tmp_path / 'all.yaml'
+    values = write_params_file(f)
+    assert Params.from_yaml(f) == Params()
+    assert Params.from_yaml(f, node='leg_L2') == Params()
+    from leg_controller.nodes.leg_node import LegControllerNode
+    node = LegControllerNode('L2', cli_args=['--ros-args', '--params-file', str(f)],
+                             context=context)
+    try:
+        for name, value in values.items():
+            assert node.has_parameter(name), name
+            got = node.get_parameter(name).value
+            assert (list(got) if isinstance(value, list) else got) == value, name
+        assert node.controller.state.position_mm == 0.5  # initial_position arrived
+        assert node.controller.state.swing  # initial_phase 1
+    finally:
+        node.destroy_node()
+
+
+def test_from_yaml_still_rejects_an_unknown_key(tmp_path):
+    f = tmp_path / 'typo.yaml'
+    f.write_text('/**:\n  ros__parameters:\n    max_tick: 0.004\n')
+    with pytest.raises(Exception, match="unknown parameter.*'max_tick'"):
+        Params.from_yaml(f)
+
+
+def test_describe_parameters_serves_the_tables_descriptors(context):
+    from rcl_interfaces.srv import DescribeParameters
+
+    from leg_controller.nodes.leg_node import LegControllerNode
+    node = LegControllerNode('R1', context=context)
+    peer = rclpy.create_node('describe_peer', context=context)
+    ex = SingleThreadedExecutor(context=context)
+    ex.add_node(node)
+    ex.add_node(peer)
+    try:
+        client = peer.create_client(DescribeParameters, '/leg_R1/describe_parameters')
+        assert client.wait_for_service(timeout_sec=10.0)
+        names = list(LEG_NODE_SPECS)
+        future = client.call_async(DescribeParameters.Request(names=names))
+        ex.spin_until_future_complete(future, timeout_sec=10.0)
+        descriptors = {d.name: d for d in future.result().descriptors}
+        assert set(descriptors) == set(names)
+        for name, spec in LEG_NODE_SPECS.items():
+            d = descriptors[name]
+            assert d.read_only == spec.read_only, name
+            assert d.description == spec.description, name
+            if spec.kind == 'float' and spec.low is not None:
+                assert d.floating_point_range[0].from_value == spec.low, name
+                assert d.floating_point_range[0].to_value == spec.high, name
+            if spec.kind == 'int':
+                assert d.integer_range[0].to_value == spec.high, name
+        assert descriptors['mode'].read_only and not descriptors['m1_shift_mm'].read_only
+    finally:
+        ex.shutdown()
+        peer.destroy_node()
+        node.destroy_node()
+
+
+@pytest.mark.parametrize('name, value', [
+    ('mode', 'realtime'), ('rate_hz', 100.0), ('max_tick_s', 0.01), ('dt_s', 0.01),
+    ('update_order', 'sequential'), ('initial_phase', 1), ('neighbour_timeout_s', 1.0)])
+def test_a_read_only_change_is_refused(context, name, value):
+    from leg_controller.nodes.leg_node import LegControllerNode
+    node = LegControllerNode('L3', context=context)
+    try:
+        before = node.get_parameter(name).value
+        res = node.set_parameters([Parameter(name, value=value)])[0]
+        assert not res.successful
+        assert 'read-only' in res.reason and name in res.reason
+        assert node.get_parameter(name).value == before
+        assert node.controller.params == Params()
+    finally:
+        node.destroy_node()
