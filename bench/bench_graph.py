@@ -404,6 +404,7 @@ def measure_realtime(rate_hz: float, window_s: float, domain: int, work: Path,
     from leg_controller.model.params import Params
     from leg_controller.nodes.monitor import Monitor
     from leg_controller.qos import DIAGNOSTICS_QOS
+    from leg_controller.topics import DIAGNOSTICS, influence_topic, resolve, state_topic
 
     os.environ['ROS_DOMAIN_ID'] = str(domain)
     env = dict(os.environ)
@@ -421,7 +422,7 @@ def measure_realtime(rate_hz: float, window_s: float, domain: int, work: Path,
     monitor = Monitor()
     diag_node = rclpy.create_node('bench_graph_diagnostics')
     on_diag, leg_diag = _leg_diagnostics()
-    diag_node.create_subscription(DiagnosticArray, '/diagnostics', on_diag, DIAGNOSTICS_QOS)
+    diag_node.create_subscription(DiagnosticArray, DIAGNOSTICS, on_diag, DIAGNOSTICS_QOS)
     executor.add_node(monitor)
     executor.add_node(diag_node)
     entry: Dict[str, Any] = {'rate_hz': rate_hz, 'domain_id': domain,
@@ -443,7 +444,7 @@ def measure_realtime(rate_hz: float, window_s: float, domain: int, work: Path,
                   + leg_arguments(leg, opts, params, 2))
         if not spin_until(executor, monitor.all_connected, CONNECT_TIMEOUT_S):
             raise RuntimeError(f'legs heard from: {sorted(monitor.heard())} only')
-        leg_topics = [f'/legs/{g}/{k}' for g in LEGS for k in ('state', 'influence')]
+        leg_topics = [monitor.topic(g, k) for g in LEGS for k in ('state', 'influence')]
         entry['recorder_had_every_topic'] = spin_until(
             executor, lambda: len(leg_diag) == 6 and all(
                 monitor.recorder_counts().get(t, 0) > 0 for t in leg_topics), 30.0)
@@ -507,8 +508,8 @@ def measure_realtime(rate_hz: float, window_s: float, domain: int, work: Path,
         # the newest tick anyone saw: the monitor, the bag's states or its influences
         final = max([monitor_ticks.get(leg, -1)]
                     + [int(t[-1]) for t in (m.state_ticks, m.influence_ticks) if t.size])
-        rec_s = counts.get(f'/legs/{leg}/state', 0)
-        rec_i = counts.get(f'/legs/{leg}/influence', 0)
+        rec_s = counts.get(resolve(state_topic(leg)), 0)
+        rec_i = counts.get(resolve(influence_topic(leg)), 0)
         published = (final + 1) + final
         before = gaps = at_end = 0
         gap_phase = {'before_window': 0, 'in_window': 0, 'after_window': 0}
@@ -547,8 +548,8 @@ def measure_realtime(rate_hz: float, window_s: float, domain: int, work: Path,
             'lost_in_gaps': gaps, 'lost_in_gaps_by_phase': gap_phase, 'lost_at_end': at_end,
             'metadata_counts_match_mcap': bool(
                 rec_s == m.state_ticks.size and rec_i == m.influence_ticks.size),
-            'monitor_received': sum(expected.get(f'/legs/{leg}/{k}', 0)
-                                    for k in ('state', 'influence'))}
+            'monitor_received': sum(expected.get(resolve(f(leg)), 0)
+                                    for f in (state_topic, influence_topic))}
         totals['published'] += published
         totals['recorded'] += rec_s + rec_i
         totals['before_subscribed'] += before

@@ -42,6 +42,7 @@ from leg_controller.bag.reader import read_bag
 from leg_controller.bag.writer import BagWriter
 from leg_controller.model.topology import LEGS
 from leg_controller.qos import DIAGNOSTICS_QOS, INFLUENCE_QOS, LEG_STATE_QOS
+from leg_controller.topics import DIAGNOSTICS, influence_topic, state_topic
 
 TICK_RATES_HZ = (500, 1000, 2000)
 RUN_S = 2.0
@@ -78,10 +79,10 @@ def bench_node(directory: Path, rate_hz: float, domain: int) -> Dict[str, Any]:
                 reported.update({kv.key: kv.value for kv in status.values})
 
     try:
-        node.create_subscription(DiagnosticArray, '/diagnostics', on_status, DIAGNOSTICS_QOS)
-        states = [node.create_publisher(LegState, f'/legs/{leg}/state', LEG_STATE_QOS)
+        node.create_subscription(DiagnosticArray, DIAGNOSTICS, on_status, DIAGNOSTICS_QOS)
+        states = [node.create_publisher(LegState, state_topic(leg), LEG_STATE_QOS)
                   for leg in LEGS]
-        influences = [node.create_publisher(Influence, f'/legs/{leg}/influence',
+        influences = [node.create_publisher(Influence, influence_topic(leg),
                                             INFLUENCE_QOS) for leg in LEGS]
         deadline = time.monotonic() + 30.0
         while any(p.get_subscription_count() == 0 for p in states + influences):

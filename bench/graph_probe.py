@@ -196,16 +196,18 @@ class LegMessages:
     influence_publish_ns: npt.NDArray[np.int64]
 
 
-def read_leg_messages(mcap_path: Path, legs: Iterable[str]) -> Dict[str, LegMessages]:
-    """Return :class:`LegMessages` of every leg, read straight from the MCAP file."""
+def read_leg_messages(mcap_path: Path, legs: Iterable[str],
+                      namespace: str = '') -> Dict[str, LegMessages]:
+    """Return :class:`LegMessages` of every leg of ``namespace``, read from the MCAP file."""
     from mcap.reader import make_reader
     from rclpy.serialization import deserialize_message
 
     from coordinator_msgs.msg import Influence, LegState
+    from leg_controller.topics import influence_topic, resolve, state_topic
 
     legs = list(legs)
-    topic_of = {f'/legs/{leg}/state': (leg, 's') for leg in legs}
-    topic_of.update({f'/legs/{leg}/influence': (leg, 'i') for leg in legs})
+    topic_of = {resolve(state_topic(leg), namespace): (leg, 's') for leg in legs}
+    topic_of.update({resolve(influence_topic(leg), namespace): (leg, 'i') for leg in legs})
     rows: Dict[Tuple[str, str], List[Tuple[int, int]]] = {k: [] for k in topic_of.values()}
     with open(mcap_path, 'rb') as stream:
         for _schema, channel, message in make_reader(stream).iter_messages(

@@ -37,16 +37,20 @@ def generate_launch_description() -> LaunchDescription:
                                   'stick_insect.yaml')
     params_file = LaunchConfiguration('params_file')
     mode = LaunchConfiguration('mode')
+    namespace = LaunchConfiguration('namespace')
     actions = [
         DeclareLaunchArgument('params_file', default_value=default_params,
                               description='ROS 2 params file of the model'),
         DeclareLaunchArgument('mode', default_value='realtime',
                               description='lockstep or realtime'),
+        DeclareLaunchArgument('namespace', default_value='',
+                              description='namespace of the whole graph (topics are '
+                                          'relative: <namespace>/legs/<ID>/state ...)'),
     ]
     for leg in LEGS:
         actions.append(Node(package='leg_controller', executable='leg_node',
-                            name=f'leg_{leg}', output='screen',
+                            name=f'leg_{leg}', namespace=namespace, output='screen',
                             parameters=[params_file, {'leg': leg, 'mode': mode}]))
     actions.append(Node(package='leg_controller', executable='recorder', name='recorder',
-                        output='screen'))
+                        namespace=namespace, output='screen'))
     return LaunchDescription(actions)

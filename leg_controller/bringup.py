@@ -35,6 +35,7 @@ import numpy as np
 from leg_controller.model.metrics import classify_swing_counts
 from leg_controller.model.params import DEFAULT_INITIAL_POSITIONS_MM, Params
 from leg_controller.model.topology import LEGS, senders
+from leg_controller.topics import normalise_namespace
 
 RECORDER_STATUS = 'recorder'
 STARTUP_TIMEOUT_S = 60.0
@@ -66,6 +67,7 @@ class RunOptions:
     record: bool = True
     executor: str = 'auto'
     extra_leg_args: Sequence[str] = ()
+    namespace: str = ''
 
 
 @dataclass
@@ -78,6 +80,11 @@ class RunResult:
     recorder_counts: Dict[str, int] = field(default_factory=dict)
 
 
+def _ros_ns(namespace: str) -> str:
+    """Return ``namespace`` as a node namespace (``/`` for the root)."""
+    return normalise_namespace(namespace) or '/'
+
+
 def _ros_float(v: float) -> str:
     return repr(float(v))
 
@@ -86,7 +93,8 @@ def leg_arguments(leg: str, opts: RunOptions, params: Params, extra_subscribers:
     """Return the ``--ros-args`` of one leg node for ``opts``."""
     i = LEGS.index(leg)
     args = ['--executor', opts.executor,
-            '--ros-args', '-r', f'__node:=leg_{leg}', '-p', f'leg:={leg}',
+            '--ros-args', '-r', f'__node:=leg_{leg}', '-r', f'__ns:={_ros_ns(opts.namespace)}',
+            '-p', f'leg:={leg}',
             '-p', f'mode:={opts.mode}', '-p', f'rate_hz:={_ros_float(opts.rate_hz)}',
             '-p', f'initial_position:={_ros_float(opts.initial_positions_mm[i])}',
             '-p', f'initial_phase:={int(opts.initial_phases[i])}',
@@ -99,10 +107,11 @@ def leg_arguments(leg: str, opts: RunOptions, params: Params, extra_subscribers:
     return args + list(opts.extra_leg_args)
 
 
-def recorder_arguments(out_dir: Path, custom: Dict[str, str]) -> List[str]:
+def recorder_arguments(out_dir: Path, custom: Dict[str, str], namespace: str = '') -> List[str]:
     """Return the ``--ros-args`` of the recorder writing ``out_dir``."""
     entries = ','.join(f'"{k}={v}"' for k, v in custom.items())
-    return ['--ros-args', '-r', '__node:=recorder', '-p', f'output:={out_dir}',
+    return ['--ros-args', '-r', '__node:=recorder', '-r', f'__ns:={_ros_ns(namespace)}',
+            '-p', f'output:={out_dir}',
             '-p', f'custom_data:=[{entries}]']
 
 
@@ -181,7 +190,7 @@ def run_graph(opts: RunOptions, *, stream: TextIO = sys.stderr,
     interrupted = False
     rclpy.init()
     executor = make_executor(resolve_executor(opts.executor, opts.mode))
-    monitor = Monitor()
+    monitor = Monitor(namespace=_ros_ns(opts.namespace))
     executor.add_node(monitor)
     leg_nodes = []
     try:
@@ -193,11 +202,12 @@ def run_graph(opts: RunOptions, *, stream: TextIO = sys.stderr,
             if opts.ticks and opts.mode == 'lockstep':
                 custom['ticks'] = str(opts.ticks)
             custom['retraction_ratio'] = repr(params.retraction_ratio)
+            custom['namespace'] = normalise_namespace(opts.namespace)
             custom['initial_positions_mm'] = ' '.join(
                 repr(float(v)) for v in opts.initial_positions_mm)
             procs['recorder'] = subprocess.Popen(
                 [sys.executable, '-m', 'leg_controller.nodes.recorder']
-                + recorder_arguments(out_dir, custom), start_new_session=True)
+                + recorder_arguments(out_dir, custom, opts.namespace), start_new_session=True)
             if not _wait(executor, lambda: monitor.recorder_ready(), 30.0, procs, progress,
                          'waiting for the recorder'):
                 raise RunError('the recorder did not start (see its messages above)')
@@ -225,7 +235,8 @@ def run_graph(opts: RunOptions, *, stream: TextIO = sys.stderr,
                                                       else v))
                                   for k, v in file_values.items()
                                   if k not in {p.name for p in overrides}]
-                node = LegControllerNode(leg, parameter_overrides=file_overrides + overrides)
+                node = LegControllerNode(leg, parameter_overrides=file_overrides + overrides,
+                                         namespace=_ros_ns(opts.namespace))
                 leg_nodes.append(node)
                 executor.add_node(node)
         else:
@@ -284,8 +295,8 @@ def run_graph(opts: RunOptions, *, stream: TextIO = sys.stderr,
 
                 def done() -> bool:
                     if exact:  # ticks 0..N of every state, 1..N of every influence
-                        expected = {f'/legs/{leg}/state': n + 1 for leg in LEGS}
-                        expected.update({f'/legs/{leg}/influence': n for leg in LEGS})
+                        expected = {monitor.topic(leg): n + 1 for leg in LEGS}
+                        expected.update({monitor.topic(leg, 'influence'): n for leg in LEGS})
                         return monitor.recorder_has(expected, quiet_s=0.0,
                                                     settle_s=DRAIN_TIMEOUT_S)
                     # Every message the monitor saw, then no change for a while (the

@@ -28,10 +28,10 @@ LEG_STATE_QOS = QoSProfile(
     reliability=ReliabilityPolicy.RELIABLE,
     durability=DurabilityPolicy.VOLATILE,
 )
-"""``/legs/<ID>/state``: reliable and deep in both modes (lockstep nodes wait for every tick)."""
+"""``legs/<ID>/state``: reliable and deep in both modes (lockstep nodes wait for every tick)."""
 
 INFLUENCE_QOS = LEG_STATE_QOS
-"""``/legs/<ID>/influence``: same as the state so the recorder never drops a diagnostic."""
+"""``legs/<ID>/influence``: same as the state so the recorder never drops a diagnostic."""
 
 COMMAND_QOS = QoSProfile(
     history=HistoryPolicy.KEEP_LAST,
@@ -39,7 +39,7 @@ COMMAND_QOS = QoSProfile(
     reliability=ReliabilityPolicy.RELIABLE,
     durability=DurabilityPolicy.VOLATILE,
 )
-"""``/cmd_vel`` and other commands: the newest value wins."""
+"""``cmd_vel`` and other commands: the newest value wins."""
 
 DIAGNOSTICS_QOS = QoSProfile(
     history=HistoryPolicy.KEEP_LAST,

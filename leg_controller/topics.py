@@ -62,6 +62,13 @@ def influence_topic(leg: str) -> str:
     return f'legs/{leg}/influence'
 
 
+LEG_STATES = 'legs/*/state'
+"""Glob pattern (as the recorder takes it) of every leg's state topic."""
+
+LEG_INFLUENCES = 'legs/*/influence'
+"""Glob pattern of every leg's influence topic."""
+
+
 def normalise_namespace(namespace: str) -> str:
     """Return ``namespace`` as ROS writes it: ``''`` for the root, else ``/a/b`` (no ``/`` end).
 

@@ -16,7 +16,9 @@
 
 ``hexapod run --mode lockstep`` starts six ``leg_node`` processes and the recorder; the bag
 is read with the independent ``rosbags`` library (not the project's reader) and every
-LegState of every tick 0..2000 must equal ``simulate(...)`` bit for bit.
+LegState of every tick 0..2000 must equal ``simulate(...)`` bit for bit. Two graphs in
+different namespaces on one domain, run at the same time from different starts, must each
+equal their own simulation (a leg hearing the other graph would break that at once).
 """
 
 from pathlib import Path
@@ -28,14 +30,21 @@ import pytest
 from rosbags.highlevel import AnyReader
 
 from leg_controller.model import LEGS, Params, random_initial_positions, simulate
+from leg_controller.topics import influence_topic, resolve, state_topic
 
 TICKS = 2000
+NAMESPACED_TICKS = 500
+"""Ticks of each of the two concurrent namespaced graphs (short: two graphs share 2 cores)."""
 
 
-def read_states_with_rosbags(bag: Path) -> dict:
-    """Return ``{leg: {tick: message}}`` of every /legs/<ID>/state in the bag."""
+def read_states_with_rosbags(bag: Path, namespace: str = '') -> dict:
+    """Return ``{leg: {tick: message}}`` of every ``<namespace>/legs/<ID>/state`` in the bag."""
     out = {leg: {} for leg in LEGS}
     with AnyReader([bag]) as reader:
+        topics = {c.topic for c in reader.connections}
+        legs_topics = {t for t in topics if '/legs/' in t}
+        assert legs_topics == {resolve(f(leg), namespace) for leg in LEGS
+                               for f in (state_topic, influence_topic)}, sorted(topics)
         conns = [c for c in reader.connections if c.topic.endswith('/state')]
         assert len(conns) == 6, [c.topic for c in reader.connections]
         for conn, _t, raw in reader.messages(connections=conns):
@@ -45,23 +54,28 @@ def read_states_with_rosbags(bag: Path) -> dict:
     return out
 
 
+def run_command(out: Path, x0: np.ndarray, ticks: int, extra: tuple = ()) -> list:
+    return [sys.executable, '-m', 'leg_controller.cli', 'run', '--mode', 'lockstep',
+            '--ticks', str(ticks), '--initial=' + ','.join(repr(float(v)) for v in x0),
+            '--out', str(out), '--no-summary', *extra]
+
+
 def run_lockstep(tmp_path: Path, x0: np.ndarray, extra: tuple = ()) -> Path:
     out = tmp_path / 'bag'
-    cmd = [sys.executable, '-m', 'leg_controller.cli', 'run', '--mode', 'lockstep',
-           '--ticks', str(TICKS), '--initial=' + ','.join(repr(float(v)) for v in x0),
-           '--out', str(out), '--no-summary', *extra]
-    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    proc = subprocess.run(run_command(out, x0, TICKS, extra), capture_output=True, text=True,
+                          timeout=300)
     assert proc.returncode == 0, proc.stdout + proc.stderr
     assert f'bag: {out}' in proc.stdout
     return out
 
 
-def assert_bag_equals_simulation(bag: Path, x0: np.ndarray) -> None:
-    states = read_states_with_rosbags(bag)
-    ref = simulate(Params(), steps=TICKS, initial_positions=x0)
+def assert_bag_equals_simulation(bag: Path, x0: np.ndarray, steps: int = TICKS,
+                                 namespace: str = '') -> None:
+    states = read_states_with_rosbags(bag, namespace)
+    ref = simulate(Params(), steps=steps, initial_positions=x0)
     for i, leg in enumerate(LEGS):
         ticks = sorted(states[leg])
-        assert ticks == list(range(TICKS + 1)), f'{leg}: ticks missing or extra'
+        assert ticks == list(range(steps + 1)), f'{leg}: ticks missing or extra'
         msgs = [states[leg][k] for k in ticks]
         pos = np.array([m.position for m in msgs])
         phase = np.array([m.phase for m in msgs])
@@ -81,7 +95,7 @@ def assert_bag_equals_simulation(bag: Path, x0: np.ndarray) -> None:
     with AnyReader([bag]) as reader:
         counts = {c.topic: c.msgcount for c in reader.connections}
     for leg in LEGS:
-        assert counts[f'/legs/{leg}/influence'] == TICKS  # one per update
+        assert counts[resolve(influence_topic(leg), namespace)] == steps  # one per update
 
 
 def test_six_processes_equal_simulator_from_random_start(tmp_path):
@@ -92,6 +106,26 @@ def test_six_processes_equal_simulator_from_random_start(tmp_path):
 def test_single_process_equals_simulator_from_fig5_start(tmp_path):
     x0 = np.array([6.0, -1.0, -8.0, 5.8, -1.2, -8.2])  # right legs 0.2 mm behind the left
     assert_bag_equals_simulation(run_lockstep(tmp_path, x0, ('--single-process',)), x0)
+
+
+def test_two_namespaced_graphs_on_one_domain_do_not_hear_each_other(tmp_path):
+    starts = dict(zip(('hexapod_a', 'hexapod_b'),
+                      random_initial_positions(Params(), 2, seed=12)))
+    procs = {ns: subprocess.Popen(
+        run_command(tmp_path / ns, x0, NAMESPACED_TICKS, ('--namespace', ns)),
+        stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        for ns, x0 in starts.items()}
+    try:
+        for proc in procs.values():
+            out, _ = proc.communicate(timeout=300)
+            assert proc.returncode == 0, out
+    finally:
+        for proc in procs.values():
+            if proc.poll() is None:
+                proc.kill()
+                proc.wait()
+    for ns, x0 in starts.items():
+        assert_bag_equals_simulation(tmp_path / ns, x0, NAMESPACED_TICKS, '/' + ns)
 
 
 @pytest.mark.parametrize('args, words', [

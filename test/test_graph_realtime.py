@@ -39,6 +39,7 @@ from rclpy.executors import SingleThreadedExecutor
 from coordinator_msgs.msg import LegState
 from leg_controller.model import LEGS
 from leg_controller.qos import DIAGNOSTICS_QOS, LEG_STATE_QOS
+from leg_controller.topics import DIAGNOSTICS, state_topic
 
 RATE_HZ = 200.0
 TIMEOUT_S = 0.25
@@ -105,9 +106,9 @@ class Collector:
         self.presence: Dict[str, List[Tuple[float, Dict[str, bool]]]] = {
             leg: [] for leg in LEGS}
         self._subs = [node.create_subscription(
-            LegState, f'/legs/{leg}/state', self._on_state, LEG_STATE_QOS) for leg in LEGS]
+            LegState, state_topic(leg), self._on_state, LEG_STATE_QOS) for leg in LEGS]
         self._subs.append(node.create_subscription(
-            DiagnosticArray, '/diagnostics', self._on_diagnostics, DIAGNOSTICS_QOS))
+            DiagnosticArray, DIAGNOSTICS, self._on_diagnostics, DIAGNOSTICS_QOS))
 
     def _on_state(self, msg: LegState) -> None:
         self.states[msg.leg].append((stamp_s(msg), int(msg.tick), int(msg.phase)))

@@ -26,6 +26,7 @@ from rclpy.parameter import Parameter
 from coordinator_msgs.msg import LegState
 from leg_controller.model import ParameterError
 from leg_controller.nodes.leg_node import leg_from_arguments, LegControllerNode
+from leg_controller.topics import CLOCK, CMD_VEL, state_topic
 
 
 def make_node(context, leg='L2', **overrides):
@@ -119,8 +120,8 @@ def test_cmd_vel_sets_speed_with_limits_and_bad_messages_do_not_crash(context):
     ex.add_node(node)
     ex.add_node(peer)
     try:
-        cmd = peer.create_publisher(Twist, '/cmd_vel', COMMAND_QOS)
-        fake = peer.create_publisher(LegState, '/legs/L2/state', LEG_STATE_QOS)
+        cmd = peer.create_publisher(Twist, CMD_VEL, COMMAND_QOS)
+        fake = peer.create_publisher(LegState, state_topic('L2'), LEG_STATE_QOS)
         assert spin_until(ex, lambda: cmd.get_subscription_count() > 0
                           and fake.get_subscription_count() > 0)
         t = Twist()
@@ -166,7 +167,7 @@ def test_realtime_ticks_follow_the_ros_clock_with_use_sim_time(context):
     ex.add_node(node)
     ex.add_node(peer)
     try:
-        clock = peer.create_publisher(Clock, '/clock', QoSProfile(
+        clock = peer.create_publisher(Clock, CLOCK, QoSProfile(
             depth=10, reliability=ReliabilityPolicy.RELIABLE))
         assert spin_until(ex, lambda: clock.get_subscription_count() > 0)
         start = node.controller.state.tick

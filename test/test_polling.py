@@ -32,6 +32,7 @@ from coordinator_msgs.msg import Influence, LegState
 from leg_controller.nodes.leg_node import LegControllerNode
 from leg_controller.nodes.polling import PolledCallbackGroup, take_pending
 from leg_controller.qos import INFLUENCE_QOS, LEG_STATE_QOS
+from leg_controller.topics import CLOCK, influence_topic, state_topic
 
 
 def spin_until(ex, condition, timeout_s=10.0):
@@ -90,10 +91,10 @@ def test_realtime_leg_reads_neighbour_states_at_its_tick(context):
     ex.add_node(peer)
     influences = []
     try:
-        clock = peer.create_publisher(Clock, '/clock', QoSProfile(
+        clock = peer.create_publisher(Clock, CLOCK, QoSProfile(
             depth=10, reliability=ReliabilityPolicy.RELIABLE))
-        l2 = peer.create_publisher(LegState, '/legs/L2/state', LEG_STATE_QOS)
-        peer.create_subscription(Influence, '/legs/L1/influence', influences.append,
+        l2 = peer.create_publisher(LegState, state_topic('L2'), LEG_STATE_QOS)
+        peer.create_subscription(Influence, influence_topic('L1'), influences.append,
                                  INFLUENCE_QOS)
         assert spin_until(ex, lambda: clock.get_subscription_count() > 0
                           and l2.get_subscription_count() > 0)

@@ -39,6 +39,7 @@ import yaml
 from coordinator_msgs.msg import LegState
 from leg_controller.nodes.recorder import glob_to_regex, parse_custom_data
 from leg_controller.qos import DIAGNOSTICS_QOS, LEG_STATE_QOS
+from leg_controller.topics import DIAGNOSTICS, state_topic
 
 K = 250
 DEADLINE_S = 30.0
@@ -107,12 +108,12 @@ def test_recorder_records_everything_and_closes_on_signal(tmp_path, stop_signal)
                 reported.update({kv.key: kv.value for kv in status.values})
 
     with recorder_and_publisher(bag_dir) as (proc, executor, node):
-        node.create_subscription(DiagnosticArray, '/diagnostics', on_status, DIAGNOSTICS_QOS)
-        state_pub = node.create_publisher(LegState, '/legs/L1/state', LEG_STATE_QOS)
-        diag_pub = node.create_publisher(DiagnosticArray, '/diagnostics', DIAGNOSTICS_QOS)
-        # a best-effort publisher on a nested topic: matched by '/hexapod/**', and recorded
+        node.create_subscription(DiagnosticArray, DIAGNOSTICS, on_status, DIAGNOSTICS_QOS)
+        state_pub = node.create_publisher(LegState, state_topic('L1'), LEG_STATE_QOS)
+        diag_pub = node.create_publisher(DiagnosticArray, DIAGNOSTICS, DIAGNOSTICS_QOS)
+        # a best-effort publisher on a nested topic: matched by 'hexapod/**', and recorded
         # because the recorder adapts its request to the offer
-        sensor_pub = node.create_publisher(String, '/hexapod/sensors/contact',
+        sensor_pub = node.create_publisher(String, 'hexapod/sensors/contact',
                                            qos_profile_sensor_data)
         spin_until(executor, lambda: state_pub.get_subscription_count() > 0 and
                    diag_pub.get_subscription_count() > 1 and
@@ -162,7 +163,7 @@ def test_messages_received_but_not_yet_polled_are_recorded_at_the_stop(tmp_path)
     bag_dir = tmp_path / 'rec'
     with recorder_and_publisher(bag_dir, ['-p', 'poll_period_s:=30.0']) as (
             proc, executor, node):
-        state_pub = node.create_publisher(LegState, '/legs/L2/state', LEG_STATE_QOS)
+        state_pub = node.create_publisher(LegState, state_topic('L2'), LEG_STATE_QOS)
         spin_until(executor, lambda: state_pub.get_subscription_count() > 0,
                    'the recorder to subscribe', proc)
         for tick in range(K):

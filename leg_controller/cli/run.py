@@ -63,6 +63,14 @@ def _positive_float(text: str) -> float:
     return v
 
 
+def _namespace(text: str) -> str:
+    from leg_controller.topics import normalise_namespace
+    try:
+        return normalise_namespace(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+
+
 def register(subparsers: Any) -> None:
     """Add ``hexapod run``."""
     p = subparsers.add_parser(
@@ -85,6 +93,10 @@ def register(subparsers: Any) -> None:
                    default=[0] * 6, help='initial phases, 0 stance / 1 swing')
     p.add_argument('--out', type=Path, help='bag directory (default bags/run_<date>_<time>)')
     p.add_argument('--domain-id', type=int, help='ROS_DOMAIN_ID for the whole graph')
+    p.add_argument('--namespace', type=_namespace, default='', metavar='NAME',
+                   help='run the whole graph (legs, recorder, monitor) under /NAME: its '
+                        'topics are /NAME/legs/<ID>/state ..., so graphs with different '
+                        'namespaces share a domain without hearing each other')
     p.add_argument('--single-process', action='store_true',
                    help='six nodes on one executor in this process instead of six processes')
     p.add_argument('--no-record', action='store_true', help='do not start the recorder')
@@ -106,7 +118,7 @@ def run(args: argparse.Namespace) -> int:
                       initial_positions_mm=args.initial, initial_phases=args.initial_phase,
                       out_dir=args.out, domain_id=args.domain_id,
                       single_process=args.single_process, record=not args.no_record,
-                      executor=args.executor)
+                      executor=args.executor, namespace=args.namespace)
     try:
         result = run_graph(opts)
     except (RunError, ParameterError) as exc:

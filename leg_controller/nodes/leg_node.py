@@ -14,10 +14,12 @@
 
 """``leg_node``: one leg of the hexapod, one relaxation oscillator, one ROS 2 node.
 
-The node ``leg_<ID>`` publishes its state on ``/legs/<ID>/state``
+The node ``leg_<ID>`` publishes its state on ``legs/<ID>/state``
 (``coordinator_msgs/msg/LegState``) and the mechanism shifts it applied on
-``/legs/<ID>/influence`` (``coordinator_msgs/msg/Influence``), and subscribes only to the
-state topics of its (at most three) neighbours. All computing is done by
+``legs/<ID>/influence`` (``coordinator_msgs/msg/Influence``), and subscribes only to the
+state topics of its (at most three) neighbours. Topic names are relative
+(:mod:`leg_controller.topics`): a leg started in namespace ``/robot1`` talks on
+``/robot1/legs/<ID>/state`` and hears only the legs of that namespace. All computing is done by
 :class:`leg_controller.model.LegController`; the callbacks here convert, call, publish.
 
 Modes (parameter ``mode``):
@@ -27,9 +29,10 @@ Modes (parameter ``mode``):
   (``synchronous`` order) bit for bit. Header stamps are simulated time ``tick * dt_s``.
 - ``realtime``: a timer at ``rate_hz`` on the node's clock (``use_sim_time`` works), each
   tick with the latest neighbour states; ``dt_s`` is ``1 / rate_hz``. A neighbour not heard
-  from for ``neighbour_timeout_s`` is absent (neutral) and reported on ``/diagnostics``.
+  from for ``neighbour_timeout_s`` is absent (neutral) and reported on ``/diagnostics``
+  (absolute, as ROS tools expect; the status's ``hardware_id`` is the node's full name).
 
-Walking speed: ``geometry_msgs/Twist`` on ``/cmd_vel`` (see
+Walking speed: ``geometry_msgs/Twist`` on ``cmd_vel`` (see
 :mod:`leg_controller.model.command` for the mapping and limits).
 """
 
@@ -62,19 +65,10 @@ from leg_controller.nodes.conversions import (
 from leg_controller.nodes.parameters import declare_table
 from leg_controller.nodes.polling import PolledCallbackGroup, take_pending
 from leg_controller.qos import COMMAND_QOS, DIAGNOSTICS_QOS, INFLUENCE_QOS, LEG_STATE_QOS
+from leg_controller.topics import CMD_VEL, DIAGNOSTICS, influence_topic, state_topic
 
 READ_ONLY = read_only_names(LEG_NODE_SPECS)
 """Parameters fixed at start (their descriptors say ``read_only``)."""
-
-
-def state_topic(leg: str) -> str:
-    """Return the state topic of ``leg``."""
-    return f'/legs/{leg}/state'
-
-
-def influence_topic(leg: str) -> str:
-    """Return the influence topic of ``leg``."""
-    return f'/legs/{leg}/influence'
 
 
 def _node_name(leg: str) -> str:
@@ -110,8 +104,7 @@ class LegControllerNode(Node):
         self._state_pub = self.create_publisher(LegState, state_topic(leg), LEG_STATE_QOS)
         self._influence_pub = self.create_publisher(Influence, influence_topic(leg),
                                                     INFLUENCE_QOS)
-        self._diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics',
-                                               DIAGNOSTICS_QOS)
+        self._diag_pub = self.create_publisher(DiagnosticArray, DIAGNOSTICS, DIAGNOSTICS_QOS)
         # Realtime ticks take the neighbours' states themselves (see nodes/polling.py);
         # lockstep ticks are driven by their arrival.
         group = PolledCallbackGroup() if self._mode == 'realtime' else None
@@ -120,8 +113,7 @@ class LegControllerNode(Node):
                                            lambda msg, role=role: self._on_neighbour(role, msg),
                                            LEG_STATE_QOS, callback_group=group)
             for role, n in self._roles.items()}
-        self._cmd_sub = self.create_subscription(Twist, '/cmd_vel', self._on_cmd_vel,
-                                                 COMMAND_QOS)
+        self._cmd_sub = self.create_subscription(Twist, CMD_VEL, self._on_cmd_vel, COMMAND_QOS)
         self._inbox = LockstepInbox(self._roles)
         self._watch = NeighbourWatch(self._roles, self._neighbour_timeout_s)
         if self._mode == 'lockstep':
@@ -348,7 +340,7 @@ class LegControllerNode(Node):
         now = self._now_s()
         status = DiagnosticStatus()
         status.name = f'leg_controller: leg_{self._leg}'
-        status.hardware_id = f'leg_{self._leg}'
+        status.hardware_id = self.get_fully_qualified_name()
         absent = self._watch.absent() if self._mode == 'realtime' else []
         if absent:
             status.level = DiagnosticStatus.WARN

@@ -19,10 +19,15 @@ It subscribes to every leg's state topic (polled every :data:`POLL_PERIOD_S`, se
 one per message) and to ``/diagnostics`` (the legs' and the recorder's status), and
 answers the bring-up's questions: has every leg started, how far is the slowest leg, what
 is the recent swing pattern, has the recorder stored what was published.
+
+Topic names are relative: a monitor in namespace ``/robot1`` watches the legs of
+``/robot1``. ``/diagnostics`` is absolute and shared by every graph on the domain, so only
+statuses whose ``hardware_id`` is a node of this namespace (the recorder ``recorder_name``,
+the legs ``leg_<ID>``) count.
 """
 
 import time
-from typing import Dict, List, Optional, Set
+from typing import Any, Dict, List, Optional, Set
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 import numpy as np
@@ -33,6 +38,7 @@ from coordinator_msgs.msg import LegState
 from leg_controller.model.topology import LEGS
 from leg_controller.nodes.polling import PolledCallbackGroup, take_pending
 from leg_controller.qos import DIAGNOSTICS_QOS, LEG_STATE_QOS
+from leg_controller.topics import DIAGNOSTICS, influence_topic, resolve, state_topic
 
 POLL_PERIOD_S = 0.05
 """How often the state topics are read (s): up to 1000 states per leg can wait."""
@@ -42,10 +48,21 @@ RECENT_TICKS = 400
 
 
 class Monitor(Node):
-    """Passive observer of the six legs and the recorder (node ``hexapod_monitor``)."""
+    """Passive observer of the six legs and the recorder (node ``hexapod_monitor``).
 
-    def __init__(self) -> None:
-        super().__init__('hexapod_monitor')
+    Args:
+        recorder_name: node name of the recorder whose status counts (same namespace).
+        **kwargs: passed to ``rclpy.node.Node`` (e.g. ``namespace``, ``context``).
+
+    """
+
+    def __init__(self, recorder_name: str = 'recorder', **kwargs: Any) -> None:
+        super().__init__('hexapod_monitor', **kwargs)
+        ns = self.get_namespace()
+        self._state_topics = {leg: resolve(state_topic(leg), ns) for leg in LEGS}
+        self._influence_topics = {leg: resolve(influence_topic(leg), ns) for leg in LEGS}
+        self._recorder_id = resolve(recorder_name, ns)
+        self._leg_ids = {resolve(f'leg_{leg}', ns): leg for leg in LEGS}
         self._last_tick: Dict[str, int] = {}
         self._phase: Dict[str, int] = {}
         self._by_tick: Dict[int, Dict[str, int]] = {}
@@ -55,11 +72,11 @@ class Monitor(Node):
         self._recorder_changed = time.monotonic()
         self._absent: Dict[str, str] = {}
         polled = PolledCallbackGroup()
-        self._subs = [self.create_subscription(LegState, f'/legs/{leg}/state', self._on_state,
+        self._subs = [self.create_subscription(LegState, state_topic(leg), self._on_state,
                                                LEG_STATE_QOS, callback_group=polled)
                       for leg in LEGS]
         self._poll_timer = self.create_timer(POLL_PERIOD_S, self.poll)
-        self._diag = self.create_subscription(DiagnosticArray, '/diagnostics',
+        self._diag = self.create_subscription(DiagnosticArray, DIAGNOSTICS,
                                               self._on_diagnostics, DIAGNOSTICS_QOS)
 
     def _count(self, topic: str) -> None:
@@ -69,7 +86,7 @@ class Monitor(Node):
         leg = msg.leg
         if leg not in LEGS:
             return
-        self._count(f'/legs/{leg}/state')
+        self._count(self._state_topics[leg])
         tick = int(msg.tick)
         self._last_tick[leg] = max(tick, self._last_tick.get(leg, -1))
         self._phase[leg] = int(msg.phase)
@@ -93,13 +110,13 @@ class Monitor(Node):
 
     def _on_diagnostics(self, msg: DiagnosticArray) -> None:
         for status in msg.status:
-            if status.name == 'recorder':
+            if status.hardware_id == self._recorder_id:
                 values = {kv.key: kv.value for kv in status.values}
                 if values != self._recorder:
                     self._recorder_changed = time.monotonic()
                 self._recorder = values
-            elif status.name.startswith('leg_controller: leg_'):
-                leg = status.name.rsplit('_', 1)[-1]
+            elif status.hardware_id in self._leg_ids:
+                leg = self._leg_ids[status.hardware_id]
                 if status.level == DiagnosticStatus.OK:
                     self._absent.pop(leg, None)
                 else:
@@ -130,6 +147,10 @@ class Monitor(Node):
         """Return True once the recorder has reported its status."""
         return self._recorder is not None
 
+    def topic(self, leg: str, kind: str = 'state') -> str:
+        """Return the absolute ``state`` or ``influence`` topic of ``leg`` in this namespace."""
+        return (self._state_topics if kind == 'state' else self._influence_topics)[leg]
+
     def recorder_counts(self) -> Dict[str, int]:
         """Return the recorder's message count per topic (from its latest status)."""
         out = {}
@@ -147,9 +168,9 @@ class Monitor(Node):
         """
         out = dict(self._counts)
         for leg in LEGS:
-            n = self._counts.get(f'/legs/{leg}/state', 0)
+            n = self._counts.get(self._state_topics[leg], 0)
             if n:
-                out[f'/legs/{leg}/influence'] = n - 1
+                out[self._influence_topics[leg]] = n - 1
         return out
 
     def recorder_has(self, expected: Dict[str, int], settle_s: float = 3.0,

@@ -15,7 +15,10 @@
 """The ``recorder`` node: serialized messages of the graph into a rosbag2-compatible bag.
 
 Topics whose names match one of the ``topics`` glob patterns (``*`` matches within one name
-segment, ``**`` across segments) are found by a discovery timer and subscribed with raw
+segment, ``**`` across segments; relative patterns are resolved in the recorder's namespace,
+as topic names are, so by default a recorder in ``/robot1`` records ``/robot1/legs/*/state``,
+``/robot1/legs/*/influence``, ``/robot1/cmd_vel``, ``/robot1/hexapod/**`` and the absolute
+``/diagnostics``) are found by a discovery timer and subscribed with raw
 (serialized) subscriptions, once the topic has a publisher, with the history of
 :data:`leg_controller.qos.RECORDER_QOS` and reliability and durability adapted to the
 publishers' offers as rosbag2 does (:func:`adapt_request_to_offers`). The subscriptions are
@@ -65,10 +68,10 @@ from leg_controller.bag.qos_yaml import profile_to_dict
 from leg_controller.bag.writer import BagWriter
 from leg_controller.nodes.polling import PolledCallbackGroup, take_pending
 from leg_controller.qos import DIAGNOSTICS_QOS, RECORDER_QOS
+from leg_controller.topics import CMD_VEL, DIAGNOSTICS, LEG_INFLUENCES, LEG_STATES, resolve
 
-DEFAULT_TOPICS = ['/legs/*/state', '/legs/*/influence', '/cmd_vel', '/diagnostics',
-                  '/hexapod/**']
-"""Topics recorded by default (glob patterns)."""
+DEFAULT_TOPICS = [LEG_STATES, LEG_INFLUENCES, CMD_VEL, DIAGNOSTICS, 'hexapod/**']
+"""Topics recorded by default (glob patterns; relative ones in the recorder's namespace)."""
 
 STATUS_NAME = 'recorder'
 """Name of the recorder's DiagnosticStatus."""
@@ -145,7 +148,8 @@ class Recorder(Node):
         self.declare_parameter('topics', list(DEFAULT_TOPICS), ParameterDescriptor(
             type=ParameterType.PARAMETER_STRING_ARRAY,
             description="topic glob patterns to record ('*' within a name segment, '**' "
-                        'across segments)'))
+                        'across segments); relative ones are resolved in the namespace of '
+                        'the recorder, as topic names are'))
         self.declare_parameter('chunk_duration_s', 1.0, ParameterDescriptor(
             description='close an MCAP chunk when it spans this much log time (s)',
             floating_point_range=[FloatingPointRange(from_value=0.001, to_value=3600.0)]))
@@ -175,7 +179,7 @@ class Recorder(Node):
             stamp = datetime.fromtimestamp(
                 Clock(clock_type=ClockType.SYSTEM_TIME).now().nanoseconds / 1e9)
             output = f'bags/{stamp:%Y%m%d-%H%M%S}'
-        self._patterns = [glob_to_regex(p) for p in patterns]
+        self._patterns = [glob_to_regex(resolve(p, self.get_namespace())) for p in patterns]
         self._writer = BagWriter(output, chunk_duration_s=chunk_duration_s, custom_data=custom)
         self.bag_path = str(self._writer.directory)
         self._recorded: Dict[str, Any] = {}
@@ -183,8 +187,7 @@ class Recorder(Node):
         self._diagnostics_topics: Set[str] = set()
         self._errors = 0
         self._skipped_types: Dict[str, str] = {}
-        self._status_pub = self.create_publisher(DiagnosticArray, '/diagnostics',
-                                                 DIAGNOSTICS_QOS)
+        self._status_pub = self.create_publisher(DiagnosticArray, DIAGNOSTICS, DIAGNOSTICS_QOS)
         self._discovery_timer = self.create_timer(DISCOVERY_PERIOD_S, self._discover)
         self._poll_timer = self.create_timer(poll_period_s, self.poll)
         self._flush_timer = self.create_timer(flush_period_s, self._flush)
