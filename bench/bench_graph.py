@@ -26,9 +26,9 @@ Measured in one run on one machine, each measurement in its own ROS domain:
    all six are connected, to the last leg's last tick), CPU of every process over that
    window (``/proc/<pid>/stat``), the hop delay (a leg's tick k minus the latest of its
    neighbours' ticks k-1) and whether the bag holds every message.
-3. ``realtime`` at 200 and 1000 Hz: six ``leg_node`` processes with the command lines of
-   :func:`leg_controller.bringup.leg_arguments`, the recorder, and the bring-up's passive
-   :class:`~leg_controller.nodes.monitor.Monitor`, as ``hexapod run`` runs them. Over a
+3. ``realtime`` at 200 and 1000 Hz: six ``leg_node`` processes, the recorder and the
+   passive :class:`~leg_controller.nodes.monitor.Monitor`, started by the same
+   :class:`leg_controller.bringup.Graph` as ``hexapod run`` uses. Over a
    window after a warm-up: CPU per process (% of one core), ticks per second per leg and
    the period's p50/p99 (from the bag's publish times), the legs' own p50/p99 age of the
    neighbour states they used (their last ``/diagnostics`` report in the window), and the
@@ -48,8 +48,6 @@ import json
 import os
 from pathlib import Path
 import platform
-import signal
-import subprocess
 import sys
 import tempfile
 import time
@@ -62,19 +60,20 @@ BENCH_DIR = Path(__file__).resolve().parent
 sys.path.insert(0, str(BENCH_DIR))
 
 from graph_probe import (  # noqa: E402,I100 - the bench directory is not a package
-    child_processes, CpuSampler, gaps_by_phase, median, percentile, process_cpu_s,
-    process_runqueue_wait_s, read_leg_messages, rounded)
+    CpuSampler, gaps_by_phase, median, percentile, process_cpu_s, process_runqueue_wait_s,
+    read_leg_messages, rounded)
 
-from leg_controller.model.topology import LEGS, senders  # noqa: E402,I100,I202
+from leg_controller.bringup import (  # noqa: E402,I100,I202
+    Graph, run_graph, RunOptions, spin_until)
+from leg_controller.model.topology import LEGS, senders  # noqa: E402
 
 LOCKSTEP_TARGET_TICKS_PER_S = 1000.0
-"""Issue 4: at least 1000 lockstep ticks/s with six processes and the recorder (2 cores)."""
+"""Target: at least 1000 lockstep ticks/s with six processes and the recorder (2 cores)."""
 LOST_TARGET = 0
-"""Issue 4: the recorder loses no message in realtime mode."""
+"""Target: the recorder loses no message in realtime mode."""
 REALTIME_RATES_HZ = (200.0, 1000.0)
 WARMUP_S = 1.0
 """Realtime: time after all legs are heard from before the window opens."""
-STOP_TIMEOUT_S = 15.0
 DRAIN_TIMEOUT_S = 30.0
 CONNECT_TIMEOUT_S = 60.0
 
@@ -125,52 +124,6 @@ def load_average() -> List[float]:
     return [round(v, 2) for v in os.getloadavg()]
 
 
-def spin_until(executor: Any, condition: Callable[[], bool], timeout_s: float) -> bool:
-    """Spin ``executor`` until ``condition()`` or the timeout; return ``condition()``."""
-    deadline = time.monotonic() + timeout_s
-    while not condition() and time.monotonic() < deadline:
-        executor.spin_once(timeout_sec=0.02)
-    return condition()
-
-
-def stop_process(proc: subprocess.Popen, timeout_s: float = STOP_TIMEOUT_S,
-                 interrupted: bool = False) -> int:
-    """SIGINT, then SIGTERM, then SIGKILL ``proc``; return its exit code.
-
-    With ``interrupted`` the SIGINT was sent already and is not repeated (a second SIGINT
-    during a clean shutdown ends a Python process with KeyboardInterrupt, exit code -2).
-    """
-    for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGKILL):
-        if proc.poll() is not None:
-            break
-        if not (interrupted and sig == signal.SIGINT):
-            proc.send_signal(sig)
-        try:
-            proc.wait(timeout=timeout_s)
-        except subprocess.TimeoutExpired:
-            continue
-    return proc.wait()
-
-
-def tail(path: Path, lines: int = 15) -> str:
-    """Return the last lines of a log file (for error messages)."""
-    try:
-        return '\n'.join(path.read_text(errors='replace').splitlines()[-lines:])
-    except OSError:
-        return ''
-
-
-def executor_option(executor: Optional[str]) -> Dict[str, str]:
-    """Return ``{'executor': executor}`` for RunOptions if given and supported, else {}."""
-    from leg_controller.bringup import RunOptions
-
-    if executor is None:
-        return {}
-    if 'executor' not in getattr(RunOptions, '__dataclass_fields__', {}):
-        raise ValueError('this RunOptions has no executor option')
-    return {'executor': executor}
-
-
 # -- 1. ping-pong ---------------------------------------------------------------------------
 def measure_pingpong(domain: int, round_trips: int, repeats: int, work: Path,
                      events: bool = False) -> Dict[str, Any]:
@@ -178,27 +131,16 @@ def measure_pingpong(domain: int, round_trips: int, repeats: int, work: Path,
 
     Both ends spin a SingleThreadedExecutor, or with ``events`` rclpy's EventsExecutor.
     """
-    import rclpy
-    from rclpy.executors import SingleThreadedExecutor
-    from rclpy.experimental import EventsExecutor
     from std_msgs.msg import UInt64
 
     from pingpong_peer import PING_TOPIC, PINGPONG_QOS, PONG_TOPIC
 
-    env = dict(os.environ, ROS_DOMAIN_ID=str(domain))
-    peer_log = work / 'pingpong_peer.log'
-    with open(peer_log, 'w') as log_file:
-        peer = subprocess.Popen([sys.executable, str(BENCH_DIR / 'pingpong_peer.py')]
-                                + (['--events'] if events else []), env=env,
-                                stdout=log_file, stderr=subprocess.STDOUT,
-                                start_new_session=True)
-    context = rclpy.Context()
-    rclpy.init(context=context, domain_id=domain)
-    executor = (EventsExecutor if events else SingleThreadedExecutor)(context=context)
-    node = rclpy.create_node('bench_pingpong', context=context)
-    executor.add_node(node)
     state = {'n': 0, 'target': 0}
-    try:
+    with Graph(domain_id=domain, executor='events' if events else 'single',
+               log_dir=work) as graph:
+        peer = graph.start('pingpong_peer', [sys.executable, str(BENCH_DIR / 'pingpong_peer.py'),
+                                             *(['--events'] if events else [])])
+        node = graph.create_node('bench_pingpong')
         pub = node.create_publisher(UInt64, PING_TOPIC, PINGPONG_QOS)
 
         def on_pong(msg: UInt64) -> None:
@@ -211,21 +153,22 @@ def measure_pingpong(domain: int, round_trips: int, repeats: int, work: Path,
         state['target'] = 1
         deadline = time.monotonic() + CONNECT_TIMEOUT_S
         while state['n'] < 1:  # resend the first ping until the peer answers
-            if time.monotonic() > deadline or peer.poll() is not None:
-                raise RuntimeError('the ping-pong peer did not answer: ' + tail(peer_log))
+            if time.monotonic() > deadline:
+                raise RuntimeError('the ping-pong peer did not answer: '
+                                   + graph.tail('pingpong_peer'))
             pub.publish(UInt64(data=0))
-            spin_until(executor, lambda: state['n'] >= 1, 0.1)
+            graph.spin_until(lambda: state['n'] >= 1, 0.1)
         warmup = max(50, round_trips // 10)
         state['target'] = state['n'] + warmup
         pub.publish(UInt64(data=state['n']))
-        spin_until(executor, lambda: state['n'] >= state['target'], 60.0)
+        graph.spin_until(lambda: state['n'] >= state['target'], 60.0)
         runs = []
         for _ in range(repeats):
             state['target'] = state['n'] + round_trips
             cpu_peer0, cpu_self0 = process_cpu_s(peer.pid), process_cpu_s(os.getpid())
             t0 = time.perf_counter()
             pub.publish(UInt64(data=state['n']))
-            if not spin_until(executor, lambda: state['n'] >= state['target'], 120.0):
+            if not spin_until(graph.executor, lambda: state['n'] >= state['target'], 120.0):
                 raise RuntimeError('ping-pong stalled (a message lost on a reliable topic?)')
             elapsed = time.perf_counter() - t0
             cpu_peer, cpu_self = process_cpu_s(peer.pid), process_cpu_s(os.getpid())
@@ -235,11 +178,6 @@ def measure_pingpong(domain: int, round_trips: int, repeats: int, work: Path,
                              (cpu_peer - cpu_peer0) / round_trips * 1e6),
                          'bench_cpu_us_per_round_trip': rounded(
                              (cpu_self - cpu_self0) / round_trips * 1e6)})
-    finally:
-        executor.shutdown()
-        node.destroy_node()
-        rclpy.try_shutdown(context=context)
-        stop_process(peer)
     return {'message': 'std_msgs/msg/UInt64, reliable, depth 10', 'domain_id': domain,
             'executor': 'EventsExecutor' if events else 'SingleThreadedExecutor',
             'round_trips': round_trips, 'repeats': runs,
@@ -263,13 +201,11 @@ def hop_delays_us(states: Dict[str, Any], ticks: int) -> np.ndarray:
 def measure_lockstep(ticks: int, domain: int, work: Path, *, single_process: bool,
                      record: bool, executor: Optional[str] = None) -> Dict[str, Any]:
     """Run :func:`run_graph` in lockstep and return its rate, CPU and bag completeness."""
-    from leg_controller.bringup import run_graph, RunOptions
-
     marks: Dict[str, Any] = {}
 
-    def on_ready() -> None:
+    def on_ready(graph: Graph) -> None:
         marks['ready_ns'] = time.time_ns()
-        pids = {n: p for n, p in child_processes().items() if n != 'pingpong_peer'}
+        pids = graph.pids()
         pids['bench_process'] = os.getpid()
         marks['sampler'] = CpuSampler(pids).start()
 
@@ -279,7 +215,7 @@ def measure_lockstep(ticks: int, domain: int, work: Path, *, single_process: boo
     t0 = time.monotonic()
     opts = RunOptions(mode='lockstep', ticks=ticks, out_dir=out_dir, domain_id=domain,
                       single_process=single_process, record=record,
-                      **executor_option(executor))
+                      **({'executor': executor} if executor else {}))
     result = run_graph(opts, stream=tap, on_ready=on_ready)
     total_s = time.monotonic() - t0
     returned_ns = time.time_ns()
@@ -288,7 +224,7 @@ def measure_lockstep(ticks: int, domain: int, work: Path, *, single_process: boo
     if min(result.ticks.values()) < ticks or len(result.ticks) != len(LEGS):
         raise RuntimeError(f'the run ended early: ticks {result.ticks}')
     entry: Dict[str, Any] = {
-        'domain_id': domain, 'leg_executor': getattr(opts, 'executor', 'rclpy.spin'),
+        'domain_id': domain, 'leg_executor': opts.executor,
         'ticks': ticks, 'legs_as': 'one process' if single_process
         else 'six processes', 'recorder': record, 'loadavg_before': load_before,
         'run_graph_total_s': round(total_s, 2),
@@ -395,69 +331,42 @@ def _float(values: Dict[str, Any], key: str) -> Optional[float]:
 def measure_realtime(rate_hz: float, window_s: float, domain: int, work: Path,
                      executor: Optional[str] = None) -> Dict[str, Any]:
     """Run six realtime leg processes, the recorder and a Monitor; see the module doc."""
-    import rclpy
-    from rclpy.executors import SingleThreadedExecutor
     import yaml
 
     from diagnostic_msgs.msg import DiagnosticArray  # noqa: I100 - a ROS message package
-    from leg_controller.bringup import leg_arguments, recorder_arguments, RunOptions
-    from leg_controller.model.params import Params
-    from leg_controller.nodes.monitor import Monitor
     from leg_controller.qos import DIAGNOSTICS_QOS
     from leg_controller.topics import DIAGNOSTICS, influence_topic, resolve, state_topic
 
-    os.environ['ROS_DOMAIN_ID'] = str(domain)
-    env = dict(os.environ)
     opts = RunOptions(mode='realtime', rate_hz=rate_hz, duration_s=window_s,
-                      **executor_option(executor))
-    params = Params()
+                      **({'executor': executor} if executor else {}))
     bag_dir = work / 'bag'
     custom = {'mode': 'realtime', 'dt_s': repr(1.0 / rate_hz), 'legs': ' '.join(LEGS),
               'tool': 'bench_graph'}
-    logs = {name: work / f'{name}.log' for name in ['recorder'] + [f'leg_{g}' for g in LEGS]}
-    procs: Dict[str, subprocess.Popen] = {}
     load_before = load_average()
-    rclpy.init(domain_id=domain)
-    executor = SingleThreadedExecutor()
-    monitor = Monitor()
-    diag_node = rclpy.create_node('bench_graph_diagnostics')
-    on_diag, leg_diag = _leg_diagnostics()
-    diag_node.create_subscription(DiagnosticArray, DIAGNOSTICS, on_diag, DIAGNOSTICS_QOS)
-    executor.add_node(monitor)
-    executor.add_node(diag_node)
     entry: Dict[str, Any] = {'rate_hz': rate_hz, 'domain_id': domain,
-                             'leg_executor': getattr(opts, 'executor', 'rclpy.spin'),
-                             'loadavg_before': load_before}
-    try:
-        def start(name: str, args: List[str]) -> None:
-            with open(logs[name], 'w') as stream:
-                procs[name] = subprocess.Popen([sys.executable, '-m'] + args, env=env,
-                                               stdout=stream, stderr=subprocess.STDOUT,
-                                               start_new_session=True)
-
-        start('recorder', ['leg_controller.nodes.recorder']
-              + recorder_arguments(bag_dir, custom))
-        if not spin_until(executor, monitor.recorder_ready, 30.0):
-            raise RuntimeError('the recorder did not report: ' + tail(logs['recorder']))
-        for leg in LEGS:
-            start(f'leg_{leg}', ['leg_controller.nodes.leg_node']
-                  + leg_arguments(leg, opts, params, 2))
-        if not spin_until(executor, monitor.all_connected, CONNECT_TIMEOUT_S):
+                             'leg_executor': opts.executor, 'loadavg_before': load_before}
+    with Graph(domain_id=domain, log_dir=work) as graph:
+        monitor = graph.add_monitor()
+        on_diag, leg_diag = _leg_diagnostics()
+        graph.create_node('bench_graph_diagnostics').create_subscription(
+            DiagnosticArray, DIAGNOSTICS, on_diag, DIAGNOSTICS_QOS)
+        graph.start_recorder(bag_dir, custom)
+        if not graph.spin_until(monitor.recorder_ready, 30.0):
+            raise RuntimeError('the recorder did not report: ' + graph.tail('recorder'))
+        graph.start_legs(opts)
+        if not graph.spin_until(monitor.all_connected, CONNECT_TIMEOUT_S):
             raise RuntimeError(f'legs heard from: {sorted(monitor.heard())} only')
         leg_topics = [monitor.topic(g, k) for g in LEGS for k in ('state', 'influence')]
-        entry['recorder_had_every_topic'] = spin_until(
-            executor, lambda: len(leg_diag) == 6 and all(
+        entry['recorder_had_every_topic'] = graph.spin_until(
+            lambda: len(leg_diag) == 6 and all(
                 monitor.recorder_counts().get(t, 0) > 0 for t in leg_topics), 30.0)
-        spin_until(executor, lambda: False, WARMUP_S)
-        pids = {name: p.pid for name, p in procs.items()}
+        graph.spin_for(WARMUP_S)
+        pids = graph.pids()
         pids['bench_process'] = os.getpid()
-        dead = [n for n, p in procs.items() if p.poll() is not None]
-        if dead:
-            raise RuntimeError(f'{dead} exited early: ' + tail(logs[dead[0]]))
         cpu0 = {n: process_cpu_s(p) for n, p in pids.items()}
         wait0 = {n: process_runqueue_wait_s(p) for n, p in pids.items()}
         t0_ns = time.time_ns()
-        spin_until(executor, lambda: False, window_s)
+        graph.spin_for(window_s)
         cpu1 = {n: process_cpu_s(p) for n, p in pids.items()}
         wait1 = {n: process_runqueue_wait_s(p) for n, p in pids.items()}
         t1_ns = time.time_ns()
@@ -475,24 +384,15 @@ def measure_realtime(rate_hz: float, window_s: float, domain: int, work: Path,
             if wait0[n] is not None and wait1[n] is not None}
         diag = {leg: dict(v) for leg, v in leg_diag.items()}
         # legs first; the recorder gets what the monitor got, then stops
-        for leg in LEGS:
-            procs[f'leg_{leg}'].send_signal(signal.SIGINT)
-        entry['leg_exit_codes'] = {leg: stop_process(procs.pop(f'leg_{leg}'), interrupted=True)
-                                   for leg in LEGS}
+        codes = graph.stop_children([f'leg_{leg}' for leg in LEGS])
+        entry['leg_exit_codes'] = {leg: codes[f'leg_{leg}'] for leg in LEGS}
         expected = monitor.expected_counts()
         drain_t0 = time.monotonic()
-        drained = spin_until(executor, RecorderSettled(monitor, expected), DRAIN_TIMEOUT_S)
+        drained = graph.spin_until(RecorderSettled(monitor, expected), DRAIN_TIMEOUT_S)
         entry['recorder_drain_s'] = round(time.monotonic() - drain_t0, 2)
         entry['recorder_drained'] = drained
-        entry['recorder_exit_code'] = stop_process(procs.pop('recorder'))
+        entry['recorder_exit_code'] = graph.stop_children(['recorder'])['recorder']
         monitor_ticks = monitor.ticks()
-    finally:
-        for p in procs.values():
-            stop_process(p)
-        executor.shutdown()
-        monitor.destroy_node()
-        diag_node.destroy_node()
-        rclpy.try_shutdown()
 
     metadata = yaml.safe_load((bag_dir / 'metadata.yaml').read_text())
     info = metadata['rosbag2_bagfile_information']
@@ -622,8 +522,6 @@ def _per_call_us(fn: Callable[[], Any], n: int) -> float:
 
 def measure_micro(domain: int, n: int) -> Dict[str, Any]:
     """Return microseconds of serialization, one leg tick's Python work and one local hop."""
-    import rclpy
-    from rclpy.executors import SingleThreadedExecutor
     from rclpy.serialization import deserialize_message, serialize_message
 
     from coordinator_msgs.msg import Influence, LegState
@@ -673,15 +571,11 @@ def measure_micro(domain: int, n: int) -> Dict[str, Any]:
     out['progress_label_what'] = (
         f'Monitor.recent_phases() twice ({RECENT_TICKS} rows) and classify_swing_counts: '
         'run_graph computes the live gait label after every spin_once')
-    context = rclpy.Context()
-    rclpy.init(context=context, domain_id=domain)
-    executor = SingleThreadedExecutor(context=context)
-    node = rclpy.create_node('bench_micro', context=context)
-    executor.add_node(node)
-    try:
+    with Graph(domain_id=domain) as graph:
+        node, executor = graph.create_node('bench_micro'), graph.executor
         got = {'n': 0}
-        pub = node.create_publisher(LegState, '/bench/local', LEG_STATE_QOS)
-        node.create_subscription(LegState, '/bench/local',
+        pub = node.create_publisher(LegState, 'bench/local', LEG_STATE_QOS)
+        node.create_subscription(LegState, 'bench/local',
                                  lambda _m: got.__setitem__('n', got['n'] + 1), LEG_STATE_QOS)
         spin_until(executor, lambda: pub.get_subscription_count() > 0, 30.0)
         msg = nb_msgs['caudal']
@@ -696,10 +590,6 @@ def measure_micro(domain: int, n: int) -> Dict[str, Any]:
         out['local_hop_us'] = round((time.perf_counter() - t0) / count * 1e6, 1)
         out['local_hop_what'] = 'publish a LegState and spin_once until its callback ran, ' \
                                 'one node, one process (DDS loopback + executor)'
-    finally:
-        executor.shutdown()
-        node.destroy_node()
-        rclpy.try_shutdown(context=context)
     return out
 
 
@@ -835,19 +725,16 @@ def notes(result: Dict[str, Any]) -> List[str]:
 def lockstep_plan(args: argparse.Namespace) -> List[Any]:
     """Return ``(name, single_process, record, repeats, executor)`` of each lockstep run.
 
-    The three runs of the issue with the default (or ``--executor``) leg executor, and, when
-    the bring-up offers other executors and none was forced, both graphs once with each.
+    The three main runs with the default (or ``--executor``) leg executor, and, when none
+    was forced, both graphs once with each other executor.
     """
+    from leg_controller.nodes.leg_node import EXECUTORS
+
     plan: List[Any] = [('multi_process', False, True, args.repeats, args.executor),
                        ('single_process', True, True, args.repeats, args.executor),
                        ('multi_process_no_recorder', False, False, 1, args.executor)]
-    try:
-        from leg_controller.bringup import RunOptions
-        from leg_controller.nodes.leg_node import EXECUTORS
-    except ImportError:
-        return plan
-    default = getattr(RunOptions(), 'executor', None)
-    if args.executor is None and default is not None:
+    default = RunOptions().executor
+    if args.executor is None:
         for other in EXECUTORS:
             if other != default:
                 plan += [(f'multi_process_{other}_executor', False, True, 1, other),

@@ -24,22 +24,19 @@
 import json
 import os
 from pathlib import Path
-import signal
-import subprocess
 import sys
 import tempfile
 import time
 from typing import Any, Dict
 
 from diagnostic_msgs.msg import DiagnosticArray
-import rclpy
-from rclpy.executors import SingleThreadedExecutor
 from rclpy.serialization import serialize_message
 
 from coordinator_msgs.msg import Influence, LegState
 from leg_controller.bag.qos_yaml import default_offer
 from leg_controller.bag.reader import read_bag
 from leg_controller.bag.writer import BagWriter
+from leg_controller.bringup import Graph
 from leg_controller.model.topology import LEGS
 from leg_controller.qos import DIAGNOSTICS_QOS, INFLUENCE_QOS, LEG_STATE_QOS
 from leg_controller.topics import DIAGNOSTICS, influence_topic, state_topic
@@ -61,16 +58,6 @@ def bench_writer(directory: Path, count: int = 60000) -> float:
 
 
 def bench_node(directory: Path, rate_hz: float, domain: int) -> Dict[str, Any]:
-    env = dict(os.environ, ROS_DOMAIN_ID=str(domain), ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
-    proc = subprocess.Popen(
-        [sys.executable, '-m', 'leg_controller.nodes.recorder', '--ros-args',
-         '-p', f'output:={directory}'], env=env, stdout=subprocess.DEVNULL,
-        stderr=subprocess.DEVNULL)
-    context = rclpy.Context()
-    rclpy.init(context=context, domain_id=domain)
-    executor = SingleThreadedExecutor(context=context)
-    node = rclpy.create_node('bench_recorder_feeder', context=context)
-    executor.add_node(node)
     reported: Dict[str, str] = {}
 
     def on_status(msg: DiagnosticArray) -> None:
@@ -78,17 +65,18 @@ def bench_node(directory: Path, rate_hz: float, domain: int) -> Dict[str, Any]:
             if status.name == 'recorder':
                 reported.update({kv.key: kv.value for kv in status.values})
 
-    try:
+    env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
+    with Graph(domain_id=domain, env=env, log_dir=directory.parent) as graph:
+        graph.start_recorder(directory, {})
+        node = graph.create_node('bench_recorder_feeder')
         node.create_subscription(DiagnosticArray, DIAGNOSTICS, on_status, DIAGNOSTICS_QOS)
         states = [node.create_publisher(LegState, state_topic(leg), LEG_STATE_QOS)
                   for leg in LEGS]
         influences = [node.create_publisher(Influence, influence_topic(leg),
                                             INFLUENCE_QOS) for leg in LEGS]
-        deadline = time.monotonic() + 30.0
-        while any(p.get_subscription_count() == 0 for p in states + influences):
-            if time.monotonic() > deadline:
-                raise RuntimeError('recorder did not subscribe within 30 s')
-            executor.spin_once(timeout_sec=0.05)
+        if not graph.spin_until(lambda: all(p.get_subscription_count() > 0
+                                            for p in states + influences), 30.0):
+            raise RuntimeError('recorder did not subscribe within 30 s')
         ticks = int(rate_hz * RUN_S)
         state, influence = LegState(), Influence()
         start = time.monotonic()
@@ -103,24 +91,15 @@ def bench_node(directory: Path, rate_hz: float, domain: int) -> Dict[str, Any]:
         published_s = time.monotonic() - start
         sent = ticks * 12
         end = time.monotonic()
-        while reported.get('total') != str(sent) and time.monotonic() < end + SETTLE_S:
-            executor.spin_once(timeout_sec=0.05)
+        graph.spin_until(lambda: reported.get('total') == str(sent), SETTLE_S)
         caught_up_s = time.monotonic() - end if reported.get('total') == str(sent) else None
-        proc.send_signal(signal.SIGINT)
-        proc.wait(timeout=30)
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-            proc.wait()
-        node.destroy_node()
-        executor.shutdown()
-        rclpy.try_shutdown(context=context)
+        exit_code = graph.stop()['recorder']
     recorded = sum(c for t, c in read_bag(directory).counts.items() if t.startswith('/legs/'))
     return {'tick_rate_hz': rate_hz, 'messages_per_s_target': rate_hz * 12,
             'messages_per_s_published': round(sent / published_s),
             'published': sent, 'recorded': recorded, 'lost': sent - recorded,
             'caught_up_after_s': None if caught_up_s is None else round(caught_up_s, 3),
-            'exit_code': proc.returncode}
+            'exit_code': exit_code}
 
 
 def main() -> int:

@@ -18,8 +18,6 @@
   ``/proc/<pid>/stat`` every ``period_s``; :meth:`CpuSampler.cpu_s` interpolates the CPU
   seconds a process used between two wall-clock instants (``time.time_ns``, the clock of
   the DDS source timestamps stored as MCAP publish times).
-* :func:`child_processes`: the children of this process, named ``leg_<ID>`` / ``recorder``
-  from their command lines.
 * :func:`read_leg_messages`: tick and publish time of every LegState / Influence in a bag.
 """
 
@@ -68,51 +66,6 @@ def process_runqueue_wait_s(pid: int) -> Optional[float]:
         except (OSError, IndexError, ValueError):
             continue  # a thread that ended meanwhile
     return total_ns * 1e-9
-
-
-def _parent_pid(pid: int) -> Optional[int]:
-    try:
-        with open(f'/proc/{pid}/stat', 'rb') as stream:
-            text = stream.read().decode('ascii', 'replace')
-    except OSError:
-        return None
-    return int(text[text.rindex(')') + 2:].split()[1])
-
-
-def _cmdline(pid: int) -> List[str]:
-    try:
-        with open(f'/proc/{pid}/cmdline', 'rb') as stream:
-            return [a.decode('utf-8', 'replace') for a in stream.read().split(b'\0') if a]
-    except OSError:
-        return []
-
-
-def process_name(argv: Sequence[str]) -> Optional[str]:
-    """Return ``leg_<ID>``, ``recorder`` or ``pingpong_peer`` for a known command line."""
-    for arg in argv:
-        if arg.startswith('leg:='):
-            return 'leg_' + arg[len('leg:='):]
-    if any(a.endswith('leg_controller.nodes.recorder') for a in argv):
-        return 'recorder'
-    if any(a.endswith('pingpong_peer.py') for a in argv):
-        return 'pingpong_peer'
-    return None
-
-
-def child_processes(parent: Optional[int] = None) -> Dict[str, int]:
-    """Return ``{name: pid}`` of the known children (see :func:`process_name`) of ``parent``."""
-    parent = os.getpid() if parent is None else parent
-    found: Dict[str, int] = {}
-    for entry in os.listdir('/proc'):
-        if not entry.isdigit():
-            continue
-        pid = int(entry)
-        if _parent_pid(pid) != parent:
-            continue
-        name = process_name(_cmdline(pid))
-        if name is not None:
-            found[name] = pid
-    return found
 
 
 @dataclass

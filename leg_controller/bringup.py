@@ -12,13 +12,21 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""Bring-up without the ROS launch tools: six leg nodes, the recorder, and a monitor.
+"""Bring-up without the ROS launch tools: one :class:`Graph` that every caller shares.
 
-:func:`run_graph` starts the six ``leg_node`` processes (or, with ``single_process``, six
-nodes on one executor in this process) and the ``recorder`` process, waits until every leg
-is connected, shows progress, stops at the end (or on Ctrl-C), shuts everything down in
-order (legs first, then the recorder once it has every message) and returns where the bag
-is. The ``hexapod run`` subcommand is a thin wrapper around it.
+A :class:`Graph` (a context manager) owns an rclpy context and executor in this process and
+the children it starts: node processes by executable name (:data:`EXECUTABLES`: the leg
+node, the recorder; a bridge or a simulator add theirs), in-process nodes, and any other
+command. It waits for conditions while watching that no child died
+(:meth:`Graph.spin_until`), can kill and restart a child, and stops everything in order:
+children by rising :data:`STOP_RANKS` (legs first, the recorder last, after ``drain``
+said it holds every message), then its own nodes and context.
+
+The parameters of a leg come from one place, :func:`leg_parameters`, rendered either as
+``--ros-args -p`` arguments (:func:`ros_arguments`) or as rclpy ``parameter_overrides``
+(:func:`parameter_overrides`). :func:`run_graph`, behind ``hexapod run``, is a Graph with a
+monitor, the recorder and six legs, plus progress on a terminal. Nothing here changes the
+caller's options or ``os.environ``: children get their environment explicitly.
 """
 
 from dataclasses import dataclass, field
@@ -28,29 +36,112 @@ import signal
 import subprocess
 import sys
 import time
-from typing import Callable, Dict, List, Optional, Sequence, TextIO
+from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, TextIO
 
 import numpy as np
 
 from leg_controller.model.metrics import classify_swing_counts
-from leg_controller.model.params import DEFAULT_INITIAL_POSITIONS_MM, Params
-from leg_controller.model.topology import LEGS, senders
+from leg_controller.model.params import DEFAULT_INITIAL_POSITIONS_MM, Params, read_params_file
+from leg_controller.model.topology import LEGS
 from leg_controller.topics import normalise_namespace
 
-RECORDER_STATUS = 'recorder'
 STARTUP_TIMEOUT_S = 60.0
 """Wall-clock limit for all nodes to discover each other."""
+RECORDER_TIMEOUT_S = 30.0
+"""Wall-clock limit for the recorder to report its first status."""
 STALL_TIMEOUT_S = 30.0
 """Lockstep: give up when no leg advanced for this long (wall clock)."""
 DRAIN_TIMEOUT_S = 30.0
 """Limit for the recorder to report every message before it is stopped anyway."""
+STOP_TIMEOUT_S = 15.0
+"""How long a child may take to exit after each of SIGINT, SIGTERM (then SIGKILL)."""
+
+EXECUTABLES: Dict[str, str] = {
+    'leg_node': 'leg_controller.nodes.leg_node',
+    'recorder': 'leg_controller.nodes.recorder',
+}
+"""Python module of each node executable a Graph starts by name (``python -m MODULE``)."""
+
+STOP_RANKS: Dict[str, int] = {'leg_node': 0, 'recorder': 100}
+"""Order of stopping (lowest first) per executable; others get :data:`DEFAULT_STOP_RANK`.
+
+The recorder stops last, so that it stores what the others published until they stopped.
+"""
+DEFAULT_STOP_RANK = 50
+DRAIN_RANK = STOP_RANKS['recorder']
+"""Before children of this rank or above are stopped, :meth:`Graph.stop` waits for ``drain``."""
 
 
 class RunError(RuntimeError):
     """The graph could not be started or did not finish (the message says why)."""
 
 
-@dataclass
+def spin_until(executor: Any, condition: Callable[[], bool], timeout_s: float = 10.0,
+               period_s: float = 0.02) -> bool:
+    """Spin ``executor`` until ``condition()`` holds or ``timeout_s`` passed; return it."""
+    deadline = time.monotonic() + timeout_s
+    while not condition():
+        if time.monotonic() >= deadline:
+            return condition()
+        executor.spin_once(timeout_sec=period_s)
+    return True
+
+
+def spin_for(executor: Any, seconds: float, period_s: float = 0.02) -> None:
+    """Spin ``executor`` for ``seconds`` (wall clock)."""
+    spin_until(executor, lambda: False, seconds, period_s)
+
+
+def stop_process(proc: 'subprocess.Popen[Any]', timeout_s: float = STOP_TIMEOUT_S,
+                 signalled: bool = False) -> int:
+    """Stop ``proc`` with SIGINT, then SIGTERM, then SIGKILL; return its exit code.
+
+    With ``signalled`` the SIGINT was sent already and is not repeated (a second SIGINT
+    during a clean shutdown ends a Python process with KeyboardInterrupt).
+    """
+    for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGKILL):
+        if proc.poll() is not None:
+            break
+        if not (signalled and sig == signal.SIGINT):
+            proc.send_signal(sig)
+        try:
+            return proc.wait(timeout=timeout_s)
+        except subprocess.TimeoutExpired:
+            continue
+    return proc.wait()
+
+
+# ----------------------------------------------------------------------------- parameters
+def _ros_value(value: Any) -> str:
+    """Return ``value`` as written after ``-p name:=`` (YAML, as rcl parses it)."""
+    if isinstance(value, bool):
+        return 'true' if value else 'false'
+    if isinstance(value, float):
+        return repr(value)
+    if isinstance(value, (list, tuple)):
+        return '[' + ','.join(f'"{v}"' if isinstance(v, str) else _ros_value(v)
+                              for v in value) + ']'
+    return str(value)
+
+
+def ros_arguments(node_name: str, namespace: str, params: Mapping[str, Any]) -> List[str]:
+    """Return ``--ros-args`` naming the node, its namespace and ``-p`` of every parameter."""
+    args = ['--ros-args', '-r', f'__node:={node_name}',
+            '-r', f'__ns:={normalise_namespace(namespace) or "/"}']
+    for name, value in params.items():
+        args += ['-p', f'{name}:={_ros_value(value)}']
+    return args
+
+
+def parameter_overrides(params: Mapping[str, Any]) -> List[Any]:
+    """Return ``params`` as rclpy ``Parameter`` objects (``parameter_overrides``)."""
+    from rclpy.parameter import Parameter
+
+    return [Parameter(k, value=list(v) if isinstance(v, tuple) else v)
+            for k, v in params.items()]
+
+
+@dataclass(frozen=True)
 class RunOptions:
     """What :func:`run_graph` runs (see ``hexapod run --help``)."""
 
@@ -68,8 +159,277 @@ class RunOptions:
     executor: str = 'auto'
     extra_leg_args: Sequence[str] = ()
     namespace: str = ''
+    monitor: bool = True
 
 
+def leg_parameters(leg: str, opts: RunOptions) -> Dict[str, Any]:
+    """Return the node parameters of ``leg`` that ``opts`` sets (the params file aside).
+
+    The legs wait in lockstep for the monitor and the recorder to subscribe before tick 0.
+    """
+    i = LEGS.index(leg)
+    extra = int(opts.monitor) + int(opts.record)
+    out: Dict[str, Any] = {
+        'leg': leg, 'mode': opts.mode, 'rate_hz': float(opts.rate_hz),
+        'initial_position': float(opts.initial_positions_mm[i]),
+        'initial_phase': int(opts.initial_phases[i]),
+        'start_subscribers': extra, 'start_influence_subscribers': int(opts.record)}
+    if opts.mode == 'lockstep' and opts.ticks:
+        out['max_ticks'] = int(opts.ticks)
+    return out
+
+
+@dataclass
+class _Child:
+    name: str
+    argv: List[str]
+    rank: int
+    log: Optional[Path]
+    process: 'subprocess.Popen[Any]'
+    expected_exit: bool = False
+
+
+class Graph:
+    """Children (processes and in-process nodes) of one ROS graph, started and stopped here.
+
+    Args:
+        namespace: namespace of every node started (``''``: the root).
+        domain_id: ROS domain of the graph (``None``: that of ``env``).
+        env: environment of the children (default: a copy of ``os.environ``); never
+            written back.
+        executor: kind of the in-process executor (``events`` or ``single``).
+        log_dir: write each child's output to ``<log_dir>/<name>.log`` (default: inherit).
+        on_wait: called with a description on each round of :meth:`spin_until` (progress).
+
+    """
+
+    def __init__(self, *, namespace: str = '', domain_id: Optional[int] = None,
+                 env: Optional[Mapping[str, str]] = None, executor: str = 'single',
+                 log_dir: Optional[Path] = None,
+                 on_wait: Optional[Callable[[str], None]] = None) -> None:
+        self.namespace = normalise_namespace(namespace)
+        self.env = dict(os.environ if env is None else env)
+        if domain_id is not None:
+            self.env['ROS_DOMAIN_ID'] = str(int(domain_id))
+        self._domain_id = domain_id
+        self._executor_kind = executor
+        self._log_dir = log_dir
+        self._on_wait = on_wait
+        self._children: Dict[str, _Child] = {}
+        self._nodes: Dict[str, Any] = {}
+        self._node_ranks: Dict[str, int] = {}
+        self.context: Any = None
+        self.executor: Any = None
+
+    # ------------------------------------------------------------------ context manager
+    def __enter__(self) -> 'Graph':
+        """Initialise an rclpy context of its own and an executor in this process."""
+        import rclpy
+
+        from leg_controller.nodes.leg_node import make_executor
+
+        self.context = rclpy.Context()
+        rclpy.init(context=self.context, domain_id=self._domain_id)
+        self.executor = make_executor(self._executor_kind, self.context)
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        """Stop every child still running, destroy the nodes, shut the context down."""
+        import rclpy
+
+        try:
+            self.stop()
+        finally:
+            for child in self._children.values():
+                if child.process.poll() is None:
+                    stop_process(child.process)
+            self.executor.shutdown()
+            for node in self._nodes.values():
+                node.destroy_node()
+            rclpy.try_shutdown(context=self.context)
+
+    # ------------------------------------------------------------------------ starting
+    def start(self, name: str, argv: Sequence[str], rank: int = DEFAULT_STOP_RANK) -> Any:
+        """Start ``argv`` as child ``name`` (in its own session); return the Popen."""
+        if name in self._children and self._children[name].process.poll() is None:
+            raise RunError(f'{name} runs already')
+        log = self._log_dir / f'{name}.log' if self._log_dir is not None else None
+        out = open(log, 'a') if log is not None else None
+        try:
+            proc = subprocess.Popen(list(argv), env=self.env, stdout=out,
+                                    stderr=subprocess.STDOUT if out else None,
+                                    start_new_session=True)
+        finally:
+            if out is not None:
+                out.close()
+        self._children[name] = _Child(name, list(argv), rank, log, proc)
+        return proc
+
+    def start_node(self, executable: str, node_name: str, params: Mapping[str, Any],
+                   *, before_ros_args: Sequence[str] = (),
+                   after_ros_args: Sequence[str] = ()) -> Any:
+        """Start node ``node_name`` of ``executable`` (:data:`EXECUTABLES`) as a process."""
+        if executable not in EXECUTABLES:
+            raise RunError(f'unknown executable {executable!r}; known: '
+                           f'{", ".join(EXECUTABLES)}')
+        argv = ([sys.executable, '-m', EXECUTABLES[executable], *before_ros_args]
+                + ros_arguments(node_name, self.namespace, params) + list(after_ros_args))
+        return self.start(node_name, argv, STOP_RANKS.get(executable, DEFAULT_STOP_RANK))
+
+    def start_recorder(self, out_dir: Path, custom: Mapping[str, str],
+                       **params: Any) -> Any:
+        """Start the recorder writing ``out_dir`` with ``custom`` in its metadata."""
+        return self.start_node('recorder', 'recorder', {
+            'output': str(out_dir),
+            'custom_data': [f'{k}={v}' for k, v in custom.items()], **params})
+
+    def start_legs(self, opts: RunOptions, in_process: bool = False) -> None:
+        """Start the six legs as :func:`leg_parameters` says, as processes or in-process."""
+        for leg in LEGS:
+            params = leg_parameters(leg, opts)
+            if not in_process:
+                file_args = (['--params-file', str(opts.params_file)]
+                             if opts.params_file is not None else [])
+                self.start_node('leg_node', f'leg_{leg}', params,
+                                before_ros_args=['--executor', opts.executor],
+                                after_ros_args=file_args + list(opts.extra_leg_args))
+                continue
+            from leg_controller.nodes.leg_node import LegControllerNode
+
+            values = read_params_file(opts.params_file, f'leg_{leg}') \
+                if opts.params_file else {}
+            values.update(params)
+            self.add_node(f'leg_{leg}', LegControllerNode(
+                leg, parameter_overrides=parameter_overrides(values), context=self.context,
+                namespace=self.namespace or '/'), STOP_RANKS['leg_node'])
+
+    def add_node(self, name: str, node: Any, rank: int = DEFAULT_STOP_RANK) -> Any:
+        """Spin ``node`` (created on :attr:`context`) here; it is destroyed at the exit."""
+        self._nodes[name] = node
+        self._node_ranks[name] = rank
+        self.executor.add_node(node)
+        return node
+
+    def create_node(self, name: str) -> Any:
+        """Return a plain rclpy node of this graph (e.g. an observer of a test)."""
+        import rclpy
+
+        return self.add_node(name, rclpy.create_node(
+            name, context=self.context, namespace=self.namespace or '/'))
+
+    def add_monitor(self) -> Any:
+        """Return the graph's :class:`~leg_controller.nodes.monitor.Monitor`."""
+        from leg_controller.nodes.monitor import Monitor
+
+        return self.add_node('hexapod_monitor', Monitor(
+            context=self.context, namespace=self.namespace or '/'))
+
+    # ------------------------------------------------------------------------- watching
+    def pids(self) -> Dict[str, int]:
+        """Return the process id of every child process, by name."""
+        return {name: c.process.pid for name, c in self._children.items()}
+
+    def exited(self) -> Dict[str, int]:
+        """Return the exit code of every child that has exited, by name."""
+        out = {}
+        for name, child in self._children.items():
+            code = child.process.poll()
+            if code is not None:
+                out[name] = code
+        return out
+
+    def check_alive(self) -> None:
+        """Raise :class:`RunError` if a child exited that was not told to stop."""
+        for name, code in self.exited().items():
+            child = self._children[name]
+            if not child.expected_exit:
+                raise RunError(f'{name} exited early with code {code}'
+                               + (f':\n{self.tail(name)}' if child.log else
+                                  ' (see its messages above)'))
+
+    def tail(self, name: str, lines: int = 15) -> str:
+        """Return the last lines of the log of child ``name`` ('' without a log)."""
+        log = self._children[name].log
+        try:
+            return '\n'.join(log.read_text(errors='replace').splitlines()[-lines:]) \
+                if log else ''
+        except OSError:
+            return ''
+
+    def spin_once(self, timeout_s: float = 0.05) -> None:
+        """Run the in-process callbacks that are due (waiting at most ``timeout_s``)."""
+        self.executor.spin_once(timeout_sec=timeout_s)
+
+    def spin_until(self, condition: Callable[[], bool], timeout_s: float, what: str = '',
+                   check: bool = True) -> bool:
+        """Spin until ``condition()`` or the timeout; return it.
+
+        With ``check``, a child that dies meanwhile raises :class:`RunError`.
+        """
+        def done() -> bool:
+            if check:
+                self.check_alive()
+            if self._on_wait is not None and what:
+                self._on_wait(what)
+            return condition()
+
+        return spin_until(self.executor, done, timeout_s, 0.05)
+
+    def spin_for(self, seconds: float) -> None:
+        """Spin for ``seconds`` (wall clock); a child that dies meanwhile raises."""
+        self.spin_until(lambda: False, seconds)
+
+    # ------------------------------------------------------------------------- stopping
+    def kill(self, name: str, sig: int = signal.SIGKILL) -> int:
+        """Send ``sig`` to child ``name`` (it may exit now), wait; return its exit code."""
+        child = self._children[name]
+        child.expected_exit = True
+        child.process.send_signal(sig)
+        return child.process.wait(timeout=STOP_TIMEOUT_S)
+
+    def restart(self, name: str) -> Any:
+        """Start child ``name`` again with the command it was first started with."""
+        child = self._children[name]
+        if child.process.poll() is None:
+            raise RunError(f'{name} still runs')
+        return self.start(name, child.argv, child.rank)
+
+    def stop_children(self, names: Sequence[str]) -> Dict[str, int]:
+        """Stop ``names``: one SIGINT to each at once, then wait; return the exit codes."""
+        children = [self._children[n] for n in names]
+        for child in children:
+            child.expected_exit = True
+            if child.process.poll() is None:
+                child.process.send_signal(signal.SIGINT)
+        return {c.name: stop_process(c.process, signalled=True) for c in children}
+
+    def stop(self, drain: Optional[Callable[[], bool]] = None,
+             drain_timeout_s: float = DRAIN_TIMEOUT_S) -> Dict[str, int]:
+        """Stop every child by rising rank; return the exit codes.
+
+        In-process nodes of a rank stop ticking (``stop()``) with the processes of that
+        rank; they are destroyed at the exit. Before the first rank at or above
+        :data:`DRAIN_RANK` (the recorder), spin until ``drain()`` holds (or the timeout).
+        """
+        codes: Dict[str, int] = {}
+        ranks = sorted({c.rank for c in self._children.values() if not c.expected_exit}
+                       | set(self._node_ranks.values()))
+        drained = drain is None
+        for rank in ranks:
+            if not drained and rank >= DRAIN_RANK:
+                self.spin_until(drain, drain_timeout_s, 'waiting for the recorder to '
+                                'store every message', check=False)
+                drained = True
+            for name, node_rank in self._node_ranks.items():
+                if node_rank == rank and hasattr(self._nodes[name], 'stop'):
+                    self._nodes[name].stop()
+            codes.update(self.stop_children(
+                [n for n, c in self._children.items() if c.rank == rank
+                 and not c.expected_exit]))
+        return codes
+
+
+# ------------------------------------------------------------------------------ hexapod run
 @dataclass
 class RunResult:
     """What a finished run produced."""
@@ -78,41 +438,6 @@ class RunResult:
     ticks: Dict[str, int]
     interrupted: bool
     recorder_counts: Dict[str, int] = field(default_factory=dict)
-
-
-def _ros_ns(namespace: str) -> str:
-    """Return ``namespace`` as a node namespace (``/`` for the root)."""
-    return normalise_namespace(namespace) or '/'
-
-
-def _ros_float(v: float) -> str:
-    return repr(float(v))
-
-
-def leg_arguments(leg: str, opts: RunOptions, params: Params, extra_subscribers: int) -> List[str]:
-    """Return the ``--ros-args`` of one leg node for ``opts``."""
-    i = LEGS.index(leg)
-    args = ['--executor', opts.executor,
-            '--ros-args', '-r', f'__node:=leg_{leg}', '-r', f'__ns:={_ros_ns(opts.namespace)}',
-            '-p', f'leg:={leg}',
-            '-p', f'mode:={opts.mode}', '-p', f'rate_hz:={_ros_float(opts.rate_hz)}',
-            '-p', f'initial_position:={_ros_float(opts.initial_positions_mm[i])}',
-            '-p', f'initial_phase:={int(opts.initial_phases[i])}',
-            '-p', f'start_subscribers:={extra_subscribers}',
-            '-p', f'start_influence_subscribers:={1 if opts.record else 0}']
-    if opts.mode == 'lockstep' and opts.ticks:
-        args += ['-p', f'max_ticks:={int(opts.ticks)}']
-    if opts.params_file is not None:
-        args += ['--params-file', str(opts.params_file)]
-    return args + list(opts.extra_leg_args)
-
-
-def recorder_arguments(out_dir: Path, custom: Dict[str, str], namespace: str = '') -> List[str]:
-    """Return the ``--ros-args`` of the recorder writing ``out_dir``."""
-    entries = ','.join(f'"{k}={v}"' for k, v in custom.items())
-    return ['--ros-args', '-r', '__node:=recorder', '-r', f'__ns:={_ros_ns(namespace)}',
-            '-p', f'output:={out_dir}',
-            '-p', f'custom_data:=[{entries}]']
 
 
 def default_out_dir() -> Path:
@@ -150,29 +475,48 @@ class _Progress:
             self._stream.flush()
 
 
-def run_graph(opts: RunOptions, *, stream: TextIO = sys.stderr,
-              on_ready: Optional[Callable[[], None]] = None) -> RunResult:
-    """Run the graph as ``opts`` says and return where the bag is (see the module doc)."""
-    params = Params.from_yaml(opts.params_file) if opts.params_file else Params()
+def complete_options(opts: RunOptions, params: Params) -> RunOptions:
+    """Return ``opts`` checked, with ``ticks`` and ``duration_s`` both filled in.
+
+    Raises:
+        RunError: an option that cannot run (naming it).
+
+    """
+    from dataclasses import replace
+
     if opts.mode not in ('lockstep', 'realtime'):
         raise RunError(f'mode {opts.mode!r} is not lockstep or realtime')
-    if opts.mode == 'lockstep' and not opts.ticks:
-        if opts.duration_s:
-            opts.ticks = int(round(opts.duration_s / params.dt_s))
-        else:
+    ticks, duration_s = opts.ticks, opts.duration_s
+    if opts.mode == 'lockstep' and not ticks:
+        if not duration_s:
             raise RunError('lockstep needs --ticks N or --duration S')
-    if opts.mode == 'realtime' and not opts.duration_s:
-        if opts.ticks:
-            opts.duration_s = opts.ticks / opts.rate_hz
-        else:
+        ticks = int(round(duration_s / params.dt_s))
+    if opts.mode == 'realtime' and not duration_s:
+        if not ticks:
             raise RunError('realtime needs --duration S or --ticks N')
+        duration_s = ticks / opts.rate_hz
     if len(opts.initial_positions_mm) != 6 or not all(
             np.isfinite(float(v)) for v in opts.initial_positions_mm):
         raise RunError('initial positions must be 6 finite numbers (mm), order L1 L2 L3 R1 R2 R3')
-    env = os.environ
-    env.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
-    if opts.domain_id is not None:
-        env['ROS_DOMAIN_ID'] = str(int(opts.domain_id))
+    return replace(opts, ticks=ticks, duration_s=duration_s,
+                   namespace=normalise_namespace(opts.namespace))
+
+
+def run_graph(opts: RunOptions, *, stream: TextIO = sys.stderr,
+              on_ready: Optional[Callable[[Graph], None]] = None,
+              env: Optional[Mapping[str, str]] = None) -> RunResult:
+    """Run the graph as ``opts`` says and return where the bag is.
+
+    Starts the monitor and the recorder, then the six legs; waits until every leg is
+    connected (then calls ``on_ready`` with the graph); shows progress until the last tick
+    or the end of the duration (or Ctrl-C); stops the legs, waits until the recorder holds
+    every message and stops it. ``env`` is the children's environment (default: this
+    process's, with ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`` unless set).
+    """
+    params = Params.from_yaml(opts.params_file) if opts.params_file else Params()
+    opts = complete_options(opts, params)
+    child_env = dict(os.environ if env is None else env)
+    child_env.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     out_dir = None
     if opts.record:
         out_dir = Path(opts.out_dir) if opts.out_dir else default_out_dir()
@@ -180,193 +524,87 @@ def run_graph(opts: RunOptions, *, stream: TextIO = sys.stderr,
             raise RunError(f'output {str(out_dir)!r} exists already; choose another --out')
         out_dir.parent.mkdir(parents=True, exist_ok=True)
 
-    import rclpy  # imported here so that option errors never need a ROS runtime
+    from leg_controller.nodes.leg_node import resolve_executor
 
-    from leg_controller.nodes.leg_node import make_executor, resolve_executor
-    from leg_controller.nodes.monitor import Monitor
-
-    procs: Dict[str, subprocess.Popen] = {}
     progress = _Progress(stream)
     interrupted = False
-    rclpy.init()
-    executor = make_executor(resolve_executor(opts.executor, opts.mode))
-    monitor = Monitor(namespace=_ros_ns(opts.namespace))
-    executor.add_node(monitor)
-    leg_nodes = []
-    try:
-        extra = 1 + (1 if opts.record else 0)  # monitor (+ recorder) must hear tick 0
-        if opts.record:
-            dt_s = params.dt_s if opts.mode == 'lockstep' else 1.0 / opts.rate_hz
-            custom = {'mode': opts.mode, 'dt_s': repr(dt_s),
-                      'legs': ' '.join(LEGS), 'tool': 'hexapod run'}
-            if opts.ticks and opts.mode == 'lockstep':
-                custom['ticks'] = str(opts.ticks)
-            custom['retraction_ratio'] = repr(params.retraction_ratio)
-            custom['namespace'] = normalise_namespace(opts.namespace)
-            custom['initial_positions_mm'] = ' '.join(
-                repr(float(v)) for v in opts.initial_positions_mm)
-            procs['recorder'] = subprocess.Popen(
-                [sys.executable, '-m', 'leg_controller.nodes.recorder']
-                + recorder_arguments(out_dir, custom, opts.namespace), start_new_session=True)
-            if not _wait(executor, lambda: monitor.recorder_ready(), 30.0, procs, progress,
-                         'waiting for the recorder'):
-                raise RunError('the recorder did not start (see its messages above)')
-        if opts.single_process:
-            from rclpy.parameter import Parameter
+    dt = params.dt_s if opts.mode == 'lockstep' else 1.0 / opts.rate_hz
+    n = int(opts.ticks or 0)
+    with Graph(namespace=opts.namespace, domain_id=opts.domain_id, env=child_env,
+               executor=resolve_executor(opts.executor, opts.mode),
+               on_wait=lambda what: progress.show(what + ' ...')) as graph:
+        monitor = graph.add_monitor()
+        exact = opts.mode == 'lockstep'
 
-            from leg_controller.nodes.leg_node import LegControllerNode
-            for leg in LEGS:
-                i = LEGS.index(leg)
-                overrides = [Parameter('mode', value=opts.mode),
-                             Parameter('rate_hz', value=float(opts.rate_hz)),
-                             Parameter('initial_position',
-                                       value=float(opts.initial_positions_mm[i])),
-                             Parameter('initial_phase', value=int(opts.initial_phases[i])),
-                             Parameter('start_subscribers', value=extra),
-                             Parameter('start_influence_subscribers',
-                                       value=1 if opts.record else 0)]
-                if opts.mode == 'lockstep':
-                    overrides.append(Parameter('max_ticks', value=int(opts.ticks or 0)))
-                file_values = {}
-                if opts.params_file:
-                    from leg_controller.model.params import read_params_file
-                    file_values = read_params_file(opts.params_file, f'leg_{leg}')
-                file_overrides = [Parameter(k, value=(list(v) if isinstance(v, (list, tuple))
-                                                      else v))
-                                  for k, v in file_values.items()
-                                  if k not in {p.name for p in overrides}]
-                node = LegControllerNode(leg, parameter_overrides=file_overrides + overrides,
-                                         namespace=_ros_ns(opts.namespace))
-                leg_nodes.append(node)
-                executor.add_node(node)
-        else:
-            for leg in LEGS:
-                procs[leg] = subprocess.Popen(
-                    [sys.executable, '-m', 'leg_controller.nodes.leg_node']
-                    + leg_arguments(leg, opts, params, extra), start_new_session=True)
-        if not _wait(executor, monitor.all_connected, STARTUP_TIMEOUT_S, procs, progress,
-                     'waiting for the six legs'):
-            raise RunError(f'not all legs connected within {STARTUP_TIMEOUT_S:.0f} s: heard '
-                           f'from {sorted(monitor.heard())} only')
-        if on_ready is not None:
-            on_ready()
-        dt = params.dt_s if opts.mode == 'lockstep' else 1.0 / opts.rate_hz
-        t_start = time.monotonic()
-        last_advance = (time.monotonic(), -1)
-        while True:
-            executor.spin_once(timeout_sec=0.05)
-            _check_alive(procs)
-            low = monitor.min_tick()
-            label = ''
-            if progress.due():  # the label costs ~0.2 ms: only build it when it is shown
-                recent = monitor.recent_phases()
-                label = classify_swing_counts(recent) if recent.shape[0] >= 50 else '-'
-            if opts.mode == 'lockstep':
-                if label:
-                    progress.show(f'tick {low}/{opts.ticks}  t = {low * dt:.2f} s  '
-                                  f'gait: {label}')
-                if low >= int(opts.ticks or 0):
-                    break
-                if low != last_advance[1]:
-                    last_advance = (time.monotonic(), low)
-                elif time.monotonic() - last_advance[0] > STALL_TIMEOUT_S:
-                    raise RunError(f'lockstep stalled at tick {low}: a leg stopped answering')
-            else:
-                elapsed = time.monotonic() - t_start
-                if label:
-                    progress.show(f't = {elapsed:.1f}/{opts.duration_s:g} s  ticks ~{low}  '
-                                  f'gait: {label}  absent: '
-                                  f'{monitor.absent_summary() or "none"}')
-                if elapsed >= float(opts.duration_s or 0.0):
-                    break
-        progress.show(f'done: {monitor.min_tick()} ticks', force=True)
-    except KeyboardInterrupt:
-        interrupted = True
-        progress.show('interrupted: stopping the graph', force=True)
-    finally:
-        progress.done()
-        ticks = monitor.ticks()
-        counts = {}
+        def recorded_everything() -> bool:
+            if exact and not interrupted:  # ticks 0..N of every state, 1..N of every influence
+                expected = {monitor.topic(leg): n + 1 for leg in LEGS}
+                expected.update({monitor.topic(leg, 'influence'): n for leg in LEGS})
+                return monitor.recorder_has(expected, quiet_s=0.0, settle_s=DRAIN_TIMEOUT_S)
+            # Every message the monitor saw, then no change for a while (the monitor itself
+            # may lag the recorder at high rates).
+            return monitor.recorder_has(monitor.expected_counts())
+
         try:
-            _stop_legs(procs, leg_nodes)
-            if 'recorder' in procs:
-                exact = opts.mode == 'lockstep' and not interrupted
-                n = int(opts.ticks or 0)
-
-                def done() -> bool:
-                    if exact:  # ticks 0..N of every state, 1..N of every influence
-                        expected = {monitor.topic(leg): n + 1 for leg in LEGS}
-                        expected.update({monitor.topic(leg, 'influence'): n for leg in LEGS})
-                        return monitor.recorder_has(expected, quiet_s=0.0,
-                                                    settle_s=DRAIN_TIMEOUT_S)
-                    # Every message the monitor saw, then no change for a while (the
-                    # monitor itself may lag the recorder at high rates).
-                    return monitor.recorder_has(monitor.expected_counts())
-
-                _wait(executor, done, DRAIN_TIMEOUT_S, {}, progress,
-                      'waiting for the recorder to store every message')
-                counts = monitor.recorder_counts()
-                _stop(procs.pop('recorder'))
+            if opts.record:
+                custom = {'mode': opts.mode, 'dt_s': repr(dt), 'legs': ' '.join(LEGS),
+                          'tool': 'hexapod run'}
+                if exact:
+                    custom['ticks'] = str(n)
+                custom['retraction_ratio'] = repr(params.retraction_ratio)
+                custom['initial_positions_mm'] = ' '.join(
+                    repr(float(v)) for v in opts.initial_positions_mm)
+                custom['namespace'] = opts.namespace
+                graph.start_recorder(out_dir, custom)
+                if not graph.spin_until(monitor.recorder_ready, RECORDER_TIMEOUT_S,
+                                        'waiting for the recorder'):
+                    raise RunError('the recorder did not start (see its messages above)')
+            graph.start_legs(opts, in_process=opts.single_process)
+            if not graph.spin_until(monitor.all_connected, STARTUP_TIMEOUT_S,
+                                    'waiting for the six legs'):
+                raise RunError(f'not all legs connected within {STARTUP_TIMEOUT_S:.0f} s: '
+                               f'heard from {sorted(monitor.heard())} only')
+            if on_ready is not None:
+                on_ready(graph)
+            _walk(graph, monitor, opts, dt, progress)
+            progress.show(f'done: {monitor.min_tick()} ticks', force=True)
+        except KeyboardInterrupt:
+            interrupted = True
+            progress.show('interrupted: stopping the graph', force=True)
         finally:
-            for p in procs.values():
-                _stop(p)
-            executor.shutdown()
-            for node in leg_nodes:
-                node.destroy_node()
-            monitor.destroy_node()
-            rclpy.try_shutdown()
+            progress.done()
+            ticks = monitor.ticks()
+            graph.stop(drain=recorded_everything if opts.record else None)
+            counts = monitor.recorder_counts()
     return RunResult(out_dir, ticks, interrupted, counts)
 
 
-def _wait(executor, condition: Callable[[], bool], timeout_s: float,  # noqa: ANN001
-          procs: Dict[str, subprocess.Popen], progress: _Progress, what: str) -> bool:
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        if condition():
-            return True
-        executor.spin_once(timeout_sec=0.05)
-        _check_alive(procs)
-        progress.show(what + ' ...')
-    return condition()
-
-
-def _check_alive(procs: Dict[str, subprocess.Popen]) -> None:
-    for name, p in procs.items():
-        code = p.poll()
-        if code is not None:
-            raise RunError(f'{name} exited early with code {code} (see its messages above)')
-
-
-def _stop_legs(procs: Dict[str, subprocess.Popen], nodes: list) -> None:
-    """Stop the legs: one SIGINT to every process at once, then wait for each to exit.
-
-    In-process legs only stop ticking here (they are destroyed after the executor, so no
-    timer of a destroyed node can fire while the recorder drains).
-    """
-    for leg in LEGS:
-        if leg in procs and procs[leg].poll() is None:
-            procs[leg].send_signal(signal.SIGINT)
-    for leg in LEGS:
-        if leg in procs:
-            _stop(procs.pop(leg), signalled=True)
-    for node in nodes:
-        node.stop()
-
-
-def _stop(p: subprocess.Popen, timeout_s: float = 15.0, signalled: bool = False) -> int:
-    """Stop a child with one SIGINT (then SIGTERM, then SIGKILL); return its exit code."""
-    if p.poll() is None and not signalled:
-        p.send_signal(signal.SIGINT)
-    for sig in (None, signal.SIGTERM, signal.SIGKILL):
-        if sig is not None and p.poll() is None:
-            p.send_signal(sig)
-        try:
-            return p.wait(timeout=timeout_s)
-        except subprocess.TimeoutExpired:
-            continue
-    return p.wait()
-
-
-def expected_neighbour_count(leg: str) -> int:
-    """Return how many state topics ``leg`` subscribes to (its neighbours)."""
-    return len(senders(leg))
+def _walk(graph: Graph, monitor: Any, opts: RunOptions, dt: float,
+          progress: _Progress) -> None:
+    """Spin until the last tick (lockstep) or the end of the duration, showing progress."""
+    t_start = time.monotonic()
+    last_advance = (time.monotonic(), -1)
+    while True:
+        graph.spin_once(0.05)
+        graph.check_alive()
+        low = monitor.min_tick()
+        label = ''
+        if progress.due():  # the label takes a while: only build it when it is shown
+            recent = monitor.recent_phases()
+            label = classify_swing_counts(recent) if recent.shape[0] >= 50 else '-'
+        if opts.mode == 'lockstep':
+            if label:
+                progress.show(f'tick {low}/{opts.ticks}  t = {low * dt:.2f} s  gait: {label}')
+            if low >= int(opts.ticks or 0):
+                return
+            if low != last_advance[1]:
+                last_advance = (time.monotonic(), low)
+            elif time.monotonic() - last_advance[0] > STALL_TIMEOUT_S:
+                raise RunError(f'lockstep stalled at tick {low}: a leg stopped answering')
+        else:
+            elapsed = time.monotonic() - t_start
+            if label:
+                progress.show(f't = {elapsed:.1f}/{opts.duration_s:g} s  ticks ~{low}  '
+                              f'gait: {label}  absent: {monitor.absent_summary() or "none"}')
+            if elapsed >= float(opts.duration_s or 0.0):
+                return

@@ -23,20 +23,16 @@ neighbour's absence or return there at once), so that it adds as little load as 
 to a 2-core machine.
 """
 
-import os
 import signal
-import subprocess
-import sys
 import time
 from typing import Dict, List, Tuple
 
 from diagnostic_msgs.msg import DiagnosticArray
 import numpy as np
 import pytest
-import rclpy
-from rclpy.executors import SingleThreadedExecutor
 
 from coordinator_msgs.msg import LegState
+from leg_controller.bringup import Graph
 from leg_controller.model import LEGS
 from leg_controller.qos import DIAGNOSTICS_QOS, LEG_STATE_QOS
 from leg_controller.topics import DIAGNOSTICS, state_topic
@@ -75,13 +71,9 @@ processes. README "Known limits".
 """
 
 
-def start_leg(leg: str) -> subprocess.Popen:
-    return subprocess.Popen(
-        [sys.executable, '-m', 'leg_controller.nodes.leg_node', '--ros-args',
-         '-p', f'leg:={leg}', '-p', 'mode:=realtime', '-p', f'rate_hz:={RATE_HZ}',
-         '-p', f'neighbour_timeout_s:={TIMEOUT_S}'],
-        env=dict(os.environ, **TRANSPORT_ENV),
-        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+def start_leg(graph: Graph, leg: str) -> None:
+    graph.start_node('leg_node', f'leg_{leg}', {
+        'leg': leg, 'mode': 'realtime', 'rate_hz': RATE_HZ, 'neighbour_timeout_s': TIMEOUT_S})
 
 
 def stamp_s(msg) -> float:  # noqa: ANN001
@@ -150,51 +142,21 @@ def overlaps(phases: np.ndarray, a: str, b: str, min_samples: int = 3) -> int:
 
 
 @pytest.fixture
-def graph(monkeypatch):
-    for key, value in TRANSPORT_ENV.items():  # the observer's participant too
+def graph(monkeypatch, tmp_path):
+    for key, value in TRANSPORT_ENV.items():  # the observer's participant and the legs
         monkeypatch.setenv(key, value)
-    ctx = rclpy.context.Context()
-    rclpy.init(context=ctx)
-    node = rclpy.create_node('realtime_test_observer', context=ctx)
-    ex = SingleThreadedExecutor(context=ctx)
-    ex.add_node(node)
-    procs: Dict[str, subprocess.Popen] = {}
-    yield node, ex, procs
-    for p in procs.values():
-        if p.poll() is None:
-            p.send_signal(signal.SIGINT)
-    for p in procs.values():
-        try:
-            p.wait(timeout=10)
-        except subprocess.TimeoutExpired:
-            p.kill()
-    ex.shutdown()
-    node.destroy_node()
-    rclpy.try_shutdown(context=ctx)
-
-
-def spin_for(ex, seconds: float) -> None:  # noqa: ANN001
-    end = time.monotonic() + seconds
-    while time.monotonic() < end:
-        ex.spin_once(timeout_sec=0.01)
-
-
-def spin_until(ex, condition, timeout_s: float) -> bool:  # noqa: ANN001
-    end = time.monotonic() + timeout_s
-    while time.monotonic() < end and not condition():
-        ex.spin_once(timeout_sec=0.01)
-    return condition()
+    with Graph(log_dir=tmp_path) as g:
+        yield g
 
 
 def test_realtime_walk_kill_and_rejoin(graph):
-    node, ex, procs = graph
-    col = Collector(node)
+    col = Collector(graph.create_node('realtime_test_observer'))
     for leg in LEGS:
-        procs[leg] = start_leg(leg)
-    assert spin_until(ex, lambda: all(col.states[leg] for leg in LEGS), 60.0), \
+        start_leg(graph, leg)
+    assert graph.spin_until(lambda: all(col.states[leg] for leg in LEGS), 60.0), \
         f'legs heard: {[leg for leg in LEGS if col.states[leg]]}'
     t0 = now_s()
-    spin_for(ex, 10.0)
+    graph.spin_for(10.0)
     walk = col.phases_on_grid(t0 + 3.0, now_s() - 0.3, 1.0 / RATE_HZ)
     counts = {f'{a}-{b}': overlaps(walk, a, b) for a, b in IPSI}
     assert sum(counts.values()) <= MAX_OVERLAPS, f'ipsilateral overlaps: {counts}'
@@ -202,10 +164,9 @@ def test_realtime_walk_kill_and_rejoin(graph):
         assert len(col.swing_onsets(leg, t0 + 3.0)) >= 8, f'{leg} is not stepping'
 
     # --- kill L2: its neighbours L1 (caudal), L3 (rostral), R2 (contra) report it absent
-    procs['L2'].send_signal(signal.SIGKILL)
-    procs['L2'].wait(timeout=10)
+    graph.kill('leg_L2', signal.SIGKILL)
     t_kill = now_s()
-    spin_for(ex, 2.0)
+    graph.spin_for(2.0)
     last_l2 = col.states['L2'][-1][0]
     role_of_l2 = {'L1': 'caudal', 'L3': 'rostral', 'R2': 'contra'}
     for leg, role in role_of_l2.items():
@@ -217,8 +178,8 @@ def test_realtime_walk_kill_and_rejoin(graph):
 
     # --- restart L2: it rejoins, neighbours see it, coordination returns within 3 steps
     n_before = len(col.states['L2'])
-    procs['L2'] = start_leg('L2')
-    assert spin_until(ex, lambda: len(col.states['L2']) > n_before, 60.0)
+    graph.restart('leg_L2')
+    assert graph.spin_until(lambda: len(col.states['L2']) > n_before, 60.0)
     t_back = col.states['L2'][n_before][0]
     # Rejoined = every neighbour reports L2 present again and L2 reports them all present
     # (discovering the new process takes 0 to ~2.5 s on localhost), and it stays so.
@@ -240,9 +201,9 @@ def test_realtime_walk_kill_and_rejoin(graph):
         rejoined['L2 hears them'] = hears
         return True
 
-    assert spin_until(ex, all_rejoined, 15.0), f'L2 not seen again by all: {rejoined}'
+    assert graph.spin_until(all_rejoined, 15.0), f'L2 not seen again by all: {rejoined}'
     t_rejoin = max(rejoined.values())
-    spin_for(ex, 4.0)
+    graph.spin_for(4.0)
     for leg, role in role_of_l2.items():
         later = [f[role] for (t, f) in col.presence[leg] if t >= rejoined[leg]]
         # connected at the end, and (a momentary stall of the fresh process aside) all along

@@ -16,7 +16,6 @@
 
 import subprocess
 import sys
-import time
 
 import pytest
 import rclpy
@@ -24,6 +23,7 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 
 from coordinator_msgs.msg import LegState
+from leg_controller.bringup import spin_for, spin_until
 from leg_controller.model import ParameterError
 from leg_controller.nodes.leg_node import leg_from_arguments, LegControllerNode
 from leg_controller.topics import CLOCK, CMD_VEL, state_topic
@@ -103,13 +103,6 @@ def test_leg_from_arguments():
     assert leg_from_arguments(['--ros-args', '-p', 'mode:=realtime']) is None
 
 
-def spin_until(executor, condition, timeout_s=10.0):
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline and not condition():
-        executor.spin_once(timeout_sec=0.02)
-    return condition()
-
-
 def test_cmd_vel_sets_speed_with_limits_and_bad_messages_do_not_crash(context):
     from geometry_msgs.msg import Twist
 
@@ -171,9 +164,7 @@ def test_realtime_ticks_follow_the_ros_clock_with_use_sim_time(context):
             depth=10, reliability=ReliabilityPolicy.RELIABLE))
         assert spin_until(ex, lambda: clock.get_subscription_count() > 0)
         start = node.controller.state.tick
-        wall_end = time.monotonic() + 0.5
-        while time.monotonic() < wall_end:  # wall time passes, simulated time does not
-            ex.spin_once(timeout_sec=0.02)
+        spin_for(ex, 0.5)  # wall time passes, simulated time does not
         assert node.controller.state.tick == start
         sim_ns = 1_000_000_000
         for _ in range(50):  # 50 steps of 10 ms simulated time: about 50 ticks at 100 Hz

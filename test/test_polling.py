@@ -18,7 +18,6 @@ A polled subscription is never run by an executor; a realtime leg takes its neig
 states from it at its own tick.
 """
 
-import time
 
 import pytest
 import rclpy
@@ -29,23 +28,11 @@ from rosgraph_msgs.msg import Clock
 from std_msgs.msg import UInt64
 
 from coordinator_msgs.msg import Influence, LegState
+from leg_controller.bringup import spin_for, spin_until
 from leg_controller.nodes.leg_node import LegControllerNode
 from leg_controller.nodes.polling import PolledCallbackGroup, take_pending
 from leg_controller.qos import INFLUENCE_QOS, LEG_STATE_QOS
 from leg_controller.topics import CLOCK, influence_topic, state_topic
-
-
-def spin_until(ex, condition, timeout_s=10.0):
-    end = time.monotonic() + timeout_s
-    while time.monotonic() < end and not condition():
-        ex.spin_once(timeout_sec=0.01)
-    return condition()
-
-
-def spin_for(ex, seconds):
-    end = time.monotonic() + seconds
-    while time.monotonic() < end:
-        ex.spin_once(timeout_sec=0.01)
 
 
 def test_polled_subscription_is_never_run_by_the_executor_and_take_returns_all(context):

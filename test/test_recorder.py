@@ -16,27 +16,25 @@
 
 The test process publishes K LegState messages (after the recorder's subscription has
 matched), waits until the recorder's own status on /diagnostics reports K, stops it with a
-signal and checks the exit code, metadata.yaml and what ``rosbags`` reads back.
+signal and checks the exit code, metadata.yaml and what ``rosbags`` reads back. The
+recorder is started by the bring-up's :class:`~leg_controller.bringup.Graph`.
 """
 
 import contextlib
 import os
 from pathlib import Path
 import signal
-import subprocess
-import sys
-import time
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 import pytest
 import rclpy
-from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import qos_profile_sensor_data
 from rosbags.highlevel import AnyReader
 from std_msgs.msg import String
 import yaml
 
 from coordinator_msgs.msg import LegState
+from leg_controller.bringup import Graph
 from leg_controller.nodes.recorder import glob_to_regex, parse_custom_data
 from leg_controller.qos import DIAGNOSTICS_QOS, LEG_STATE_QOS
 from leg_controller.topics import DIAGNOSTICS, state_topic
@@ -50,44 +48,24 @@ def domain_id() -> int:
     return int(os.environ['ROS_DOMAIN_ID'])
 
 
-def start_recorder(bag_dir: Path, domain: int, extra=()) -> subprocess.Popen:
-    env = dict(os.environ, ROS_DOMAIN_ID=str(domain), ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
-    cmd = [sys.executable, '-m', 'leg_controller.nodes.recorder', '--ros-args',
-           '-p', f'output:={bag_dir}', '-p', 'custom_data:=[mode=lockstep,dt_s=0.005]',
-           '-p', 'chunk_duration_s:=0.2', *extra]
-    return subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+def start_recorder(graph: Graph, bag_dir: Path, **params) -> None:
+    graph.start_node('recorder', 'recorder', {
+        'output': str(bag_dir), 'custom_data': ['mode=lockstep', 'dt_s=0.005'],
+        'chunk_duration_s': 0.2, **params})
 
 
-def spin_until(executor, condition, what: str, proc: subprocess.Popen) -> None:
-    deadline = time.monotonic() + DEADLINE_S
-    while not condition():
-        if proc.poll() is not None:
-            out = proc.stdout.read().decode(errors='replace')
-            pytest.fail(f'recorder exited ({proc.returncode}) while waiting for {what}:\n{out}')
-        if time.monotonic() > deadline:
-            pytest.fail(f'timed out after {DEADLINE_S} s waiting for {what}')
-        executor.spin_once(timeout_sec=0.05)
+def wait_for(graph: Graph, condition, what: str) -> None:
+    """Spin until ``condition``; fail naming ``what`` (a dead recorder fails with its log)."""
+    if not graph.spin_until(condition, DEADLINE_S):
+        pytest.fail(f'timed out after {DEADLINE_S} s waiting for {what}')
 
 
 @contextlib.contextmanager
-def recorder_and_publisher(bag_dir: Path, extra=()):
-    """Yield (recorder process, executor, publisher node); stop and clean up both after."""
-    domain = domain_id()
-    proc = start_recorder(bag_dir, domain, extra)
-    context = rclpy.Context()
-    rclpy.init(context=context, domain_id=domain)
-    executor = SingleThreadedExecutor(context=context)
-    node = rclpy.create_node('recorder_test_publisher', context=context)
-    executor.add_node(node)
-    try:
-        yield proc, executor, node
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-            proc.wait()
-        node.destroy_node()
-        executor.shutdown()
-        rclpy.try_shutdown(context=context)
+def recorder_and_publisher(bag_dir: Path, **params):
+    """Yield (graph, publisher node) with the recorder running; stop and clean up after."""
+    with Graph(domain_id=domain_id(), log_dir=bag_dir.parent) as graph:
+        start_recorder(graph, bag_dir, **params)
+        yield graph, graph.create_node('recorder_test_publisher')
 
 
 def bag_counts(bag_dir: Path):
@@ -107,7 +85,7 @@ def test_recorder_records_everything_and_closes_on_signal(tmp_path, stop_signal)
             if status.name == 'recorder':
                 reported.update({kv.key: kv.value for kv in status.values})
 
-    with recorder_and_publisher(bag_dir) as (proc, executor, node):
+    with recorder_and_publisher(bag_dir) as (graph, node):
         node.create_subscription(DiagnosticArray, DIAGNOSTICS, on_status, DIAGNOSTICS_QOS)
         state_pub = node.create_publisher(LegState, state_topic('L1'), LEG_STATE_QOS)
         diag_pub = node.create_publisher(DiagnosticArray, DIAGNOSTICS, DIAGNOSTICS_QOS)
@@ -115,9 +93,9 @@ def test_recorder_records_everything_and_closes_on_signal(tmp_path, stop_signal)
         # because the recorder adapts its request to the offer
         sensor_pub = node.create_publisher(String, 'hexapod/sensors/contact',
                                            qos_profile_sensor_data)
-        spin_until(executor, lambda: state_pub.get_subscription_count() > 0 and
-                   diag_pub.get_subscription_count() > 1 and
-                   sensor_pub.get_subscription_count() > 0, 'the recorder to subscribe', proc)
+        wait_for(graph, lambda: state_pub.get_subscription_count() > 0 and
+                 diag_pub.get_subscription_count() > 1 and
+                 sensor_pub.get_subscription_count() > 0, 'the recorder to subscribe')
         for i in range(5):
             sensor_pub.publish(String(data=f'contact {i}'))
         for tick in range(K):
@@ -127,14 +105,12 @@ def test_recorder_records_everything_and_closes_on_signal(tmp_path, stop_signal)
             state_pub.publish(msg)
         # another node's status is recorded; the recorder's own statuses are not
         diag_pub.publish(DiagnosticArray(status=[DiagnosticStatus(name='leg_L1')]))
-        spin_until(executor, lambda: reported.get('/legs/L1/state') == str(K) and
-                   reported.get('/diagnostics') == '1' and
-                   reported.get('/hexapod/sensors/contact') == '5',
-                   f'the recorder to report {K}', proc)
+        wait_for(graph, lambda: reported.get('/legs/L1/state') == str(K) and
+                 reported.get('/diagnostics') == '1' and
+                 reported.get('/hexapod/sensors/contact') == '5', f'the recorder to report {K}')
         assert reported['bag'] == str(bag_dir)
         assert reported['errors'] == '0'
-        proc.send_signal(stop_signal)
-        assert proc.wait(timeout=DEADLINE_S) == 0, proc.stdout.read().decode(errors='replace')
+        assert graph.kill('recorder', stop_signal) == 0, graph.tail('recorder')
     info, counts = bag_counts(bag_dir)
     assert counts['/legs/L1/state'] == K
     assert counts['/diagnostics'] == 1
@@ -161,16 +137,14 @@ def test_messages_received_but_not_yet_polled_are_recorded_at_the_stop(tmp_path)
     message (reliable QoS: it is in the recorder's queue), then stops it at once.
     """
     bag_dir = tmp_path / 'rec'
-    with recorder_and_publisher(bag_dir, ['-p', 'poll_period_s:=30.0']) as (
-            proc, executor, node):
+    with recorder_and_publisher(bag_dir, poll_period_s=30.0) as (graph, node):
         state_pub = node.create_publisher(LegState, state_topic('L2'), LEG_STATE_QOS)
-        spin_until(executor, lambda: state_pub.get_subscription_count() > 0,
-                   'the recorder to subscribe', proc)
+        wait_for(graph, lambda: state_pub.get_subscription_count() > 0,
+                 'the recorder to subscribe')
         for tick in range(K):
             state_pub.publish(LegState(leg='L2', tick=tick))
         assert state_pub.wait_for_all_acked(rclpy.duration.Duration(seconds=DEADLINE_S))
-        proc.send_signal(signal.SIGINT)
-        assert proc.wait(timeout=DEADLINE_S) == 0, proc.stdout.read().decode(errors='replace')
+        assert graph.kill('recorder', signal.SIGINT) == 0, graph.tail('recorder')
     assert bag_counts(bag_dir)[1]['/legs/L2/state'] == K
 
 
@@ -178,11 +152,13 @@ def test_recorder_exits_with_a_message_for_a_used_output(tmp_path):
     bag_dir = tmp_path / 'used'
     bag_dir.mkdir()
     (bag_dir / 'something').write_text('x')
-    proc = start_recorder(bag_dir, domain_id())
-    out, _ = proc.communicate(timeout=DEADLINE_S)
-    assert proc.returncode == 2
-    assert 'is not empty' in out.decode()
-    assert 'Traceback' not in out.decode()
+    with Graph(domain_id=domain_id(), log_dir=tmp_path) as graph:
+        start_recorder(graph, bag_dir)
+        assert graph.spin_until(lambda: 'recorder' in graph.exited(), DEADLINE_S, check=False)
+        assert graph.exited()['recorder'] == 2
+        out = graph.tail('recorder')
+    assert 'is not empty' in out
+    assert 'Traceback' not in out
 
 
 def test_topic_globs_and_custom_data():

@@ -15,6 +15,7 @@
 """``hexapod run``: start the six legs and the recorder, walk, stop, summarise."""
 
 import argparse
+import os
 from pathlib import Path
 import sys
 from typing import Any, List
@@ -119,6 +120,8 @@ def run(args: argparse.Namespace) -> int:
                       out_dir=args.out, domain_id=args.domain_id,
                       single_process=args.single_process, record=not args.no_record,
                       executor=args.executor, namespace=args.namespace)
+    # This process's own participant (the monitor) discovers as its children do.
+    os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     try:
         result = run_graph(opts)
     except (RunError, ParameterError) as exc:

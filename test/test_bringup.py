@@ -1,0 +1,124 @@
+# Copyright 2026 The leg_controller Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""The bring-up: one parameter set for both renderings, a Graph that watches and stops in order.
+
+The children here are tiny Python scripts (no ROS), so that each behaviour (a child dying,
+a kill and a restart, the stop order around the drain) is seen on its own.
+"""
+
+import os
+import sys
+
+import pytest
+import yaml
+
+from leg_controller.bringup import (
+    complete_options, Graph, leg_parameters, parameter_overrides, ros_arguments, run_graph,
+    RunError, RunOptions)
+from leg_controller.model import LEGS, Params
+from leg_controller.node_params import LEG_NODE_SPECS
+
+ON_SIGINT = ('import signal, sys, time\n'
+             'def stop(*_):\n'
+             '    open(sys.argv[1], "a").write(sys.argv[2] + "\\n")\n'
+             '    sys.exit(0)\n'
+             'signal.signal(signal.SIGINT, stop)\n'
+             'open(sys.argv[1] + "." + sys.argv[2], "w").close()\n'
+             'time.sleep(60)\n')
+"""A child that notes its name in a file when SIGINT stops it (``<file>.<name>``: ready)."""
+
+
+def test_both_renderings_of_the_leg_parameters_are_the_same_values():
+    opts = RunOptions(mode='lockstep', ticks=123, initial_positions_mm=(1.5, -2, 3, 4, 5, 6),
+                      initial_phases=(0, 1, 0, 0, 1, 0), namespace='robot1')
+    for leg in LEGS:
+        params = leg_parameters(leg, opts)
+        assert set(params) <= set(LEG_NODE_SPECS)
+        args = ros_arguments(f'leg_{leg}', opts.namespace, params)
+        assert args[:5] == ['--ros-args', '-r', f'__node:=leg_{leg}', '-r', '__ns:=/robot1']
+        from_args = {}
+        for flag, item in zip(args[5::2], args[6::2]):
+            assert flag == '-p'
+            name, value = item.split(':=', 1)
+            from_args[name] = yaml.safe_load(value)  # as rcl reads a -p value
+        overrides = {p.name: p.value for p in parameter_overrides(params)}
+        assert from_args == overrides == params
+        for name, value in params.items():  # and the types are those of the table
+            kind = LEG_NODE_SPECS[name].kind
+            assert type(value) is {'float': float, 'int': int, 'str': str}[kind], name
+    assert leg_parameters('R2', opts)['initial_phase'] == 1
+    assert leg_parameters('L1', opts)['max_ticks'] == 123
+    assert leg_parameters('L1', opts)['start_subscribers'] == 2  # monitor and recorder
+
+
+def test_complete_options_returns_a_new_value_and_names_bad_options():
+    opts = RunOptions(duration_s=1.0)
+    done = complete_options(opts, Params())
+    assert done.ticks == 200 and opts.ticks is None
+    assert complete_options(RunOptions(mode='realtime', ticks=400), Params()).duration_s == 2.0
+    with pytest.raises(RunError, match='lockstep needs'):
+        complete_options(RunOptions(), Params())
+    with pytest.raises(RunError, match='initial positions'):
+        complete_options(RunOptions(ticks=5, initial_positions_mm=(1.0, 2.0)), Params())
+
+
+def test_run_graph_changes_neither_options_nor_environment():
+    env_before = dict(os.environ)
+    opts = RunOptions(duration_s=0.1, single_process=True, record=False,
+                      domain_id=int(os.environ['ROS_DOMAIN_ID']))
+    with open(os.devnull, 'w') as quiet:
+        result = run_graph(opts, stream=quiet)
+    assert result.ticks == {leg: 20 for leg in LEGS}  # 0.1 s of 5 ms ticks
+    assert opts.ticks is None
+    assert dict(os.environ) == env_before
+
+
+def test_a_dead_child_is_detected_and_named(tmp_path):
+    with Graph(log_dir=tmp_path) as graph:
+        graph.start('short_lived', [sys.executable, '-c', 'print("bye"); raise SystemExit(3)'])
+        with pytest.raises(RunError, match='short_lived exited early with code 3'):
+            graph.spin_until(lambda: False, 30.0)
+        assert graph.exited() == {'short_lived': 3}
+        assert 'bye' in graph.tail('short_lived')
+
+
+def test_kill_and_restart_a_child(tmp_path):
+    with Graph(log_dir=tmp_path) as graph:
+        first = graph.start('sleeper', [sys.executable, '-c', 'import time; time.sleep(60)'])
+        assert graph.kill('sleeper') == -9
+        graph.spin_for(0.2)  # a killed child is no error
+        second = graph.restart('sleeper')
+        assert second.pid != first.pid and second.poll() is None
+        assert graph.pids() == {'sleeper': second.pid}
+    assert second.poll() is not None  # stopped at the exit
+
+
+def test_stop_goes_by_rank_and_drains_before_the_recorder_rank(tmp_path):
+    order = tmp_path / 'order.txt'
+    seen = {}
+    with Graph(log_dir=tmp_path) as graph:
+        for name, rank in (('recorder_like', 100), ('leg_like', 0), ('bridge_like', 50)):
+            graph.start(name, [sys.executable, '-c', ON_SIGINT, str(order), name], rank)
+        assert graph.spin_until(lambda: all(
+            (tmp_path / f'order.txt.{n}').exists() for n in graph.pids()), 30.0)
+
+        def drained() -> bool:
+            seen['exited'] = sorted(graph.exited())
+            return True
+
+        codes = graph.stop(drain=drained)
+    assert order.read_text().split() == ['leg_like', 'bridge_like', 'recorder_like']
+    assert seen['exited'] == ['bridge_like', 'leg_like']  # the recorder rank still ran
+    assert codes == {'leg_like': 0, 'bridge_like': 0, 'recorder_like': 0}
