@@ -623,7 +623,7 @@ def targets(result: Dict[str, Any]) -> List[Dict[str, Any]]:
                     'target': f'== {LOST_TARGET}', 'value': lost,
                     'met': None if lost is None else lost == LOST_TARGET})
         overlaps = entry.get('ipsilateral_overlaps_after_3s', {}).get('total')
-        if key == '200_hz':  # the rate of the issue's realtime test
+        if key == '200_hz':  # the rate of test/test_graph_realtime.py
             out.append({'name': f'realtime {key}: ipsilateral overlaps after 3 s (with the '
                                 'recorder and monitor)', 'target': '== 0', 'value': overlaps,
                         'met': None if overlaps is None else overlaps == 0})

@@ -12,7 +12,7 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""Throughput, memory and scaling of the model core (issue 3, "Benchmarks").
+"""Throughput, memory and scaling of the model core.
 
 Measures in one run on this machine, single-threaded:
 

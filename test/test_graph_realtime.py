@@ -43,7 +43,7 @@ IPSI = (('L1', 'L2'), ('L2', 'L3'), ('R1', 'R2'), ('R2', 'R3'))
 MAX_OVERLAPS = 4
 """Overlapping ipsilateral swings allowed in the 7 s after the first 3 s, all four pairs.
 
-The issue asks for none, and the reference simulator makes none at this speed; the graph
+The aim is none, and the reference simulator makes none at this speed; the graph
 makes none in most runs. This 2-core VM stalls all processes for 20-150 ms about once a
 second (measured with a bare 5 ms sleep loop), and such a stall can still let two
 neighbours swing together. Two measures keep that rare: each tick takes its neighbours'

@@ -175,7 +175,13 @@ def test_realtime_ticks_follow_the_ros_clock_with_use_sim_time(context):
             for _ in range(5):
                 ex.spin_once(timeout_sec=0.01)
         ticks = node.controller.state.tick - start
-        assert 30 <= ticks <= 60, ticks
+        # Simulated time advanced 50 periods of the 100 Hz timer (and jumped once from 0 to
+        # the first clock message): a timer on the ROS clock fires at most once per period
+        # crossed, so at most 51 ticks; a timer on wall time would tick at 100 Hz of the
+        # loop's wall time (up to 2.5 s) instead. At least 30: clock messages that arrive
+        # together (a loaded machine) let several periods pass in one wake-up, which the
+        # timer fires for only once.
+        assert 30 <= ticks <= 51, ticks
     finally:
         ex.shutdown()
         node.destroy_node()

@@ -51,7 +51,13 @@ def test_tripod_at_equal_speeds():
     tr = simulate(p, steps=int(20.0 / p.dt_s), batch=12, seed=5)
     k0 = int(5.0 / p.dt_s)
     three = legs_in_swing(tr)[:, k0:] == 3
-    assert np.mean(three) > 0.7  # three legs swing at once most of the time
+    # At vr = vp stance and swing both last A / vp, so three legs swing on average in any
+    # gait; whether the three swing at the same time is what makes a tripod. With every
+    # coupling off the legs have exactly three in swing 22 % of the time (these seeds;
+    # 20/64 = 31 % for independent phases), a perfect tripod always but for the hand-over
+    # ticks. "Most of the time" (MODEL.md) is more than half; 0.7 lies between (measured
+    # 0.91).
+    assert np.mean(three) > 0.7
     medians = []
     grouped = []
     for n in range(12):
@@ -64,8 +70,12 @@ def test_tripod_at_equal_speeds():
         g1 = sw[:, [0, 4, 2]].sum(axis=1) == 3
         g2 = sw[:, [3, 1, 5]].sum(axis=1) == 3
         grouped.append(np.mean(g1 | g2))
+    # one of the two tripods in swing more than 70 % of the time (the bound above), in at
+    # least 80 % of the runs: at most 2 of 12 runs still in a transient (measured 1)
     assert np.mean(np.array(grouped) > 0.7) >= 0.8, grouped
-    # ipsilateral neighbours near antiphase in (almost) every run and pair
+    # ipsilateral neighbours near antiphase, i.e. within a tenth of a period of 0.5, in
+    # (almost) every run and pair: at most 7 of the 48 medians outside (measured 2, both
+    # of the run above)
     antiphase = (np.array(medians) >= 0.4) & (np.array(medians) <= 0.6)
     assert np.mean(antiphase) >= 0.85, sorted(medians)
 
@@ -102,8 +112,10 @@ def fig5_recovery(strengths, contra_inhibition_mm=0.0, n=60, seed=21):
     """Last in-phase (overlapping contralateral) swing time per segment, and their counts.
 
     Starts are bilaterally symmetric (right legs 0.2 mm behind the left, MODEL.md), with the
-    left legs' positions drawn at random; vr/vp = 0.3 (see the issue note: at 0.5 this
-    formulation recovers faster from rear-strongest coupling, against the paper).
+    left legs' positions drawn at random; vr/vp = 0.3, a slow walk as in the paper's
+    figure (at 0.5 this formulation recovers faster from rear-strongest coupling than from
+    front-strongest, against the paper). The step period is then A/vr + A/vp = 0.87 s, so
+    the 20 s hold about 23 steps.
     """
     rng = np.random.default_rng(seed)
     left = rng.uniform(-10.0, 10.0, (n, 3))
@@ -122,11 +134,20 @@ def fig5_recovery(strengths, contra_inhibition_mm=0.0, n=60, seed=21):
     return last, count
 
 
-def test_fig5_symmetric_starts_recover_front_first_and_faster_than_rear_strongest():
-    last_a, count_a = fig5_recovery((1.0, 0.5, 0.25))
+@pytest.fixture(scope='module')
+def front_strongest():
+    """Fig. 5a, strengths (1.0, 0.5, 0.25): computed once for the two tests using it."""
+    return fig5_recovery((1.0, 0.5, 0.25))
+
+
+def test_fig5_symmetric_starts_recover_front_first_and_faster_than_rear_strongest(
+        front_strongest):
+    last_a, count_a = front_strongest
     last_b, _ = fig5_recovery((0.25, 0.5, 1.0))
-    # most runs recover: no in-phase step in the last 5 of 20 s (the weaker middle and rear
-    # coupling can sustain in-phase stepping, as section 5.2 says of weak forms)
+    # most runs recover: no in-phase step after 15 s, i.e. alternation through the last
+    # 5 s (about 6 steps); "most" as at least 70 % of the runs, since the weaker middle and
+    # rear coupling can sustain in-phase stepping, as section 5.2 says of weak forms
+    # (measured 78 %)
     assert np.mean(last_a.max(axis=1) < 15.0) >= 0.7
     # front pair first: on average the front pair stops stepping in phase earliest
     mean_a = last_a.mean(axis=0)
@@ -137,10 +158,14 @@ def test_fig5_symmetric_starts_recover_front_first_and_faster_than_rear_stronges
         last_a[:, 0] <= last_a[:, 1:].min(axis=1))
 
 
-def test_fig5c_contralateral_inhibition_makes_almost_no_in_phase_steps():
-    _, count_a = fig5_recovery((1.0, 0.5, 0.25))
+def test_fig5c_contralateral_inhibition_makes_almost_no_in_phase_steps(front_strongest):
+    _, count_a = front_strongest
     _, count_c = fig5_recovery((1.0, 0.25, 0.5), contra_inhibition_mm=8.0)
+    # "almost no in-phase steps": fewer than 1.5 in-phase episodes per segment pair in the
+    # 20 s of about 23 steps, i.e. under 7 % of the steps (measured 1.06) ...
     assert count_c.mean() < 1.5
+    # ... and at most a quarter of those of Fig. 5a without the inhibition, so the
+    # reduction is the inhibition's (measured 0.14)
     assert count_c.mean() < 0.25 * count_a.mean()
 
 

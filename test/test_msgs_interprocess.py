@@ -25,7 +25,7 @@ import pytest
 
 PEER = pathlib.Path(__file__).resolve().parent / 'msgs_peer.py'
 
-# The field lists of issue #2 (other issues and external tools read these names).
+# The fields the message definitions promise (external tools read these names).
 LEG_STATE_FIELDS = {
     'header': 'std_msgs/Header', 'leg': 'string', 'tick': 'uint64', 'phase': 'uint8',
     'position': 'double', 'velocity': 'double', 'retraction_velocity': 'double',

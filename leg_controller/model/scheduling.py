@@ -37,11 +37,8 @@ def realtime_tick_s(now_s: float, last_tick_s: Optional[float], nominal_s: float
     most ``max(max_tick_s, nominal_s)``; a clock that went backwards gives 0; the first
     tick (``last_tick_s`` None) is nominal. The limit bounds how far a leg moves between
     two looks at its neighbours: after a stall it resumes where it stopped instead of
-    jumping ahead unheard. Measured on a 2-core VM whose processes all stall for 20-150 ms
-    about once a second, at 200 Hz: with ticks of up to 20 ms, 2 of 4 runs of 10 s had
-    overlapping ipsilateral swings; with up to 5 ms (the leg node's default), none of 16
-    (and 3 of 24 runs of test/test_graph_realtime.py). The walk then runs slower than the
-    clock while a process cannot keep its rate.
+    jumping ahead unheard, at the price of walking slower than the clock while a process
+    cannot keep its rate (measurements behind the default: bench/README.md).
     """
     if last_tick_s is None:
         return nominal_s

@@ -389,12 +389,10 @@ def leg_from_arguments(argv: Sequence[str]) -> Optional[str]:
 
 
 EXECUTORS = ('auto', 'events', 'single')
-"""``events``: rclpy's (experimental) C++ EventsExecutor, about twice the message rate of the
-SingleThreadedExecutor in lockstep (bench/bench_graph.py); ``single``: the classic one;
-``auto`` (default): ``events`` in lockstep, ``single`` in realtime. Measured: under the
-EventsExecutor a restarted neighbour's new publisher was heard only seconds later (21 of
-731 ticks in the first 4 s), under the SingleThreadedExecutor at once, so realtime graphs,
-where legs come and go, use the latter."""
+"""``events``: rclpy's (experimental) C++ EventsExecutor, the faster in lockstep;
+``single``: the classic SingleThreadedExecutor, which hears a restarted neighbour at once;
+``auto`` (default): ``events`` in lockstep, ``single`` in realtime, where legs come and go
+(measurements: bench/README.md)."""
 
 
 def resolve_executor(kind: str, mode: str) -> str:

@@ -19,7 +19,7 @@ With ordinary subscriptions rclpy's SingleThreadedExecutor wakes the process for
 neighbour message (2-3 per tick) and, when a timer and messages are ready together, runs the
 timer first, so the tick used states one wake-up old. Subscriptions in a
 :class:`PolledCallbackGroup` are never put in an executor's wait set; the tick takes what has
-arrived with :func:`take_pending` first (measured in bench/bench_graph.py and the issue note).
+arrived with :func:`take_pending` first (measurements: bench/README.md).
 """
 
 from typing import Any, List, Tuple
