@@ -55,6 +55,8 @@ DRAIN_TIMEOUT_S = 30.0
 """Limit for the recorder to report every message before it is stopped anyway."""
 STOP_TIMEOUT_S = 15.0
 """How long a child may take to exit after each of SIGINT, SIGTERM (then SIGKILL)."""
+CHECK_PERIOD_S = 0.1
+"""How often :meth:`Graph.spin_until` looks whether a child died (s)."""
 
 EXECUTABLES: Dict[str, str] = {
     'leg_node': 'leg_controller.nodes.leg_node',
@@ -364,10 +366,16 @@ class Graph:
                    check: bool = True) -> bool:
         """Spin until ``condition()`` or the timeout; return it.
 
-        With ``check``, a child that dies meanwhile raises :class:`RunError`.
+        With ``check``, a child that dies meanwhile raises :class:`RunError` (looked at
+        every :data:`CHECK_PERIOD_S`, not at every message: this process may be receiving
+        a thousand messages per second).
         """
+        last_check = [0.0]
+
         def done() -> bool:
-            if check:
+            now = time.monotonic()
+            if check and now - last_check[0] >= CHECK_PERIOD_S:
+                last_check[0] = now
                 self.check_alive()
             if self._on_wait is not None and what:
                 self._on_wait(what)
