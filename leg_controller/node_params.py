@@ -30,6 +30,7 @@ from leg_controller.model.command import MAX_RATIO, MIN_RATIO
 from leg_controller.model.params import (
     check_value, DEFAULT_INITIAL_POSITIONS_MM, ParameterError, ParamValue, Spec, SPECS)
 from leg_controller.model.topology import LEGS
+from leg_controller.topics import CMD_VEL, DIAGNOSTICS, LEG_INFLUENCES, LEG_STATES
 
 MODES = ('lockstep', 'realtime')
 """Values of the leg node's ``mode`` parameter."""
@@ -69,7 +70,27 @@ LEG_NODE_OWN_SPECS: Dict[str, Spec] = {
 LEG_NODE_SPECS: Dict[str, Spec] = {**LEG_NODE_OWN_SPECS, **SPECS}
 """Every parameter of a leg node: its own, then every model parameter (:data:`SPECS`)."""
 
-NODE_TABLES: Dict[str, Mapping[str, Spec]] = {'leg_node': LEG_NODE_SPECS}
+RECORDER_SPECS: Dict[str, Spec] = {
+    'output': Spec('str', '', "bag directory to create (must not exist or be empty); '' = "
+                   'bags/<YYYYmmdd-HHMMSS> from the system clock', read_only=True),
+    'topics': Spec('strs', (LEG_STATES, LEG_INFLUENCES, CMD_VEL, DIAGNOSTICS, 'hexapod/**'),
+                   "topic glob patterns to record ('*' within a name segment, '**' across "
+                   'segments); relative ones are resolved in the namespace of the recorder, '
+                   'as topic names are', read_only=True),
+    'chunk_duration_s': Spec('float', 1.0, 'close an MCAP chunk when it spans this much log '
+                             'time (s)', 0.001, 3600.0, read_only=True),
+    'flush_period_s': Spec('float', 0.5, 'how often to hand an overdue chunk and '
+                           'metadata.yaml to the file (s)', 0.01, 3600.0, read_only=True),
+    'poll_period_s': Spec('float', 0.01, 'how often to take the messages that arrived (s); a '
+                          'topic may carry at most the queue depth of the recorder QoS per '
+                          'period', 0.0005, 60.0, read_only=True),
+    'custom_data': Spec('strs', (), 'key=value strings written to custom_data of '
+                        'metadata.yaml', read_only=True),
+}
+"""Every parameter of the recorder node (all fixed at start)."""
+
+NODE_TABLES: Dict[str, Mapping[str, Spec]] = {'leg_node': LEG_NODE_SPECS,
+                                              'recorder': RECORDER_SPECS}
 """The parameter table of each kind of node, by executable name."""
 
 ROS_KEYS: FrozenSet[str] = frozenset({'use_sim_time'})
@@ -111,6 +132,8 @@ def _default_text(spec: Spec) -> str:
         return 'per leg'
     if spec.kind == 'floats':
         return '[' + ', '.join(f'{v:g}' for v in spec.default) + ']'
+    if spec.kind == 'strs':
+        return ', '.join(f'`{v}`' for v in spec.default) if spec.default else '(none)'
     if spec.kind == 'bool':
         return 'true' if spec.default else 'false'
     if spec.kind == 'str':

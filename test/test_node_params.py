@@ -24,6 +24,7 @@ from pathlib import Path
 import re
 
 import pytest
+from rcl_interfaces.msg import ParameterType
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
@@ -31,22 +32,24 @@ import yaml
 
 from leg_controller.model import Params, SPECS
 from leg_controller.node_params import (
-    LEG_NODE_OWN_SPECS, LEG_NODE_SPECS, markdown_table, NODE_KEYS,
-    read_only_names)
+    LEG_NODE_OWN_SPECS, LEG_NODE_SPECS, markdown_table, NODE_KEYS, read_only_names,
+    RECORDER_SPECS)
 
 README = Path(__file__).resolve().parent.parent / 'README.md'
 
 
 def readme_parameters() -> list:
-    """Return the parameter names of the README's leg-node table."""
+    """Return the parameter names of the README's tables (leg node, then recorder)."""
     return re.findall(r'^\| `([a-z_0-9]+)` \|', README.read_text(encoding='utf-8'), re.M)
 
 
 def non_default(name: str):
     """Return a valid value of node parameter ``name`` that differs from its default."""
-    spec = LEG_NODE_OWN_SPECS[name]
+    spec = {**RECORDER_SPECS, **LEG_NODE_OWN_SPECS}[name]
+    if spec.kind == 'strs':
+        return ['a=1'] if name == 'custom_data' else ['legs/*/state']
     if spec.kind == 'str':
-        return spec.default if name == 'mode' else 'L2'
+        return {'mode': 'lockstep', 'leg': 'L2'}.get(name, 'bags/x')
     if spec.kind == 'int':
         return int(spec.high)
     if spec.default is None:  # per-leg default
@@ -54,47 +57,60 @@ def non_default(name: str):
     return (spec.low + spec.high) / 2.0
 
 
-def write_params_file(path: Path) -> dict:
+def write_params_file(path: Path, bag: Path) -> dict:
     """Write every README parameter (node ones changed, model ones as in MODEL.md)."""
     values = {name: non_default(name) for name in readme_parameters()}
+    values['output'] = str(bag)
     values.update({name: list(s.default) if s.kind == 'floats' else s.default
                    for name, s in SPECS.items()})
     path.write_text(yaml.safe_dump({'/**': {'ros__parameters': values}}), encoding='utf-8')
     return values
 
 
-def test_the_readme_table_is_the_node_table():
+def assert_declared_with(node, specs, values: dict) -> None:
+    for name in specs:
+        assert node.has_parameter(name), name
+        got, want = node.get_parameter(name).value, values[name]
+        assert (list(got) if isinstance(want, list) else got) == want, name
+
+
+def test_the_readme_tables_are_the_node_tables():
     text = README.read_text(encoding='utf-8')
-    table = markdown_table(LEG_NODE_OWN_SPECS)
-    assert table in text, 'README.md: replace the leg node parameter table with:\n' + table
-    assert set(readme_parameters()) == set(LEG_NODE_OWN_SPECS)
+    for specs in (LEG_NODE_OWN_SPECS, RECORDER_SPECS):
+        table = markdown_table(specs)
+        assert table in text, 'README.md: replace the parameter table with:\n' + table
+    assert set(readme_parameters()) == set(LEG_NODE_OWN_SPECS) | set(RECORDER_SPECS)
 
 
 def test_node_keys_and_read_only_come_from_the_table():
-    assert set(LEG_NODE_OWN_SPECS) | {'use_sim_time'} == NODE_KEYS
+    assert set(LEG_NODE_OWN_SPECS) | set(RECORDER_SPECS) | {'use_sim_time'} == NODE_KEYS
     assert 'max_tick_s' in NODE_KEYS  # once missing here, while the node accepted it
     fixed = read_only_names(LEG_NODE_SPECS)
     assert {'leg', 'mode', 'rate_hz', 'max_tick_s', 'dt_s', 'update_order'} <= fixed
     assert 'm1_shift_mm' not in fixed and 'min_speed_ratio' not in fixed
 
 
-def test_every_readme_parameter_loads_through_from_yaml_and_a_node(tmp_path, context):
+def test_every_readme_parameter_loads_through_from_yaml_and_the_nodes(tmp_path, context):
     f = tmp_path / 'all.yaml'
-    values = write_params_file(f)
+    values = write_params_file(f, tmp_path / 'bag')
     assert Params.from_yaml(f) == Params()
     assert Params.from_yaml(f, node='leg_L2') == Params()
     from leg_controller.nodes.leg_node import LegControllerNode
-    node = LegControllerNode('L2', cli_args=['--ros-args', '--params-file', str(f)],
-                             context=context)
+    from leg_controller.nodes.recorder import Recorder
+    args = ['--ros-args', '--params-file', str(f)]
+    node = LegControllerNode('L2', cli_args=args, context=context)
     try:
-        for name, value in values.items():
-            assert node.has_parameter(name), name
-            got = node.get_parameter(name).value
-            assert (list(got) if isinstance(value, list) else got) == value, name
+        assert_declared_with(node, LEG_NODE_SPECS, values)
         assert node.controller.state.position_mm == 0.5  # initial_position arrived
         assert node.controller.state.swing  # initial_phase 1
     finally:
         node.destroy_node()
+    recorder = Recorder(cli_args=args, context=context)
+    try:
+        assert_declared_with(recorder, RECORDER_SPECS, values)
+        assert recorder.bag_path == str(tmp_path / 'bag')
+    finally:
+        recorder.destroy_node()
 
 
 def test_from_yaml_still_rejects_an_unknown_key(tmp_path):
@@ -152,3 +168,18 @@ def test_a_read_only_change_is_refused(context, name, value):
         assert node.controller.params == Params()
     finally:
         node.destroy_node()
+
+
+def test_the_recorder_parameters_are_fixed_at_start(tmp_path, context):
+    from leg_controller.nodes.recorder import Recorder
+    recorder = Recorder(parameter_overrides=[Parameter('output', value=str(tmp_path / 'b'))],
+                        context=context)
+    try:
+        assert recorder.describe_parameter('custom_data').type == \
+            ParameterType.PARAMETER_STRING_ARRAY  # declared by its type: not given, none
+        for name in RECORDER_SPECS:
+            assert recorder.describe_parameter(name).read_only, name
+        res = recorder.set_parameters([Parameter('topics', value=['other/**'])])[0]
+        assert not res.successful and 'read-only' in res.reason
+    finally:
+        recorder.destroy_node()

@@ -42,9 +42,9 @@ class Spec:
     """What one parameter may be.
 
     Attributes:
-        kind: ``'float'``, ``'int'``, ``'bool'``, ``'str'`` or ``'floats'`` (a fixed-length
-            list).
-        default: the default value (a tuple for ``'floats'``).
+        kind: ``'float'``, ``'int'``, ``'bool'``, ``'str'``, ``'floats'`` (a fixed-length
+            list) or ``'strs'`` (a list of text of any length).
+        default: the default value (a tuple for ``'floats'`` and ``'strs'``).
         description: one line with the unit, shown in ROS parameter descriptors.
         low: smallest allowed value (floats, ints), or ``None``.
         high: largest allowed value (floats, ints), or ``None``.
@@ -71,6 +71,8 @@ class Spec:
         """Describe the allowed values in words, for error messages."""
         if self.kind == 'bool':
             return 'true or false'
+        if self.kind == 'strs':
+            return 'a list of text'
         if self.kind == 'str':
             if not self.choices:
                 return 'any text'
@@ -152,7 +154,7 @@ SPECS: Dict[str, Spec] = {
 ``dt_s`` and ``update_order`` are read-only: a running graph cannot change its time step or
 its update order consistently in all legs at once."""
 
-ParamValue = Union[float, int, bool, str, Tuple[float, ...]]
+ParamValue = Union[float, int, bool, str, Tuple[float, ...], Tuple[str, ...]]
 
 
 def _check(name: str, value: Any) -> ParamValue:
@@ -197,6 +199,11 @@ def check_value(name: str, spec: Spec, value: Any) -> ParamValue:
         if not isinstance(value, str) or (spec.choices and value not in spec.choices):
             raise bad('not an allowed choice')
         return value
+    if spec.kind == 'strs':
+        if isinstance(value, (str, bytes)) or not hasattr(value, '__len__') or not all(
+                isinstance(v, str) for v in value):
+            raise bad('expected a list of text')
+        return tuple(value)
     if spec.kind == 'floats':
         if isinstance(value, (str, bytes)) or not hasattr(value, '__len__'):
             raise bad(f'expected a list of {spec.length} numbers')

@@ -27,12 +27,14 @@ from rcl_interfaces.msg import (
     FloatingPointRange, IntegerRange, ParameterDescriptor, ParameterType)
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.node import Node
+from rclpy.parameter import Parameter
 
 from leg_controller.model.params import check_value, ParameterError, Spec
 
 _TYPES = {'float': ParameterType.PARAMETER_DOUBLE, 'int': ParameterType.PARAMETER_INTEGER,
           'bool': ParameterType.PARAMETER_BOOL, 'str': ParameterType.PARAMETER_STRING,
-          'floats': ParameterType.PARAMETER_DOUBLE_ARRAY}
+          'floats': ParameterType.PARAMETER_DOUBLE_ARRAY,
+          'strs': ParameterType.PARAMETER_STRING_ARRAY}
 
 
 def descriptor(spec: Spec) -> ParameterDescriptor:
@@ -55,8 +57,14 @@ def descriptor(spec: Spec) -> ParameterDescriptor:
 
 
 def ros_value(spec: Spec, value: Any) -> Any:
-    """Return ``value`` as rclpy declares it (a list for ``'floats'``)."""
-    return list(value) if spec.kind == 'floats' and value is not None else value
+    """Return the default ``value`` as rclpy declares it.
+
+    A list for the list kinds; the parameter type itself where the value would not tell it
+    (no default, or an empty list, which rclpy would take for a byte array).
+    """
+    if value is None or (spec.kind in ('floats', 'strs') and len(value) == 0):
+        return Parameter.Type(_TYPES[spec.kind])
+    return list(value) if spec.kind in ('floats', 'strs') else value
 
 
 def declare_table(node: Node, specs: Mapping[str, Spec],
@@ -65,7 +73,7 @@ def declare_table(node: Node, specs: Mapping[str, Spec],
 
     ``defaults`` replaces some table defaults (e.g. per-leg ones). Values come from the
     node's overrides (``--ros-args -p``, ``--params-file``, ``parameter_overrides``) where
-    given. A tuple is returned for ``'floats'``.
+    given. A tuple is returned for the list kinds (``()`` for a list not given).
 
     Raises:
         ParameterError: a value of the wrong type or outside its range, naming the
@@ -86,5 +94,10 @@ def declare_table(node: Node, specs: Mapping[str, Spec],
                 f'parameter {name!r} has the wrong type ({exc}); allowed: {spec.allowed()}'
                 + (' (write e.g. 10.0, not 10)' if spec.kind in ('float', 'floats') else '')
             ) from None
+        if value is None:  # declared by type only and not given
+            if spec.kind != 'strs':
+                raise ParameterError(f'parameter {name!r} must be given; allowed: '
+                                     f'{spec.allowed()}')
+            value = ()
         out[name] = check_value(name, spec, value)
     return out

@@ -53,24 +53,23 @@ import sys
 from typing import Any, Dict, List, Optional, Pattern, Sequence, Set
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, ParameterType
 import rclpy
 from rclpy.clock import Clock, ClockType
 from rclpy.exceptions import InvalidParameterValueException
-from rclpy.exceptions import ParameterUninitializedException
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
-from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
 
 from leg_controller.bag.qos_yaml import profile_to_dict
 from leg_controller.bag.writer import BagWriter
+from leg_controller.node_params import RECORDER_SPECS
+from leg_controller.nodes.parameters import declare_table
 from leg_controller.nodes.polling import PolledCallbackGroup, take_pending
 from leg_controller.qos import DIAGNOSTICS_QOS, RECORDER_QOS
-from leg_controller.topics import CMD_VEL, DIAGNOSTICS, LEG_INFLUENCES, LEG_STATES, resolve
+from leg_controller.topics import DIAGNOSTICS, resolve
 
-DEFAULT_TOPICS = [LEG_STATES, LEG_INFLUENCES, CMD_VEL, DIAGNOSTICS, 'hexapod/**']
+DEFAULT_TOPICS = list(RECORDER_SPECS['topics'].default)
 """Topics recorded by default (glob patterns; relative ones in the recorder's namespace)."""
 
 STATUS_NAME = 'recorder'
@@ -82,7 +81,7 @@ STATUS_PERIOD_S = 0.5
 DISCOVERY_PERIOD_S = 0.2
 """Period of the topic discovery timer (s)."""
 
-POLL_PERIOD_S = 0.01
+POLL_PERIOD_S = RECORDER_SPECS['poll_period_s'].default
 """Default period of taking the messages that arrived (s); at most ``RECORDER_QOS.depth``
 messages can wait per topic, so a topic may carry up to ``depth / period`` messages/s."""
 
@@ -142,37 +141,13 @@ class Recorder(Node):
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__('recorder', **kwargs)
-        self.declare_parameter('output', '', ParameterDescriptor(
-            description='bag directory to create (must not exist or be empty); '
-                        "'' = bags/<YYYYmmdd-HHMMSS> from the system clock"))
-        self.declare_parameter('topics', list(DEFAULT_TOPICS), ParameterDescriptor(
-            type=ParameterType.PARAMETER_STRING_ARRAY,
-            description="topic glob patterns to record ('*' within a name segment, '**' "
-                        'across segments); relative ones are resolved in the namespace of '
-                        'the recorder, as topic names are'))
-        self.declare_parameter('chunk_duration_s', 1.0, ParameterDescriptor(
-            description='close an MCAP chunk when it spans this much log time (s)',
-            floating_point_range=[FloatingPointRange(from_value=0.001, to_value=3600.0)]))
-        self.declare_parameter('flush_period_s', 0.5, ParameterDescriptor(
-            description='how often to hand an overdue chunk and metadata.yaml to the file (s)',
-            floating_point_range=[FloatingPointRange(from_value=0.01, to_value=3600.0)]))
-        self.declare_parameter('poll_period_s', POLL_PERIOD_S, ParameterDescriptor(
-            description='how often to take the messages that arrived (s); a topic may carry '
-                        f'at most {RECORDER_QOS.depth} messages per period',
-            floating_point_range=[FloatingPointRange(from_value=0.0005, to_value=60.0)]))
-        self.declare_parameter('custom_data', Parameter.Type.STRING_ARRAY, ParameterDescriptor(
-            type=ParameterType.PARAMETER_STRING_ARRAY,
-            description='key=value strings written to custom_data of metadata.yaml'))
-        output = str(self.get_parameter('output').value)
-        patterns = [str(p) for p in (self.get_parameter('topics').value or [])]
-        chunk_duration_s = float(self.get_parameter('chunk_duration_s').value)
-        flush_period_s = float(self.get_parameter('flush_period_s').value)
-        poll_period_s = float(self.get_parameter('poll_period_s').value)
-        try:
-            custom_value = self.get_parameter('custom_data').value
-        except ParameterUninitializedException:  # not given: no custom data
-            custom_value = []
-        custom = parse_custom_data([str(e) for e in (custom_value or [])])
+        values = declare_table(self, RECORDER_SPECS)
+        output = str(values['output'])
+        patterns = list(values['topics'])
+        chunk_duration_s = float(values['chunk_duration_s'])
+        flush_period_s = float(values['flush_period_s'])
+        poll_period_s = float(values['poll_period_s'])
+        custom = parse_custom_data(values['custom_data'])
         if not patterns:
             raise ValueError('topics must list at least one topic pattern')
         if not output:
