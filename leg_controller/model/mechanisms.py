@@ -63,7 +63,7 @@ def _tanh_table() -> npt.NDArray[np.float64]:
 
     Odd-symmetric by construction (``T[2560 - j] = -T[2560 + j]`` exactly). Each value is
     correctly rounded to float64, computed with :mod:`decimal` (software arithmetic, 40
-    significant digits), so the table is the same on every machine; ~30 ms at import.
+    significant digits), so the table is the same on every machine; built once, at import.
     """
     n = int(_TANH_SATURATION * _TANH_STEPS_PER_UNIT) + 1
     values = []
