@@ -161,16 +161,16 @@ class RunOptions:
     executor: str = 'auto'
     extra_leg_args: Sequence[str] = ()
     namespace: str = ''
-    monitor: bool = True
 
 
 def leg_parameters(leg: str, opts: RunOptions) -> Dict[str, Any]:
     """Return the node parameters of ``leg`` that ``opts`` sets (the params file aside).
 
-    The legs wait in lockstep for the monitor and the recorder to subscribe before tick 0.
+    The legs wait in lockstep for the monitor (always there) and the recorder (if any) to
+    subscribe before tick 0.
     """
     i = LEGS.index(leg)
-    extra = int(opts.monitor) + int(opts.record)
+    extra = 1 + int(opts.record)
     out: Dict[str, Any] = {
         'leg': leg, 'mode': opts.mode, 'rate_hz': float(opts.rate_hz),
         'initial_position': float(opts.initial_positions_mm[i]),
@@ -196,9 +196,12 @@ class Graph:
 
     Args:
         namespace: namespace of every node started (``''``: the root).
-        domain_id: ROS domain of the graph (``None``: that of ``env``).
+        domain_id: ROS domain of the graph, children and in-process nodes alike (``None``:
+            ``ROS_DOMAIN_ID`` of ``env``, else the default).
         env: environment of the children (default: a copy of ``os.environ``); never
-            written back.
+            written back. The in-process nodes' discovery settings (such as
+            ``ROS_AUTOMATIC_DISCOVERY_RANGE``) are those of this process: rclpy reads them
+            from its environment.
         executor: kind of the in-process executor (``events`` or ``single``).
         log_dir: write each child's output to ``<log_dir>/<name>.log`` (default: inherit).
         on_wait: called with a description on each round of :meth:`spin_until` (progress).
@@ -213,6 +216,8 @@ class Graph:
         self.env = dict(os.environ if env is None else env)
         if domain_id is not None:
             self.env['ROS_DOMAIN_ID'] = str(int(domain_id))
+        elif self.env.get('ROS_DOMAIN_ID', '').isdigit():
+            domain_id = int(self.env['ROS_DOMAIN_ID'])
         self._domain_id = domain_id
         self._executor_kind = executor
         self._log_dir = log_dir
