@@ -18,7 +18,8 @@
 is read with the independent ``rosbags`` library (not the project's reader) and every
 LegState of every tick 0..2000 must equal ``simulate(...)`` bit for bit. Two graphs in
 different namespaces on one domain, run at the same time from different starts, must each
-equal their own simulation (a leg hearing the other graph would break that at once).
+equal their own simulation (a leg hearing the other graph would break that at once), read
+with ``rosbags`` and with the project's reader, which finds the namespace by itself.
 """
 
 from pathlib import Path
@@ -29,6 +30,7 @@ import numpy as np
 import pytest
 from rosbags.highlevel import AnyReader
 
+from leg_controller.bag.reader import read_bag, trajectory_from_bag
 from leg_controller.model import LEGS, Params, random_initial_positions, simulate
 from leg_controller.topics import influence_topic, resolve, state_topic
 
@@ -126,6 +128,11 @@ def test_two_namespaced_graphs_on_one_domain_do_not_hear_each_other(tmp_path):
                 proc.wait()
     for ns, x0 in starts.items():
         assert_bag_equals_simulation(tmp_path / ns, x0, NAMESPACED_TICKS, '/' + ns)
+        # the project's reader finds the graph's namespace by itself, and reads the same
+        bag = read_bag(tmp_path / ns)
+        assert bag.leg_namespace() == '/' + ns
+        ref = simulate(Params(), steps=NAMESPACED_TICKS, initial_positions=x0)
+        assert np.array_equal(trajectory_from_bag(bag).position, ref.position)
 
 
 @pytest.mark.parametrize('args, words', [
