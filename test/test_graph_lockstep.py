@@ -139,6 +139,7 @@ def test_two_namespaced_graphs_on_one_domain_do_not_hear_each_other(tmp_path):
     (['--ticks', '0'], ['--ticks', 'positive whole number']),
     (['--initial', '1,2,3'], ['--initial', 'expected 6 values']),
     (['--params', 'no/such.yaml', '--ticks', '5'], ['cannot read params file']),
+    (['--namespace', '9lives', '--ticks', '5'], ['--namespace', 'must start with a letter']),
 ])
 def test_run_rejects_bad_options(tmp_path, args, words):
     proc = subprocess.run([sys.executable, '-m', 'leg_controller.cli', 'run', *args,
