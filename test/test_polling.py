@@ -18,7 +18,6 @@ A polled subscription is never run by an executor; a realtime leg takes its neig
 states from it at its own tick.
 """
 
-import time
 
 import pytest
 import rclpy
@@ -29,22 +28,11 @@ from rosgraph_msgs.msg import Clock
 from std_msgs.msg import UInt64
 
 from coordinator_msgs.msg import Influence, LegState
+from leg_controller.bringup import spin_for, spin_until
 from leg_controller.nodes.leg_node import LegControllerNode
 from leg_controller.nodes.polling import PolledCallbackGroup, take_pending
 from leg_controller.qos import INFLUENCE_QOS, LEG_STATE_QOS
-
-
-def spin_until(ex, condition, timeout_s=10.0):
-    end = time.monotonic() + timeout_s
-    while time.monotonic() < end and not condition():
-        ex.spin_once(timeout_sec=0.01)
-    return condition()
-
-
-def spin_for(ex, seconds):
-    end = time.monotonic() + seconds
-    while time.monotonic() < end:
-        ex.spin_once(timeout_sec=0.01)
+from leg_controller.topics import CLOCK, influence_topic, state_topic
 
 
 def test_polled_subscription_is_never_run_by_the_executor_and_take_returns_all(context):
@@ -90,10 +78,10 @@ def test_realtime_leg_reads_neighbour_states_at_its_tick(context):
     ex.add_node(peer)
     influences = []
     try:
-        clock = peer.create_publisher(Clock, '/clock', QoSProfile(
+        clock = peer.create_publisher(Clock, CLOCK, QoSProfile(
             depth=10, reliability=ReliabilityPolicy.RELIABLE))
-        l2 = peer.create_publisher(LegState, '/legs/L2/state', LEG_STATE_QOS)
-        peer.create_subscription(Influence, '/legs/L1/influence', influences.append,
+        l2 = peer.create_publisher(LegState, state_topic('L2'), LEG_STATE_QOS)
+        peer.create_subscription(Influence, influence_topic('L1'), influences.append,
                                  INFLUENCE_QOS)
         assert spin_until(ex, lambda: clock.get_subscription_count() > 0
                           and l2.get_subscription_count() > 0)
