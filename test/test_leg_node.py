@@ -139,7 +139,7 @@ def test_cmd_vel_sets_speed_with_limits_and_bad_messages_do_not_crash(context):
         bad.leg = 'L2'
         bad.phase = 7  # not STANCE or SWING
         fake.publish(bad)
-        assert spin_until(ex, lambda: node._bad_messages >= 2)
+        assert spin_until(ex, lambda: node.bad_messages >= 2)
         assert node.controller.state.retraction_velocity_mm_s == 100.0
         tick = node.controller.state.tick
         assert spin_until(ex, lambda: node.controller.state.tick > tick + 5)  # still ticking

@@ -32,6 +32,16 @@ from leg_controller.model.coordination import coordinate, Influences, receiver_c
 from leg_controller.model.params import ParameterError, Params
 from leg_controller.model.topology import leg_index, neighbours, ROLES, segment
 
+POSITION_LIMIT_MM = 1000.0
+"""Largest magnitude of a leg position (mm) that a received state may carry.
+
+A leg starts within it (the leg node's ``initial_position`` range) and the oscillator keeps
+it there: a stance leg lifts off at ``pep_limit_mm`` at the latest, a swing leg touches
+down past its AEP target, which is at most ``target_fixed_mm`` (MODEL.md). A state beyond
+it is not a leg's: it would move a receiver's AEP target (targeting follows the sender's
+position) arbitrarily far.
+"""
+
 
 @dataclass(frozen=True)
 class LegSnapshot:
@@ -79,6 +89,9 @@ class LegSnapshot:
                              f'{self.protraction_velocity_mm_s!r}')
         if self.retracted_mm < 0.0:
             raise ValueError(f'state of {self.leg}: retracted_mm = {self.retracted_mm!r} < 0')
+        if abs(self.position_mm) > POSITION_LIMIT_MM:
+            raise ValueError(f'state of {self.leg}: position_mm = {self.position_mm!r} is '
+                             f'beyond +-{POSITION_LIMIT_MM} mm')
 
 
 @dataclass(frozen=True)

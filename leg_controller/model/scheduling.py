@@ -55,31 +55,62 @@ class LockstepInbox:
         roles: ``{role: neighbour leg}`` of the roles the receiver has a neighbour in.
         max_buffered: most ticks held per role; more means a neighbour ran impossibly far
             ahead (lockstep keeps neighbours within a few ticks), so :meth:`offer` refuses.
+        max_ahead: a state more than this many ticks beyond the one needed next is refused
+            (counted in ``ahead``); None: no limit. In lockstep a neighbour is at most one
+            tick ahead (it needs the receiver's tick k to compute its own k + 1), so a leg
+            node uses 1.
 
     """
 
-    def __init__(self, roles: Mapping[str, str], max_buffered: int = 10_000) -> None:
+    def __init__(self, roles: Mapping[str, str], max_buffered: int = 10_000,
+                 max_ahead: Optional[int] = None) -> None:
+        if max_ahead is not None and max_ahead < 0:
+            raise ValueError(f'max_ahead = {max_ahead} must be >= 0 (or None)')
         self._roles = dict(roles)
         self._by_role: Dict[str, Dict[int, LegSnapshot]] = {r: {} for r in self._roles}
         self._max = max_buffered
+        self._max_ahead = max_ahead
         self.duplicates = 0
         self.stale = 0
+        self.ahead = 0
 
-    def offer(self, role: str, snapshot: LegSnapshot, next_needed_tick: int) -> bool:
-        """Store a neighbour's state; return False (and count it) when it is not needed.
+    def refusal(self, role: str, snapshot: LegSnapshot, next_needed_tick: int) -> Optional[str]:
+        """Return why :meth:`offer` would refuse the state, or None if it would keep it.
 
-        ``next_needed_tick`` is the tick the receiver needs next; older states are stale.
+        Reasons: ``'stale'`` (older than ``next_needed_tick``), ``'duplicate'`` (that
+        tick is held already), ``'ahead'`` (beyond ``max_ahead``).
+
+        Raises:
+            ValueError: unknown role, or the state is of another leg than the role's.
+
         """
         if role not in self._roles:
             raise ValueError(f'no neighbour in role {role!r}; roles: {sorted(self._roles)}')
         if snapshot.leg != self._roles[role]:
             raise ValueError(f'state of {snapshot.leg} offered as {role}, expected '
                              f'{self._roles[role]}')
-        box = self._by_role[role]
         if snapshot.tick < next_needed_tick:
+            return 'stale'
+        if self._max_ahead is not None and snapshot.tick > next_needed_tick + self._max_ahead:
+            return 'ahead'
+        if snapshot.tick in self._by_role[role]:
+            return 'duplicate'
+        return None
+
+    def offer(self, role: str, snapshot: LegSnapshot, next_needed_tick: int) -> bool:
+        """Store a neighbour's state; return False (and count it) when it is not needed.
+
+        ``next_needed_tick`` is the tick the receiver needs next; older states are stale.
+        """
+        reason = self.refusal(role, snapshot, next_needed_tick)
+        if reason == 'stale':
             self.stale += 1
             return False
-        if snapshot.tick in box:
+        if reason == 'ahead':
+            self.ahead += 1
+            return False
+        box = self._by_role[role]
+        if reason == 'duplicate':
             self.duplicates += 1
             return False
         if len(box) >= self._max:

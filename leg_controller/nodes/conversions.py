@@ -59,7 +59,7 @@ def msg_to_snapshot(msg: LegState) -> LegSnapshot:
     if msg.phase not in (LegState.STANCE, LegState.SWING):
         raise ValueError(f'LegState.phase = {msg.phase} of {msg.leg} is not STANCE (0) or '
                          f'SWING (1)')
-    for name in ('pep_threshold', 'aep_threshold'):
+    for name in ('velocity', 'pep_threshold', 'aep_threshold'):  # the rest: validate()
         if not math.isfinite(getattr(msg, name)):
             raise ValueError(f'LegState.{name} of {msg.leg} is not finite')
     snap = LegSnapshot(

@@ -34,6 +34,7 @@ Walking speed: ``geometry_msgs/Twist`` on ``/cmd_vel`` (see
 """
 
 import argparse
+import re
 import signal
 import sys
 from typing import Any, Dict, List, Optional, Sequence
@@ -48,6 +49,7 @@ from rclpy.exceptions import (
     InvalidParameterTypeException, InvalidParameterValueException,
     ParameterUninitializedException)
 from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
+from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.signals import SignalHandlerOptions
@@ -66,6 +68,18 @@ from leg_controller.nodes.polling import PolledCallbackGroup, take_pending
 from leg_controller.qos import COMMAND_QOS, DIAGNOSTICS_QOS, INFLUENCE_QOS, LEG_STATE_QOS
 
 MODES = ('lockstep', 'realtime')
+REJECTIONS = ('state_invalid', 'state_wrong_leg', 'state_stale_tick', 'state_duplicate_tick',
+              'state_tick_jump', 'cmd_vel_invalid')
+"""Kinds of rejected messages, each counted on ``/diagnostics`` as ``rejected_<kind>``:
+a ``LegState`` that fails validation (a non-finite field, a phase other than STANCE or
+SWING, an unknown leg, a speed <= 0, a negative retracted distance, a position beyond
+:data:`~leg_controller.model.controller.POSITION_LIMIT_MM`), one of another leg than the
+topic's, in lockstep one of a tick already passed, one of a tick already held, one more than
+one tick ahead (a lockstep neighbour cannot be further ahead); a ``Twist`` whose
+``linear.x`` or ``angular.z`` is not finite. Realtime legs do not use the neighbours' tick
+numbers (a restarted neighbour counts from 0 again)."""
+_TICK_REFUSALS = {'stale': 'state_stale_tick', 'duplicate': 'state_duplicate_tick',
+                  'ahead': 'state_tick_jump'}
 READ_ONLY = ('leg', 'mode', 'rate_hz', 'max_tick_s', 'initial_position',
              'initial_phase', 'dt_s', 'update_order')
 
@@ -118,7 +132,7 @@ class LegControllerNode(Node):
         self._roles = {r: n for r, n in neighbours(leg).items() if n is not None}
         self._controller = LegController(leg, self._params, self._initial_position,
                                          self._initial_phase == 1)
-        self._bad_messages = 0
+        self._rejected = {kind: 0 for kind in REJECTIONS}
         self._speed_clamped = False
         self._started = False
         self._stopped = False
@@ -139,7 +153,7 @@ class LegControllerNode(Node):
             for role, n in self._roles.items()}
         self._cmd_sub = self.create_subscription(Twist, '/cmd_vel', self._on_cmd_vel,
                                                  COMMAND_QOS)
-        self._inbox = LockstepInbox(self._roles)
+        self._inbox = LockstepInbox(self._roles, max_ahead=1)
         self._watch = NeighbourWatch(self._roles, self._neighbour_timeout_s)
         if self._mode == 'lockstep':
             self._tick_timer = None
@@ -270,6 +284,24 @@ class LegControllerNode(Node):
         """Return this leg's model-core controller."""
         return self._controller
 
+    @property
+    def rejected(self) -> Dict[str, int]:
+        """Return the number of rejected messages per kind (see :data:`REJECTIONS`)."""
+        return dict(self._rejected)
+
+    @property
+    def bad_messages(self) -> int:
+        """Return the number of rejected messages of all kinds."""
+        return sum(self._rejected.values())
+
+    def _reject(self, kind: str, detail: str) -> None:
+        """Count a rejected message; log only the first of each kind."""
+        self._rejected[kind] += 1
+        if self._rejected[kind] == 1:
+            self.get_logger().warning(
+                f'rejected a message ({kind}): {detail}; further ones of this kind are only '
+                f'counted (/diagnostics: rejected_{kind})')
+
     def _stamp(self, tick: int):  # noqa: ANN202
         if self._mode == 'lockstep':
             return stamp_from_ns(int(round(tick * self._params.dt_s * 1e9)))
@@ -282,24 +314,29 @@ class LegControllerNode(Node):
             self._influence_pub.publish(influence_to_msg(result, self._roles, stamp))
 
     def _on_neighbour(self, role: str, msg: LegState) -> None:
+        expected = self._roles[role]
         try:
             snap = msg_to_snapshot(msg)
-            if snap.leg != self._roles[role]:
-                raise ValueError(f'LegState of {snap.leg} on the topic of {self._roles[role]}')
         except ValueError as exc:
-            self._bad_messages += 1
-            self.get_logger().warning(f'ignored a bad neighbour state: {exc}',
-                                      throttle_duration_sec=5.0)
+            self._reject('state_invalid', f'on the state topic of {expected}: {exc}')
+            return
+        if snap.leg != expected:
+            self._reject('state_wrong_leg', f'a LegState of {snap.leg} on the state topic of '
+                         f'{expected}')
             return
         if self._mode == 'realtime':
             self._watch.heard(role, snap, self._now_s(), stamp_to_s(msg.header.stamp))
             return
+        needed = self._controller.state.tick
+        refusal = self._inbox.refusal(role, snap, needed)
+        if refusal is not None:
+            self._reject(_TICK_REFUSALS[refusal], f'{expected} sent tick {snap.tick} while '
+                         f'tick {needed} is needed ({refusal})')
+            return
         try:
-            self._inbox.offer(role, snap, self._controller.state.tick)
-        except (ValueError, OverflowError) as exc:
-            self._bad_messages += 1
-            self.get_logger().warning(f'ignored a neighbour state: {exc}',
-                                      throttle_duration_sec=5.0)
+            self._inbox.offer(role, snap, needed)
+        except OverflowError as exc:
+            self._reject('state_tick_jump', str(exc))
             return
         self._advance()
 
@@ -366,8 +403,7 @@ class LegControllerNode(Node):
             cmd = retraction_from_twist(self._params, self._leg, float(msg.linear.x),
                                         float(msg.angular.z), self._min_ratio, self._max_ratio)
         except ParameterError as exc:
-            self._bad_messages += 1
-            self.get_logger().warning(f'ignored cmd_vel: {exc}', throttle_duration_sec=5.0)
+            self._reject('cmd_vel_invalid', str(exc))
             return
         if cmd.clamped:
             self.get_logger().warning(
@@ -394,7 +430,8 @@ class LegControllerNode(Node):
         values = [('mode', self._mode), ('tick', str(s.tick)),
                   ('retraction_velocity_mm_s', f'{s.retraction_velocity_mm_s:.3f}'),
                   ('speed_limited', str(self._speed_clamped).lower()),
-                  ('bad_messages', str(self._bad_messages))]
+                  ('bad_messages', str(self.bad_messages))]
+        values += [(f'rejected_{kind}', str(n)) for kind, n in self._rejected.items()]
         if self._mode == 'realtime':
             p50, p99 = self._watch.age_percentiles_ms(50.0, 99.0)
             values += [('neighbour_age_p50_ms', f'{p50:.3f}'),
@@ -464,14 +501,57 @@ def parse_node_arguments(argv: Sequence[str]) -> argparse.Namespace:
     return parser.parse_args(remove_ros_args(list(argv))[1:])
 
 
+def params_files(argv: Sequence[str]) -> List[str]:
+    """Return the paths given as ``--params-file PATH`` in the ROS arguments of ``argv``."""
+    return [argv[i + 1] for i, arg in enumerate(argv[:-1]) if arg == '--params-file']
+
+
+def check_params_file(path: str, node: Node) -> None:
+    """Raise ``ParameterError`` on a params file that does not fit ``node``.
+
+    That is: no section applies to ``node``, or one sets a parameter ``node`` does not have
+    (rclpy ignores both without a word). Sections apply as in rcl: a node name or pattern (``*`` one name part, ``**`` any),
+    relative names taken from the root.
+    """
+    import yaml  # rcl has parsed the file already, so it is valid YAML
+
+    from leg_controller.nodes.recorder import glob_to_regex
+    with open(path, encoding='utf-8') as stream:
+        doc = yaml.safe_load(stream)
+    if not isinstance(doc, dict):
+        doc = {}
+    name = node.get_fully_qualified_name()
+    applying = [key for key in doc if glob_to_regex(
+        str(key) if str(key).startswith('/') else '/' + str(key)).match(name)]
+    if not applying:
+        raise ParameterError(f'params file {path!r} has no section for {name} (sections: '
+                             f'{", ".join(map(str, doc))}; /** applies to every node)')
+    unknown = sorted({str(k) for key in applying
+                      for k in ((doc[key] or {}).get('ros__parameters') or {})
+                      if not node.has_parameter(str(k))})
+    if unknown:
+        raise ParameterError(f'params file {path!r} sets unknown parameter(s) '
+                             f'{", ".join(unknown)} for {name}; see `ros2 param list {name}` '
+                             'or the README for the parameters of a leg')
+
+
+def _ros_args_error(exc: Exception) -> str:
+    """Return rcl's message about bad ROS arguments without its source locations."""
+    return re.sub(r', at /\S+:\d+', '', str(exc)).strip()
+
+
 def main(args: Optional[List[str]] = None) -> int:
     """Run one leg node until Ctrl-C; exit 1 with a message on an invalid parameter."""
     argv = list(sys.argv if args is None else args)
-    options = parse_node_arguments(argv)
     # SIGINT and SIGTERM end the spin loop between callbacks (a KeyboardInterrupt raised
     # inside a callback of the C++ EventsExecutor would be reported as a callback failure).
     stop = []
-    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    try:
+        options = parse_node_arguments(argv)
+        rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    except _rclpy.RCLError as exc:  # e.g. a params file rcl cannot parse
+        print(f'leg_node: {_ros_args_error(exc)}', file=sys.stderr)
+        return 1
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, lambda *_: stop.append(True))
     node = None
@@ -481,6 +561,8 @@ def main(args: Optional[List[str]] = None) -> int:
             raise ParameterError(f"parameter 'leg' = {leg!r} is invalid; allowed: one of "
                                  f'{", ".join(LEGS)}')
         node = LegControllerNode(leg)
+        for path in params_files(argv):
+            check_params_file(path, node)
         executor = make_executor(resolve_executor(options.executor, node.mode))
         executor.add_node(node)
         while rclpy.ok() and not stop:

@@ -1,0 +1,425 @@
+# Copyright 2026 The leg_controller Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""Hostile input on the wire: fuzzed ``LegState`` and ``Twist`` sent to a live leg node.
+
+One leg node (L2, three neighbours) runs in-process, in lockstep and in realtime mode; a
+peer node publishes on its neighbours' state topics and on ``cmd_vel``, and listens to what
+the leg publishes. Hypothesis draws the messages: each hostile one carries exactly one
+defect (a NaN or infinite field, a phase that is neither STANCE nor SWING, a leg name that is
+unknown or not the topic's, a position beyond ``POSITION_LIMIT_MM``, a speed <= 0, a negative
+retracted distance, and in lockstep a tick that is stale, a duplicate or more than one tick
+ahead); the honest ones are random but valid (any phase, positions anywhere within the
+limit, speeds up to 1e300 mm/s, and in realtime ticks that jump and go backwards).
+
+Every spin of the executor runs inside the test, so an exception in a callback fails it.
+The number of examples is fixed (``EXAMPLES_*``), so the test time is bounded.
+
+Sync without sleeps: DDS delivers one writer's messages in order and the leg handles them in
+order, so after a batch the peer sends one marker per topic used (a ``LegState`` with phase
+7, rejected as ``state_invalid``; a NaN ``Twist``) and waits until the leg's rejection count
+has grown by the number of messages it must reject. A hostile message that was accepted
+would leave the count short and fail the wait.
+
+Mechanical bound of the published position (docs/MODEL.md, "The oscillator"): a stance leg
+lifts off once ``x <= pep_limit_mm`` (and moves back by ``vr * dt`` in the tick that takes
+it there), a swing leg touches down once ``x > AEP'``, where the AEP target is at most
+``target_fixed_mm`` (mechanism 5: ``min(..., target_fixed_mm)``) and ``aep_mm`` for a front
+leg. So ``pep_limit_mm - vr_max * dt <= x <= max(x0, aep_mm, target_fixed_mm) + vp * dt``,
+with ``vr_max = max_speed_ratio * vp`` (the cmd_vel limit) and ``dt`` the longest tick
+(``dt_s`` in lockstep, ``max(max_tick_s, 1 / rate_hz)`` in realtime).
+"""
+
+import math
+import time
+
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import Twist
+from hypothesis import given, HealthCheck, Phase, settings
+from hypothesis import strategies as st
+import pytest
+import rclpy
+from rcl_interfaces.msg import Log
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.parameter import Parameter
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+
+from coordinator_msgs.msg import Influence, LegState
+from leg_controller import topics
+from leg_controller.model.controller import POSITION_LIMIT_MM
+from leg_controller.model.topology import LEGS, neighbours
+from leg_controller.nodes.leg_node import LegControllerNode, REJECTIONS
+from leg_controller.qos import COMMAND_QOS, DIAGNOSTICS_QOS, INFLUENCE_QOS, LEG_STATE_QOS
+
+LEG = 'L2'
+ROLES = {role: leg for role, leg in neighbours(LEG).items() if leg is not None}
+FLOAT_FIELDS = ('position', 'velocity', 'retraction_velocity', 'protraction_velocity',
+                'retracted_distance', 'pep_threshold', 'aep_threshold')
+EXAMPLES_LOCKSTEP = 150
+EXAMPLES_REALTIME = 100
+WAIT_S = 5.0
+
+FINITE = st.floats(allow_nan=False, allow_infinity=False)
+NON_FINITE = st.sampled_from([math.nan, math.inf, -math.inf])
+SPEED = st.floats(min_value=0.0, max_value=1e300, exclude_min=True)
+
+
+def spin_until(ex, condition, timeout_s=WAIT_S):
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline and not condition():
+        ex.spin_once(timeout_sec=0.005)
+    return condition()
+
+
+@st.composite
+def valid_state(draw, leg, tick):
+    """Return a LegState that a leg accepts (any values a validating receiver lets in)."""
+    msg = LegState()
+    msg.leg = leg
+    msg.tick = tick
+    msg.header.frame_id = f'leg_{leg}'
+    msg.phase = draw(st.sampled_from([LegState.STANCE, LegState.SWING]))
+    msg.position = draw(st.floats(min_value=-POSITION_LIMIT_MM, max_value=POSITION_LIMIT_MM))
+    msg.velocity = draw(FINITE)
+    msg.retraction_velocity = draw(SPEED)
+    msg.protraction_velocity = draw(SPEED)
+    msg.retracted_distance = draw(st.floats(min_value=0.0, max_value=1e300))
+    msg.pep_threshold = draw(FINITE)
+    msg.aep_threshold = draw(FINITE)
+    return msg
+
+
+CONTENT_DEFECTS = ('non_finite', 'phase', 'unknown_leg', 'wrong_leg', 'absurd_position',
+                   'speed', 'retracted')
+TICK_DEFECTS = ('jump', 'stale', 'duplicate')
+
+
+@st.composite
+def hostile_state(draw, leg, tick, held_tick, lockstep=True):
+    """Return (kind it must be rejected as, LegState with exactly that one defect).
+
+    What is drawn does not depend on ``tick`` or ``held_tick`` (hypothesis replays a choice
+    sequence and must get the same draws): a stale tick is drawn as a fraction of ``tick``
+    (which must be >= 1), a duplicate repeats ``held_tick``, the tick the caller holds for
+    ``leg``'s role; ``held_tick`` None turns a duplicate into a jump.
+    """
+    defect = draw(st.sampled_from(CONTENT_DEFECTS + (TICK_DEFECTS if lockstep else ())))
+    msg = draw(valid_state(leg, tick))
+    kind = 'state_invalid'
+    if defect == 'non_finite':
+        setattr(msg, draw(st.sampled_from(FLOAT_FIELDS)), draw(NON_FINITE))
+    elif defect == 'phase':
+        msg.phase = draw(st.integers(2, 255))
+    elif defect == 'unknown_leg':
+        msg.leg = draw(st.text(st.characters(codec='utf-8', exclude_characters='\x00'),
+                               max_size=12).filter(lambda s: s not in LEGS))
+    elif defect == 'wrong_leg':
+        msg.leg = draw(st.sampled_from([x for x in LEGS if x != leg]))
+        kind = 'state_wrong_leg'
+    elif defect == 'absurd_position':
+        size = draw(st.floats(min_value=POSITION_LIMIT_MM, exclude_min=True,
+                              allow_infinity=False))
+        msg.position = size if draw(st.booleans()) else -size
+    elif defect == 'speed':
+        setattr(msg, draw(st.sampled_from(['retraction_velocity', 'protraction_velocity'])),
+                draw(st.floats(max_value=0.0, allow_nan=False, allow_infinity=False)))
+    elif defect == 'retracted':
+        msg.retracted_distance = draw(st.floats(max_value=0.0, exclude_max=True,
+                                                allow_infinity=False))
+    elif defect == 'stale':
+        msg.tick = int(draw(st.floats(0.0, 1.0, exclude_max=True)) * tick)
+        kind = 'state_stale_tick'
+    elif defect == 'duplicate' and held_tick is not None:
+        msg.tick = held_tick
+        kind = 'state_duplicate_tick'
+    elif defect in ('jump', 'duplicate'):
+        msg.tick = tick + 2 + draw(st.integers(0, 2**64 - 1 - (2**40)))
+        kind = 'state_tick_jump'
+    return kind, msg
+
+
+def bad_twist():
+    """Return a Twist whose linear.x or angular.z is not finite (the node must reject it)."""
+    def build(x, z, which):
+        t = Twist()
+        t.linear.x, t.angular.z = (x, z) if which else (z, x)
+        return t
+    return st.builds(build, NON_FINITE, st.one_of(FINITE, NON_FINITE), st.booleans())
+
+
+def good_twist():
+    """Return a finite Twist (accepted; the speed it asks is limited by the node)."""
+    def build(x, z):
+        t = Twist()
+        t.linear.x, t.angular.z = x, z
+        return t
+    return st.builds(build, FINITE, FINITE)
+
+
+def marker(leg):
+    msg = LegState()
+    msg.leg = leg
+    msg.phase = 7
+    return msg
+
+
+class Rig:
+    """The leg node, a peer with its neighbours' publishers and listeners, an executor."""
+
+    def __init__(self, context, mode):
+        overrides = [Parameter('mode', value=mode)]
+        if mode == 'realtime':
+            overrides.append(Parameter('rate_hz', value=100.0))
+        self.node = LegControllerNode(LEG, parameter_overrides=overrides, context=context)
+        self.peer = rclpy.create_node('hostile_peer', context=context)
+        self.ex = SingleThreadedExecutor(context=context)
+        self.ex.add_node(self.node)
+        self.ex.add_node(self.peer)
+        self.pubs = {role: self.peer.create_publisher(LegState, topics.state_topic(leg),
+                                                      LEG_STATE_QOS)
+                     for role, leg in ROLES.items()}
+        self.cmd = self.peer.create_publisher(Twist, topics.CMD_VEL, COMMAND_QOS)
+        self.states = []
+        self.influences = []
+        self.diagnostics = []
+        self.logs = []
+        own = topics.state_topic(LEG)
+        # A lockstep leg starts once its state topic has as many subscribers as neighbours.
+        self.subs = [self.peer.create_subscription(LegState, own, self.states.append,
+                                                   LEG_STATE_QOS)]
+        self.subs += [self.peer.create_subscription(LegState, own, lambda _m: None,
+                                                    LEG_STATE_QOS)
+                      for _ in range(len(ROLES) - 1)]
+        self.subs.append(self.peer.create_subscription(
+            Influence, topics.influence_topic(LEG), self.influences.append, INFLUENCE_QOS))
+        self.subs.append(self.peer.create_subscription(
+            DiagnosticArray, topics.DIAGNOSTICS, self.diagnostics.append, DIAGNOSTICS_QOS))
+        self.subs.append(self.peer.create_subscription(
+            Log, '/rosout', self.logs.append,
+            QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
+                       durability=DurabilityPolicy.TRANSIENT_LOCAL)))
+        assert spin_until(self.ex, lambda: all(p.get_subscription_count() > 0
+                                               for p in self.pubs.values())
+                          and self.cmd.get_subscription_count() > 0)
+        self.checked = 0
+        self.expected = {kind: 0 for kind in REJECTIONS}
+
+    def close(self):
+        self.ex.shutdown()
+        self.node.destroy_node()
+        self.peer.destroy_node()
+
+    def bounds_mm(self):
+        p = self.node.controller.params
+        if self.node.mode == 'lockstep':
+            dt = p.dt_s
+        else:
+            dt = max(self.node.get_parameter('max_tick_s').value,
+                     1.0 / self.node.get_parameter('rate_hz').value)
+        vr_max = self.node.get_parameter('max_speed_ratio').value * p.protraction_velocity_mm_s
+        x0 = self.node.get_parameter('initial_position').value
+        return (p.pep_limit_mm - vr_max * dt,
+                max(x0, p.aep_mm, p.target_fixed_mm) + p.protraction_velocity_mm_s * dt)
+
+    def send_and_sync(self, states, twists, kinds=()):
+        """Publish ``[(role, msg)]`` and twists, then markers; wait until all are handled.
+
+        ``kinds``: what the hostile ones among ``states`` and ``twists`` must be rejected
+        as. Checked per batch (hypothesis may run a batch again after a failure).
+        """
+        expected = {kind: 0 for kind in REJECTIONS}
+        for kind in kinds:
+            expected[kind] += 1
+        before = self.node.rejected
+        for role, msg in states:
+            self.pubs[role].publish(msg)
+        for t in twists:
+            self.cmd.publish(t)
+        roles = sorted({role for role, _ in states})
+        for role in roles:
+            self.pubs[role].publish(marker(ROLES[role]))
+        expected['state_invalid'] += len(roles)
+        if twists:
+            t = Twist()
+            t.linear.x = math.nan
+            self.cmd.publish(t)
+            expected['cmd_vel_invalid'] += 1
+        target = sum(before.values()) + sum(expected.values())
+
+        def got():
+            now = self.node.rejected
+            return {kind: now[kind] - before[kind] for kind in REJECTIONS}
+        assert spin_until(self.ex, lambda: self.node.bad_messages >= target), (
+            f'the leg rejected {got()}, expected {expected}: a hostile message was '
+            'accepted (or lost)')
+        assert got() == expected
+        for kind in REJECTIONS:
+            self.expected[kind] += expected[kind]
+
+    def check_published(self):
+        """Every state published since the last check is finite and within the bounds."""
+        low, high = self.bounds_mm()
+        p = self.node.controller.params
+        vp = p.protraction_velocity_mm_s
+        ratios = (self.node.get_parameter('min_speed_ratio').value,
+                  self.node.get_parameter('max_speed_ratio').value)
+        for i in range(max(self.checked, 1), len(self.states)):
+            assert self.states[i].tick == self.states[i - 1].tick + 1, 'a tick skipped'
+        for s in self.states[self.checked:]:
+            assert s.leg == LEG
+            for name in FLOAT_FIELDS:
+                assert math.isfinite(getattr(s, name)), (name, s)
+            assert low <= s.position <= high, (s.position, low, high)
+            assert s.phase in (LegState.STANCE, LegState.SWING)
+            assert s.retracted_distance >= 0.0
+            assert ratios[0] * vp - 1e-9 <= s.retraction_velocity <= ratios[1] * vp + 1e-9
+        self.checked = len(self.states)
+        for inf in self.influences:
+            for name in ('m1_caudal_mm', 'm2_caudal_mm', 'm3_rostral_mm', 'm1_contra_mm',
+                         'm2_contra_mm', 'm4_contra_mm', 'pep_unclamped_mm', 'pep_threshold',
+                         'aep_threshold'):
+                assert math.isfinite(getattr(inf, name)), (name, inf)
+
+    def check_reported(self):
+        """/diagnostics carries the counts; /rosout has one warning per rejected kind."""
+        def reported():
+            for arr in self.diagnostics[-5:]:
+                for status in arr.status:
+                    if status.hardware_id != f'leg_{LEG}':
+                        continue
+                    values = {kv.key: kv.value for kv in status.values}
+                    if values.get('bad_messages') == str(sum(self.expected.values())):
+                        return values
+            return None
+        assert spin_until(self.ex, lambda: reported() is not None, 5.0), \
+            'no /diagnostics with the final count'
+        values = reported()
+        for kind in REJECTIONS:
+            assert values[f'rejected_{kind}'] == str(self.expected[kind]), kind
+
+        def warnings(kind):
+            return [m for m in self.logs if m.name == f'leg_{LEG}'
+                    and f'rejected a message ({kind})' in m.msg]
+        seen = [k for k in REJECTIONS if self.expected[k]]
+        assert spin_until(self.ex, lambda: all(warnings(k) for k in seen), 5.0)
+        for kind in REJECTIONS:
+            assert len(warnings(kind)) == (1 if self.expected[kind] else 0), kind
+
+
+@pytest.fixture
+def lockstep_rig(context):
+    rig = Rig(context, 'lockstep')
+    yield rig
+    rig.close()
+
+
+@pytest.fixture
+def realtime_rig(context):
+    rig = Rig(context, 'realtime')
+    yield rig
+    rig.close()
+
+
+def test_lockstep_leg_rejects_hostile_states_and_commands_without_changing(lockstep_rig):
+    rig = lockstep_rig
+    node = rig.node
+    assert spin_until(rig.ex, lambda: len(rig.states) == 1), 'the leg did not publish tick 0'
+    for role, leg in ROLES.items():  # tick 1 first, so that a stale tick exists
+        rig.pubs[role].publish(LegState(leg=leg, tick=0, position=1.0, retraction_velocity=50.0,
+                                        protraction_velocity=100.0))
+    assert spin_until(rig.ex, lambda: len(rig.states) == 2), 'the leg did not compute tick 1'
+    examples = []
+
+    @settings(max_examples=EXAMPLES_LOCKSTEP, deadline=None, database=None, derandomize=True,
+              phases=(Phase.explicit, Phase.generate),
+              suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+    @given(data=st.data())
+    def one_tick(data):
+        k = node.controller.state.tick
+        order = data.draw(st.permutations(sorted(ROLES)))
+        first = order[0]
+        # One neighbour's honest state of tick k is held; a second one of tick k is a
+        # duplicate.
+        rig.send_and_sync([(first, data.draw(valid_state(ROLES[first], k)))], [])
+        before = node.controller.state
+        hostile = data.draw(st.lists(
+            st.sampled_from(sorted(ROLES)).flatmap(lambda role: st.tuples(
+                st.just(role), hostile_state(ROLES[role], k, k if role == first else None))),
+            min_size=1, max_size=8))
+        twists = data.draw(st.lists(bad_twist(), max_size=3))
+        kinds = [kind for _role, (kind, _msg) in hostile] + ['cmd_vel_invalid'] * len(twists)
+        rig.send_and_sync([(role, msg) for role, (_kind, msg) in hostile], twists, kinds)
+        assert node.controller.state == before  # nothing rejected changed the leg
+        assert node.controller.state.tick == k
+        # The other neighbours' honest states of tick k (and a good command): one tick.
+        for t in data.draw(st.lists(good_twist(), max_size=2)):
+            rig.cmd.publish(t)
+        for role in order[1:]:
+            rig.pubs[role].publish(data.draw(valid_state(ROLES[role], k)))
+        assert spin_until(rig.ex, lambda: len(rig.states) == k + 2), \
+            f'the leg did not compute tick {k + 1}'
+        rig.check_published()
+        examples.append(len(hostile) + len(twists))
+
+    one_tick()
+    assert len(examples) == EXAMPLES_LOCKSTEP
+    assert node.controller.state.tick == EXAMPLES_LOCKSTEP + 1
+    rig.check_reported()
+    print(f'lockstep: {len(examples)} examples, {sum(examples)} hostile messages, '
+          f'rejected {node.rejected}')
+
+
+def test_realtime_leg_rejects_hostile_states_and_stays_within_limits(realtime_rig):
+    rig = realtime_rig
+    node = rig.node
+    silent = 'caudal'  # this neighbour sends only hostile messages: it must stay absent
+    honest = sorted(r for r in ROLES if r != silent)
+    examples = []
+
+    @settings(max_examples=EXAMPLES_REALTIME, deadline=None, database=None, derandomize=True,
+              phases=(Phase.explicit, Phase.generate),
+              suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+    @given(data=st.data())
+    def one_batch(data):
+        batch = []
+        kinds = []
+        for _ in range(data.draw(st.integers(1, 8))):
+            role = data.draw(st.sampled_from(sorted(ROLES)))
+            # Realtime legs do not use tick numbers: any tick, jumping or going back.
+            tick = data.draw(st.integers(0, 2**64 - 1))
+            if role == silent or data.draw(st.booleans()):
+                kind, msg = data.draw(hostile_state(ROLES[role], tick, None, lockstep=False))
+                kinds.append(kind)
+            else:
+                msg = data.draw(valid_state(ROLES[role], tick))
+            batch.append((role, msg))
+        twists = data.draw(st.lists(bad_twist(), max_size=3))
+        kinds += ['cmd_vel_invalid'] * len(twists)
+        for t in data.draw(st.lists(good_twist(), max_size=2)):
+            rig.cmd.publish(t)
+        start = len(rig.states)
+        rig.send_and_sync(batch, twists, kinds)
+        assert spin_until(rig.ex, lambda: len(rig.states) >= start + 2)  # still ticking
+        rig.check_published()
+        examples.append(len(batch) + len(twists))
+
+    one_batch()
+    assert len(examples) == EXAMPLES_REALTIME
+    rig.check_reported()
+    assert rig.influences, 'no influence published'
+    assert not any(inf.caudal_present for inf in rig.influences), \
+        'a neighbour that sent only rejected states was taken as present'
+    assert any(getattr(inf, f'{honest[0]}_present') for inf in rig.influences)
+    print(f'realtime: {len(examples)} examples, {sum(examples)} hostile messages, '
+          f'rejected {node.rejected}')
