@@ -49,8 +49,8 @@ from geometry_msgs.msg import Twist
 from hypothesis import given, HealthCheck, Phase, settings
 from hypothesis import strategies as st
 import pytest
-import rclpy
 from rcl_interfaces.msg import Log
+import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy

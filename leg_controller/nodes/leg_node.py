@@ -510,8 +510,8 @@ def check_params_file(path: str, node: Node) -> None:
     """Raise ``ParameterError`` on a params file that does not fit ``node``.
 
     That is: no section applies to ``node``, or one sets a parameter ``node`` does not have
-    (rclpy ignores both without a word). Sections apply as in rcl: a node name or pattern (``*`` one name part, ``**`` any),
-    relative names taken from the root.
+    (rclpy ignores both without a word). Sections apply as in rcl: a node name or pattern
+    (``*`` one name part, ``**`` any), relative names taken from the root.
     """
     import yaml  # rcl has parsed the file already, so it is valid YAML
 
