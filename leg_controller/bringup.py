@@ -145,6 +145,9 @@ def run_graph(opts: RunOptions, *, stream: TextIO = sys.stderr,
               on_ready: Optional[Callable[[], None]] = None) -> RunResult:
     """Run the graph as ``opts`` says and return where the bag is (see the module doc)."""
     params = Params.from_yaml(opts.params_file) if opts.params_file else Params()
+    if opts.params_file:  # every leg's own section too, before anything starts
+        for leg in LEGS:
+            Params.from_yaml(opts.params_file, f'leg_{leg}')
     if opts.mode not in ('lockstep', 'realtime'):
         raise RunError(f'mode {opts.mode!r} is not lockstep or realtime')
     if opts.mode == 'lockstep' and not opts.ticks:
@@ -169,7 +172,11 @@ def run_graph(opts: RunOptions, *, stream: TextIO = sys.stderr,
         out_dir = Path(opts.out_dir) if opts.out_dir else default_out_dir()
         if out_dir.exists():
             raise RunError(f'output {str(out_dir)!r} exists already; choose another --out')
-        out_dir.parent.mkdir(parents=True, exist_ok=True)
+        try:  # here, so that a path that cannot be written fails before anything starts
+            out_dir.mkdir(parents=True)
+        except OSError as exc:
+            raise RunError(f'cannot create the bag directory {str(out_dir)!r}: '
+                           f'{exc.strerror or exc}') from None
 
     import rclpy  # imported here so that option errors never need a ROS runtime
 
@@ -278,7 +285,7 @@ def run_graph(opts: RunOptions, *, stream: TextIO = sys.stderr,
         counts = {}
         try:
             _stop_legs(procs, leg_nodes)
-            if 'recorder' in procs:
+            if 'recorder' in procs and procs['recorder'].poll() is None:
                 exact = opts.mode == 'lockstep' and not interrupted
                 n = int(opts.ticks or 0)
 

@@ -39,6 +39,7 @@ something else.
 """
 
 from dataclasses import dataclass, field
+import errno
 import os
 from pathlib import Path
 import re
@@ -171,8 +172,21 @@ def write_metadata(directory: Path, info: BagInfo) -> Path:
     """Write ``<directory>/metadata.yaml`` atomically (temp file + rename); return its path."""
     path = Path(directory) / 'metadata.yaml'
     tmp = path.with_name('.metadata.yaml.tmp')
-    with open(tmp, 'w', encoding='utf-8') as stream:
-        stream.write(render_metadata(info))
-        stream.flush()
-    os.replace(tmp, path)
+    data = render_metadata(info).encode('utf-8')
+    try:
+        with open(tmp, 'wb') as stream:
+            stream.write(data)
+            stream.flush()
+        os.replace(tmp, path)
+    except OSError as exc:
+        tmp.unlink(missing_ok=True)
+        # A full disk has no room for a second copy; the old file's blocks are enough for
+        # the new text if it is not longer than what they hold: overwrite in place then.
+        if exc.errno != errno.ENOSPC or not path.exists() \
+                or len(data) > os.stat(path).st_blocks * 512:
+            raise
+        with open(path, 'r+b') as stream:
+            stream.write(data)
+            stream.truncate()
+            stream.flush()
     return path

@@ -438,6 +438,9 @@ def trajectory_from_bag(path: Union[PathLike, Bag], *, align: str = 'auto',
         raise BagError(f'dt_s must be > 0 s, got {dt_s}')
     bag = path if isinstance(path, Bag) else read_bag(path)
     states = leg_states_from_bag(bag)
+    empty = [leg for leg in LEGS if states[leg]['stamp_ns'].size == 0]
+    if empty:
+        raise BagError(f'{bag.path}: no states of leg(s) {", ".join(empty)} in the bag')
     if align == 'auto':
         mode = bag.custom_data.get('mode', '')
         if mode == 'lockstep':

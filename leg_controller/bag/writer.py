@@ -36,11 +36,16 @@ still tells its readers what was recorded and with which settings (``custom_data
 """
 
 from dataclasses import dataclass
+import io
 import os
 from pathlib import Path
-from typing import Any, Dict, List, Mapping, Optional, Union
+import struct
+from typing import Any, BinaryIO, Dict, List, Mapping, Optional, Union
 
-from mcap.writer import CompressionType, Writer
+from mcap.data_stream import ReadDataStream, RecordBuilder
+from mcap.opcode import Opcode
+from mcap.records import Channel, Chunk, ChunkIndex, DataEnd, Footer, Schema, Statistics
+from mcap.writer import CompressionType, MCAP0_MAGIC, Writer
 
 from leg_controller.bag.metadata import BagInfo, TopicInfo, write_metadata
 from leg_controller.bag.msgdefs import message_definition as lookup_definition
@@ -57,6 +62,13 @@ _RECORD_OVERHEAD_BYTES = 31
 """Bytes of an MCAP message record besides its data (opcode, length, ids and times)."""
 
 LIBRARY = 'leg_controller BagWriter'
+
+RESERVE_BYTES = 256 * 1024
+"""Disk space a writer holds back (file ``.reserve`` in the bag directory, removed when the
+bag is closed) so that a bag whose disk fills up can still be ended with its summary and
+``metadata.yaml`` (:meth:`BagWriter.close_after_error`)."""
+
+RESERVE_NAME = '.reserve'
 
 
 @dataclass
@@ -78,6 +90,7 @@ class BagWriter:
         compression: chunk compression, ``'zstd'`` (default), ``'lz4'`` or ``'none'``.
         custom_data: string pairs for ``custom_data`` of ``metadata.yaml``.
         basename: file name stem; default the directory name (file ``<basename>_0.mcap``).
+        reserve_bytes: disk space held back for ending the bag on a full disk (bytes, >= 0).
 
     Raises:
         ValueError: an argument is out of range, or the directory is not empty.
@@ -87,7 +100,7 @@ class BagWriter:
     def __init__(self, directory: Union[str, os.PathLike], *, chunk_duration_s: float = 1.0,
                  chunk_size_bytes: int = DEFAULT_CHUNK_SIZE_BYTES, compression: str = 'zstd',
                  custom_data: Optional[Mapping[str, str]] = None,
-                 basename: Optional[str] = None) -> None:
+                 basename: Optional[str] = None, reserve_bytes: int = RESERVE_BYTES) -> None:
         if not (chunk_duration_s > 0.0):
             raise ValueError(f'chunk_duration_s must be > 0 s, got {chunk_duration_s}')
         if not (int(chunk_size_bytes) > 0):
@@ -100,7 +113,13 @@ class BagWriter:
                 raise ValueError(f'bag path {self.directory} exists and is not a directory')
             if any(self.directory.iterdir()):
                 raise ValueError(f'bag directory {self.directory} exists and is not empty')
+        if not int(reserve_bytes) >= 0:
+            raise ValueError(f'reserve_bytes must be >= 0, got {reserve_bytes}')
         self.directory.mkdir(parents=True, exist_ok=True)
+        self._reserve = self.directory / RESERVE_NAME
+        if reserve_bytes:
+            with open(self._reserve, 'wb') as reserve:
+                os.posix_fallocate(reserve.fileno(), 0, int(reserve_bytes))
         name = basename if basename else self.directory.resolve().name
         self.file_name = f'{name}_0.mcap'
         self.path = self.directory / self.file_name
@@ -118,6 +137,9 @@ class BagWriter:
         self._chunk_bytes = 0
         self._chunk_count = 0
         self._closed = False
+        self._complete_bytes = 0
+        self._schema_records: List[Schema] = []
+        self._channel_records: List[Channel] = []
         self._stream = open(self.path, 'wb')
         try:
             # Chunks are closed by this class (duration and size); the mcap writer's own
@@ -126,6 +148,7 @@ class BagWriter:
                                 compression=_COMPRESSION[compression])
             self._mcap.start(profile='ros2', library=LIBRARY)
             self._mcap.flush()
+            self._complete_bytes = self._stream.tell()
             self._write_metadata(final=False)
         except BaseException:
             self._stream.close()
@@ -167,6 +190,8 @@ class BagWriter:
                 else lookup_definition(type_name)
             self._schemas[type_name] = self._mcap.register_schema(
                 name=type_name, encoding='ros2msg', data=text.encode('utf-8'))
+            self._schema_records.append(Schema(id=self._schemas[type_name], name=type_name,
+                                               encoding='ros2msg', data=text.encode('utf-8')))
         hash_string = type_description_hash if type_description_hash is not None \
             else lookup_hash(type_name)
         metadata = {'offered_qos_profiles': qos_string}
@@ -175,6 +200,9 @@ class BagWriter:
         channel_id = self._mcap.register_channel(
             topic=name, message_encoding='cdr', schema_id=self._schemas[type_name],
             metadata=metadata)
+        self._channel_records.append(Channel(id=channel_id, schema_id=self._schemas[type_name],
+                                             topic=name, message_encoding='cdr',
+                                             metadata=metadata))
         self._topics[name] = _Topic(
             TopicInfo(name=name, type=type_name, offered_qos_profiles=profiles,
                       type_description_hash=hash_string), channel_id, qos_string)
@@ -261,6 +289,7 @@ class BagWriter:
         if self._closed:
             return
         self._closed = True
+        self._reserve.unlink(missing_ok=True)
         try:
             if self._chunk_start_ns is not None:
                 self._chunk_count += 1
@@ -269,6 +298,63 @@ class BagWriter:
         finally:
             self._stream.close()
         self._write_metadata(final=True)
+
+    def close_after_error(self) -> int:
+        """Close a bag whose file could not be written (a full disk), keeping what is whole.
+
+        The space held back (``reserve_bytes``) is released, the MCAP file is cut back to
+        the end of its last complete chunk and ended there with a summary of those chunks
+        and a footer, and ``metadata.yaml`` gets their counts. The messages after the last
+        complete chunk are lost. Call it after :meth:`write`, :meth:`poll`, :meth:`flush` or
+        :meth:`close` raised ``OSError``; the writer is closed afterwards. Return the number
+        of messages kept.
+
+        Raises:
+            OSError: the end of the file could not be written either (the bag is then as
+                after a SIGKILL: ``hexapod recover`` repairs it once there is space).
+
+        """
+        self._closed = True
+        self._reserve.unlink(missing_ok=True)
+        try:
+            self._stream.close()  # closes the file even when the buffered rest does not fit
+        except OSError:
+            pass
+        for topic in self._topics.values():
+            topic.count = topic.closed_count
+        self._start_ns, self._end_ns = self._closed_start_ns, self._closed_end_ns
+        with open(self.path, 'r+b') as stream:
+            stream.truncate(self._complete_bytes)
+            chunks = _chunk_indexes(stream, self._complete_bytes)
+            stream.seek(self._complete_bytes)
+            stream.write(self._summary(chunks))
+        self._write_metadata(final=True)
+        return sum(topic.count for topic in self._topics.values())
+
+    def _summary(self, chunks: List[ChunkIndex]) -> bytes:
+        """Return data end, summary (schemas, channels, chunk indexes, statistics), footer.
+
+        ``chunks`` and the ``closed_count`` of the topics describe the data section.
+        """
+        data_end = RecordBuilder()
+        DataEnd(data_section_crc=0).write(data_end)
+        head = data_end.end()
+        summary = RecordBuilder()
+        for record in (*self._schema_records, *self._channel_records, *chunks):
+            record.write(summary)
+        Statistics(
+            message_count=sum(t.closed_count for t in self._topics.values()),
+            schema_count=len(self._schema_records), channel_count=len(self._channel_records),
+            attachment_count=0, metadata_count=0, chunk_count=len(chunks),
+            message_start_time=self._closed_start_ns or 0,
+            message_end_time=self._closed_end_ns or 0,
+            channel_message_counts={t.channel_id: t.closed_count
+                                    for t in self._topics.values()}).write(summary)
+        body = summary.end()
+        footer = RecordBuilder()
+        Footer(summary_start=self._complete_bytes + len(head), summary_offset_start=0,
+               summary_crc=0).write(footer)
+        return head + body + footer.end() + MCAP0_MAGIC
 
     def __enter__(self) -> 'BagWriter':
         """Return the writer."""
@@ -290,6 +376,7 @@ class BagWriter:
 
     def _close_chunk(self) -> None:
         self._mcap.flush()  # finishes the chunk, writes it and flushes the stream
+        self._complete_bytes = self._stream.tell()
         self._chunk_count += 1
         self._chunk_start_ns = None
         self._chunk_bytes = 0
@@ -313,3 +400,33 @@ class BagWriter:
                        else 0,
                        custom_data=dict(self._custom_data))
         write_metadata(self.directory, info)
+
+
+def _chunk_indexes(stream: BinaryIO, end: int) -> List[ChunkIndex]:
+    """Return the index records of the chunks in the first ``end`` bytes of an MCAP file.
+
+    Walks the records after the magic bytes (opcode, uint64 length, content); each chunk is
+    followed by the message index records of its channels.
+    """
+    indexes: List[ChunkIndex] = []
+    offset = len(MCAP0_MAGIC)
+    stream.seek(offset)
+    while offset + 9 <= end:
+        opcode, length = struct.unpack('<BQ', stream.read(9))
+        if opcode == Opcode.CHUNK:
+            chunk = Chunk.read(ReadDataStream(io.BytesIO(stream.read(length))))
+            indexes.append(ChunkIndex(
+                message_start_time=chunk.message_start_time,
+                message_end_time=chunk.message_end_time, chunk_start_offset=offset,
+                chunk_length=9 + length, message_index_offsets={}, message_index_length=0,
+                compression=chunk.compression, compressed_size=len(chunk.data),
+                uncompressed_size=chunk.uncompressed_size))
+        elif opcode == Opcode.MESSAGE_INDEX and indexes:
+            (channel_id,) = struct.unpack('<H', stream.read(2))
+            stream.seek(length - 2, io.SEEK_CUR)
+            indexes[-1].message_index_offsets[channel_id] = offset
+            indexes[-1].message_index_length += 9 + length
+        else:
+            stream.seek(length, io.SEEK_CUR)
+        offset += 9 + length
+    return indexes

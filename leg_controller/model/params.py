@@ -314,7 +314,10 @@ def read_params_file(path: Union[str, Path], node: Optional[str] = None) -> Dict
     try:
         doc = yaml.safe_load(text)
     except yaml.YAMLError as exc:
-        raise ParameterError(f'params file {str(p)!r} is not valid YAML: {exc}') from None
+        mark = getattr(exc, 'problem_mark', None)
+        where = f' (line {mark.line + 1}, column {mark.column + 1})' if mark else ''
+        what = getattr(exc, 'problem', None) or str(exc).splitlines()[0]
+        raise ParameterError(f'params file {str(p)!r} is not valid YAML: {what}{where}') from None
     if not isinstance(doc, dict):
         raise ParameterError(
             f'params file {str(p)!r} must map node names to {{ros__parameters: ...}}')

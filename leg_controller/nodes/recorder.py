@@ -182,6 +182,8 @@ class Recorder(Node):
         self._polled = PolledCallbackGroup()
         self._diagnostics_topics: Set[str] = set()
         self._errors = 0
+        self.failure: Optional[str] = None
+        """Why recording stopped (the bag could not be written), or None while it goes on."""
         self._skipped_types: Dict[str, str] = {}
         self._status_pub = self.create_publisher(DiagnosticArray, '/diagnostics',
                                                  DIAGNOSTICS_QOS)
@@ -266,6 +268,8 @@ class Recorder(Node):
             if isinstance(info, dict):
                 publish_time_ns = info.get('source_timestamp')
             self._writer.write(topic, data, self._log_time_ns(info), publish_time_ns)
+        except OSError as exc:  # the file cannot be written (a full disk)
+            self._write_failed(exc)
         except Exception as exc:  # noqa: B902 - a bad message must not stop recording
             self._errors += 1
             self.get_logger().error(f'failed to record a message on {topic}: {exc}',
@@ -275,6 +279,8 @@ class Recorder(Node):
         """Record every message that arrived since the last poll; return how many."""
         n = 0
         for topic, subscription in list(self._recorded.items()):
+            if self.failure is not None:
+                break
             try:
                 taken = take_pending(subscription, RECORDER_QOS.depth)
             except Exception as exc:  # noqa: B902 - e.g. the context is shutting down
@@ -289,12 +295,36 @@ class Recorder(Node):
         return n
 
     def _flush(self) -> None:
+        if self.failure is not None:
+            return
         try:
             self._writer.poll(self.get_clock().now().nanoseconds)
+        except OSError as exc:
+            self._write_failed(exc)
         except Exception as exc:  # noqa: B902 - keep recording; the error is counted
             self._errors += 1
             self.get_logger().error(f'failed to flush the bag: {exc}',
                                     throttle_duration_sec=1.0)
+
+    def _write_failed(self, exc: OSError) -> None:
+        """Stop recording after a write error: close the bag with its complete chunks."""
+        if self.failure is not None:
+            return
+        self._errors += 1
+        reason = exc.strerror or str(exc)
+        try:
+            kept = self._writer.close_after_error()
+            self.failure = (f'cannot write the bag {self.bag_path} ({reason}): closed it with '
+                            f'the {kept} messages stored before; recording stopped')
+        except OSError as again:
+            self.failure = (f'cannot write the bag {self.bag_path} ({reason}), nor end it '
+                            f'({again.strerror or again}); recording stopped: run `hexapod '
+                            f'recover {self.bag_path}` once there is space')
+        for timer in (self._discovery_timer, self._poll_timer, self._flush_timer):
+            timer.cancel()
+        if self.context.ok():
+            self.get_logger().error(self.failure)
+            self._publish_status()
 
     # -- status -------------------------------------------------------------------------
     @property
@@ -313,6 +343,8 @@ class Recorder(Node):
         level = DiagnosticStatus.OK if self._errors == 0 else DiagnosticStatus.WARN
         message = f'recording {len(counts)} topics' if self._errors == 0 \
             else f'recording {len(counts)} topics, {self._errors} errors'
+        if self.failure is not None:
+            level, message = DiagnosticStatus.ERROR, self.failure
         return DiagnosticStatus(level=level, name=STATUS_NAME, message=message,
                                 hardware_id=self.get_fully_qualified_name(), values=values)
 
@@ -329,7 +361,13 @@ class Recorder(Node):
                 self.poll()
             except Exception:  # noqa: B902 - closing must go on; what was taken is kept
                 self._errors += 1
-            self._writer.close()
+            if self._writer.closed:  # the poll hit a write error and closed the bag
+                return
+            try:
+                self._writer.close()
+            except OSError as exc:
+                self._write_failed(exc)
+                return
             total = sum(self._writer.message_counts.values())
             if self.context.ok():
                 self.get_logger().info(f'bag closed: {self.bag_path} ({total} messages)')
@@ -344,12 +382,23 @@ class Recorder(Node):
 
 
 def main(args: Optional[List[str]] = None) -> None:
-    """Run the recorder until SIGINT or SIGTERM, then close the bag."""
+    """Run the recorder until SIGINT or SIGTERM, then close the bag.
+
+    Exits 2 on bad parameters or a bag directory that cannot be created, 1 when the bag
+    could not be written (it is closed with what was stored before, see
+    :meth:`Recorder.close_bag`).
+    """
     rclpy.init(args=args)
     node = None
     try:
-        node = Recorder()
-        rclpy.spin(node)
+        try:
+            node = Recorder()
+        except OSError as exc:  # the bag directory cannot be created
+            print(f'recorder: cannot create the bag {exc.filename or ""}: '
+                  f'{exc.strerror or exc}', file=sys.stderr)
+            sys.exit(2)
+        while rclpy.ok() and node.failure is None:
+            rclpy.spin_once(node, timeout_sec=0.1)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except (ValueError, InvalidParameterValueException) as exc:  # bad parameters or output
@@ -367,6 +416,9 @@ def main(args: Optional[List[str]] = None) -> None:
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()
+    if node is not None and node.failure is not None:
+        print(f'recorder: {node.failure}', file=sys.stderr)
+        sys.exit(1)
 
 
 if __name__ == '__main__':
