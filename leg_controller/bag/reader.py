@@ -139,6 +139,9 @@ class Bag:
             except McapError as exc:
                 raise BagError(f'{self.mcap_path}: cannot read messages ({exc}); the file may '
                                f'be damaged, try `hexapod recover {self.path}`') from None
+            except Exception as exc:  # noqa: B902 - zstd, index and CDR errors of bad bytes
+                raise BagError(f'{self.mcap_path}: the file is damaged: cannot read messages '
+                               f'({type(exc).__name__}: {exc})') from None
 
     def require_topics(self, wanted: Dict[str, str]) -> None:
         """Raise :class:`BagError` unless every topic of ``wanted`` exists with that type."""

@@ -311,6 +311,9 @@ def read_params_file(path: Union[str, Path], node: Optional[str] = None) -> Dict
         text = p.read_text(encoding='utf-8')
     except OSError as exc:
         raise ParameterError(f'cannot read params file {str(p)!r}: {exc.strerror}') from None
+    except UnicodeDecodeError as exc:
+        raise ParameterError(f'params file {str(p)!r} is not valid YAML: not UTF-8 text '
+                             f'(byte {exc.start})') from None
     try:
         doc = yaml.safe_load(text)
     except yaml.YAMLError as exc:
