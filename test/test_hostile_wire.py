@@ -41,8 +41,10 @@ with ``vr_max = max_speed_ratio * vp`` (the cmd_vel limit) and ``dt`` the longes
 (``dt_s`` in lockstep, ``max(max_tick_s, 1 / rate_hz)`` in realtime).
 """
 
+import functools
 import math
 import time
+import traceback
 
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import Twist
@@ -165,6 +167,34 @@ def good_twist():
         t.linear.x, t.angular.z = x, z
         return t
     return st.builds(build, FINITE, FINITE)
+
+
+def recorded(failures):
+    """Decorate a hypothesis example body so that its failures are appended to ``failures``.
+
+    After a failure hypothesis runs the failing example again, but the live node has moved
+    on, so that run fails differently ("flaky"); the first failure is the one that matters
+    (:func:`run_reporting_first_failure`).
+    """
+    def wrap(example):
+        @functools.wraps(example)
+        def recording(*args, **kwargs):
+            try:
+                return example(*args, **kwargs)
+            except Exception:  # noqa: B902 - recorded, then raised again
+                failures.append(traceback.format_exc())
+                raise
+        return recording
+    return wrap
+
+
+def run_reporting_first_failure(test, failures):
+    try:
+        test()
+    except Exception:  # noqa: B902
+        if failures:
+            pytest.fail('first failure:\n' + failures[0], pytrace=False)
+        raise
 
 
 def marker(leg):
@@ -340,39 +370,45 @@ def test_lockstep_leg_rejects_hostile_states_and_commands_without_changing(locks
                                         protraction_velocity=100.0))
     assert spin_until(rig.ex, lambda: len(rig.states) == 2), 'the leg did not compute tick 1'
     examples = []
+    failures = []
 
     @settings(max_examples=EXAMPLES_LOCKSTEP, deadline=None, database=None, derandomize=True,
               phases=(Phase.explicit, Phase.generate),
               suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
     @given(data=st.data())
+    @recorded(failures)
     def one_tick(data):
+        # Everything is drawn before anything is sent: hypothesis may abandon an example
+        # in the middle of its draws (too much data), and then nothing must have been sent.
         k = node.controller.state.tick
         order = data.draw(st.permutations(sorted(ROLES)))
         first = order[0]
-        # One neighbour's honest state of tick k is held; a second one of tick k is a
-        # duplicate.
-        rig.send_and_sync([(first, data.draw(valid_state(ROLES[first], k)))], [])
-        before = node.controller.state
+        honest = {role: data.draw(valid_state(ROLES[role], k)) for role in order}
         hostile = data.draw(st.lists(
             st.sampled_from(sorted(ROLES)).flatmap(lambda role: st.tuples(
                 st.just(role), hostile_state(ROLES[role], k, k if role == first else None))),
             min_size=1, max_size=8))
         twists = data.draw(st.lists(bad_twist(), max_size=3))
+        good = data.draw(st.lists(good_twist(), max_size=2))
         kinds = [kind for _role, (kind, _msg) in hostile] + ['cmd_vel_invalid'] * len(twists)
+        # One neighbour's honest state of tick k is held; a second one of tick k is a
+        # duplicate.
+        rig.send_and_sync([(first, honest[first])], [])
+        before = node.controller.state
         rig.send_and_sync([(role, msg) for role, (_kind, msg) in hostile], twists, kinds)
         assert node.controller.state == before  # nothing rejected changed the leg
         assert node.controller.state.tick == k
         # The other neighbours' honest states of tick k (and a good command): one tick.
-        for t in data.draw(st.lists(good_twist(), max_size=2)):
+        for t in good:
             rig.cmd.publish(t)
         for role in order[1:]:
-            rig.pubs[role].publish(data.draw(valid_state(ROLES[role], k)))
+            rig.pubs[role].publish(honest[role])
         assert spin_until(rig.ex, lambda: len(rig.states) == k + 2), \
             f'the leg did not compute tick {k + 1}'
         rig.check_published()
         examples.append(len(hostile) + len(twists))
 
-    one_tick()
+    run_reporting_first_failure(one_tick, failures)
     assert len(examples) == EXAMPLES_LOCKSTEP
     assert node.controller.state.tick == EXAMPLES_LOCKSTEP + 1
     rig.check_reported()
@@ -386,11 +422,13 @@ def test_realtime_leg_rejects_hostile_states_and_stays_within_limits(realtime_ri
     silent = 'caudal'  # this neighbour sends only hostile messages: it must stay absent
     honest = sorted(r for r in ROLES if r != silent)
     examples = []
+    failures = []
 
     @settings(max_examples=EXAMPLES_REALTIME, deadline=None, database=None, derandomize=True,
               phases=(Phase.explicit, Phase.generate),
               suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
     @given(data=st.data())
+    @recorded(failures)
     def one_batch(data):
         batch = []
         kinds = []
@@ -406,15 +444,17 @@ def test_realtime_leg_rejects_hostile_states_and_stays_within_limits(realtime_ri
             batch.append((role, msg))
         twists = data.draw(st.lists(bad_twist(), max_size=3))
         kinds += ['cmd_vel_invalid'] * len(twists)
-        for t in data.draw(st.lists(good_twist(), max_size=2)):
+        good = data.draw(st.lists(good_twist(), max_size=2))
+        # (everything drawn before anything is sent, as in the lockstep test)
+        for t in good:
             rig.cmd.publish(t)
         start = len(rig.states)
         rig.send_and_sync(batch, twists, kinds)
         assert spin_until(rig.ex, lambda: len(rig.states) >= start + 2)  # still ticking
         rig.check_published()
-        examples.append(len(batch) + len(twists))
+        examples.append(len(kinds))
 
-    one_batch()
+    run_reporting_first_failure(one_batch, failures)
     assert len(examples) == EXAMPLES_REALTIME
     rig.check_reported()
     assert rig.influences, 'no influence published'
