@@ -242,6 +242,35 @@ def read_with_rosbags(bag):
         return out, reader.message_count
 
 
+def test_writer_on_a_full_disk_keeps_its_complete_chunks_readable(tmp_path):
+    """Two topics, log times not in file order: readers need the summary it writes."""
+    from rclpy.serialization import serialize_message
+    from std_msgs.msg import String
+
+    from leg_controller.bag.qos_yaml import default_offer
+    from leg_controller.bag.writer import BagWriter
+    with tmpfs(tmp_path / 'small', '600k') as small:
+        writer = BagWriter(small / 'bag', chunk_duration_s=0.01)
+        for topic in ('/a', '/b'):
+            writer.add_topic(topic, 'std_msgs/msg/String', [default_offer()])
+        written = 0
+        with pytest.raises(OSError) as info:
+            for i in range(100_000):
+                log_ns = (i + (5 if i % 2 else 0)) * 1_000_000  # odd ones 5 ms late
+                writer.write('/a' if i % 3 else '/b',
+                             serialize_message(String(data=f'{i:08d} ' + os.urandom(400).hex())),
+                             log_ns)
+                written += 1
+        assert info.value.errno == 28  # ENOSPC
+        kept = writer.close_after_error()
+        assert 0 < kept <= written and writer.closed
+        topics, count = read_with_rosbags(small / 'bag')
+        numbers = sorted(int(m.data.split()[0]) for msgs in topics.values() for m in msgs)
+        assert count == kept and numbers == list(range(kept))
+        from leg_controller.bag.reader import read_bag
+        assert read_bag(small / 'bag').message_count == kept
+
+
 def test_recorder_on_a_full_disk_closes_the_bag_with_what_it_has(context, tmp_path):
     import rclpy
     from rclpy.executors import SingleThreadedExecutor

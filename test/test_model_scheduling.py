@@ -47,6 +47,33 @@ def test_inbox_releases_a_tick_only_when_every_neighbour_sent_it():
         box.offer('rostral', snap('L1', 2), 1)
 
 
+def test_inbox_with_max_ahead_refuses_states_too_far_ahead_and_says_why():
+    box = LockstepInbox({'caudal': 'L2', 'contra': 'R1'}, max_ahead=1)
+    assert box.refusal('caudal', snap('L2', 5), 5) is None
+    assert box.refusal('caudal', snap('L2', 6), 5) is None        # one tick ahead: fine
+    assert box.refusal('caudal', snap('L2', 7), 5) == 'ahead'
+    assert box.refusal('caudal', snap('L2', 4), 5) == 'stale'
+    assert box.offer('caudal', snap('L2', 5), 5)
+    assert box.refusal('caudal', snap('L2', 5), 5) == 'duplicate'
+    assert not box.offer('caudal', snap('L2', 2**63), 5)
+    assert (box.ahead, box.buffered()) == (1, {'caudal': 1, 'contra': 0})
+    with pytest.raises(ValueError, match='offered as contra, expected R1'):
+        box.refusal('contra', snap('L3', 5), 5)
+    with pytest.raises(ValueError, match='max_ahead'):
+        LockstepInbox({'caudal': 'L2'}, max_ahead=-1)
+    assert LockstepInbox({'caudal': 'L2'}).refusal('caudal', snap('L2', 10**9), 0) is None
+
+
+def test_a_received_state_beyond_the_position_limit_is_refused():
+    from dataclasses import replace
+
+    from leg_controller.model.controller import POSITION_LIMIT_MM
+    edge = replace(snap('L2', 0), position_mm=-POSITION_LIMIT_MM)
+    edge.validate()  # the limit itself is allowed (the leg node's initial_position range)
+    with pytest.raises(ValueError, match='position_mm = 1000.5 is beyond'):
+        replace(edge, position_mm=POSITION_LIMIT_MM + 0.5).validate()
+
+
 def test_watch_marks_silent_neighbours_absent_and_back():
     w = NeighbourWatch({'rostral': 'L1', 'contra': 'R2'}, timeout_s=0.1)
     assert w.update(0.0) == []
