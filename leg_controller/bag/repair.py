@@ -31,7 +31,7 @@ import tempfile
 from typing import Dict, List, Tuple, Union
 
 from leg_controller.bag.reader import _locate, BagError, check_mcap_complete
-from leg_controller.bag.writer import BagWriter
+from leg_controller.bag.writer import BagWriter, RESERVE_NAME
 
 
 @dataclass(frozen=True)
@@ -101,6 +101,7 @@ def recover(bag_dir: Union[str, 'os.PathLike[str]'], *,
         bag = read_bag(directory)
         return RecoveryReport(directory, mcap_path, True, bag.message_count, dict(bag.counts),
                               None)
+    (directory / RESERVE_NAME).unlink(missing_ok=True)  # a killed writer's reserve: free it
     schemas, channels, messages, _ = read_complete_records(mcap_path)
     custom = {str(k): str(v) for k, v in (metadata.get('custom_data') or {}).items()}
     stem = mcap_path.name[:-len('_0.mcap')] if mcap_path.name.endswith('_0.mcap') \

@@ -36,6 +36,7 @@ still tells its readers what was recorded and with which settings (``custom_data
 """
 
 from dataclasses import dataclass
+import errno
 import io
 import os
 from pathlib import Path
@@ -66,7 +67,11 @@ LIBRARY = 'leg_controller BagWriter'
 RESERVE_BYTES = 256 * 1024
 """Disk space a writer holds back (file ``.reserve`` in the bag directory, removed when the
 bag is closed) so that a bag whose disk fills up can still be ended with its summary and
-``metadata.yaml`` (:meth:`BagWriter.close_after_error`)."""
+``metadata.yaml`` (:meth:`BagWriter.close_after_error`). It grows with the summary (one
+index record per chunk): at least :data:`RESERVE_BYTES` plus twice the summary's size."""
+
+_INDEX_BYTES_PER_TOPIC = 10
+"""Bytes of a chunk index record per topic (channel id and offset); about 80 more each."""
 
 RESERVE_NAME = '.reserve'
 
@@ -117,9 +122,9 @@ class BagWriter:
             raise ValueError(f'reserve_bytes must be >= 0, got {reserve_bytes}')
         self.directory.mkdir(parents=True, exist_ok=True)
         self._reserve = self.directory / RESERVE_NAME
-        if reserve_bytes:
-            with open(self._reserve, 'wb') as reserve:
-                os.posix_fallocate(reserve.fileno(), 0, int(reserve_bytes))
+        self._reserve_bytes = int(reserve_bytes)
+        self._reserved = 0
+        self._hold_reserve(self._reserve_bytes)
         name = basename if basename else self.directory.resolve().name
         self.file_name = f'{name}_0.mcap'
         self.path = self.directory / self.file_name
@@ -374,10 +379,27 @@ class BagWriter:
         if self._closed:
             raise ValueError(f'bag {self.directory} is closed')
 
+    def _hold_reserve(self, size: int) -> None:
+        """Make the reserve file hold ``size`` bytes of disk (if it holds less)."""
+        if not self._reserve_bytes or size <= self._reserved:
+            return
+        with open(self._reserve, 'ab') as reserve:
+            try:
+                os.posix_fallocate(reserve.fileno(), 0, size)
+            except OSError as exc:
+                if exc.errno not in (errno.EOPNOTSUPP, errno.EINVAL):
+                    raise
+                reserve.write(bytes(size - reserve.tell()))  # no fallocate here: zeros
+                reserve.flush()
+        self._reserved = size
+
     def _close_chunk(self) -> None:
         self._mcap.flush()  # finishes the chunk, writes it and flushes the stream
         self._complete_bytes = self._stream.tell()
         self._chunk_count += 1
+        index_bytes = self._chunk_count * (80 + _INDEX_BYTES_PER_TOPIC * len(self._topics))
+        if self._reserve_bytes + index_bytes > self._reserved:
+            self._hold_reserve(self._reserve_bytes + 2 * index_bytes)
         self._chunk_start_ns = None
         self._chunk_bytes = 0
         for topic in self._topics.values():
