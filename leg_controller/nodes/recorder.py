@@ -39,7 +39,9 @@ Stopping: SIGINT and SIGTERM (rclpy's signal handlers shut the context down, ``s
 returns) both end in :meth:`Recorder.destroy_node`, which closes the bag (last chunk,
 summary, footer, final ``metadata.yaml``). After SIGKILL the bag holds every chunk closed
 until then (at most ``chunk_duration_s + flush_period_s`` of data is lost); repair it with
-``hexapod recover``.
+``hexapod recover``. When the bag cannot be written (a full disk), the recorder closes it with
+its complete chunks (:meth:`~leg_controller.bag.writer.BagWriter.close_after_error`), reports
+that on ``/diagnostics`` and stderr and exits with code 1.
 """
 
 from datetime import datetime
