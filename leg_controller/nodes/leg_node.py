@@ -49,7 +49,6 @@ from rclpy.exceptions import (
     InvalidParameterTypeException, InvalidParameterValueException,
     ParameterUninitializedException)
 from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
-from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.signals import SignalHandlerOptions
@@ -549,7 +548,7 @@ def main(args: Optional[List[str]] = None) -> int:
     try:
         options = parse_node_arguments(argv)
         rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-    except _rclpy.RCLError as exc:  # e.g. a params file rcl cannot parse
+    except RuntimeError as exc:  # rcl's RCLError, e.g. on a params file it cannot parse
         print(f'leg_node: {_ros_args_error(exc)}', file=sys.stderr)
         return 1
     for sig in (signal.SIGINT, signal.SIGTERM):
