@@ -326,7 +326,7 @@ class Rig:
         def reported():
             for arr in self.diagnostics[-5:]:
                 for status in arr.status:
-                    if status.hardware_id != f'leg_{LEG}':
+                    if not status.hardware_id.endswith(f'leg_{LEG}'):  # (full name or not)
                         continue
                     values = {kv.key: kv.value for kv in status.values}
                     if values.get('bad_messages') == str(sum(self.expected.values())):
