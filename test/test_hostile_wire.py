@@ -18,10 +18,11 @@ One leg node (L2, three neighbours) runs in-process, in lockstep and in realtime
 peer node publishes on its neighbours' state topics and on ``cmd_vel``, and listens to what
 the leg publishes. Hypothesis draws the messages: each hostile one carries exactly one
 defect (a NaN or infinite field, a phase that is neither STANCE nor SWING, a leg name that is
-unknown or not the topic's, a position beyond ``POSITION_LIMIT_MM``, a speed <= 0, a negative
-retracted distance, and in lockstep a tick that is stale, a duplicate or more than one tick
-ahead); the honest ones are random but valid (any phase, positions anywhere within the
-limit, speeds up to 1e300 mm/s, and in realtime ticks that jump and go backwards).
+unknown or not the topic's, a position beyond ``POSITION_LIMIT_MM``, a tick beyond
+``MAX_TICK``, a speed <= 0, a negative retracted distance, and in lockstep a tick that is
+stale, a duplicate or more than one tick ahead); the honest ones are random but valid (any
+phase, positions anywhere within the limit, speeds up to 1e300 mm/s, and in realtime ticks
+that jump and go backwards).
 
 Every spin of the executor runs inside the test, so an exception in a callback fails it.
 The number of examples is fixed (``EXAMPLES_*``), so the test time is bounded.
@@ -59,7 +60,7 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
 from coordinator_msgs.msg import Influence, LegState
 from leg_controller import topics
-from leg_controller.model.controller import POSITION_LIMIT_MM
+from leg_controller.model.controller import MAX_TICK, POSITION_LIMIT_MM
 from leg_controller.model.topology import LEGS, neighbours
 from leg_controller.nodes.leg_node import LegControllerNode, REJECTIONS
 from leg_controller.qos import COMMAND_QOS, DIAGNOSTICS_QOS, INFLUENCE_QOS, LEG_STATE_QOS
@@ -103,7 +104,7 @@ def valid_state(draw, leg, tick):
 
 
 CONTENT_DEFECTS = ('non_finite', 'phase', 'unknown_leg', 'wrong_leg', 'absurd_position',
-                   'speed', 'retracted')
+                   'speed', 'retracted', 'absurd_tick')
 TICK_DEFECTS = ('jump', 'stale', 'duplicate')
 
 
@@ -139,6 +140,8 @@ def hostile_state(draw, leg, tick, held_tick, lockstep=True):
     elif defect == 'retracted':
         msg.retracted_distance = draw(st.floats(max_value=0.0, exclude_max=True,
                                                 allow_infinity=False))
+    elif defect == 'absurd_tick':
+        msg.tick = draw(st.integers(MAX_TICK + 1, 2**64 - 1))
     elif defect == 'stale':
         msg.tick = int(draw(st.floats(0.0, 1.0, exclude_max=True)) * tick)
         kind = 'state_stale_tick'
@@ -146,7 +149,7 @@ def hostile_state(draw, leg, tick, held_tick, lockstep=True):
         msg.tick = held_tick
         kind = 'state_duplicate_tick'
     elif defect in ('jump', 'duplicate'):
-        msg.tick = tick + 2 + draw(st.integers(0, 2**64 - 1 - (2**40)))
+        msg.tick = tick + 2 + draw(st.integers(0, MAX_TICK - 2**40))
         kind = 'state_tick_jump'
     return kind, msg
 
@@ -434,8 +437,8 @@ def test_realtime_leg_rejects_hostile_states_and_stays_within_limits(realtime_ri
         kinds = []
         for _ in range(data.draw(st.integers(1, 8))):
             role = data.draw(st.sampled_from(sorted(ROLES)))
-            # Realtime legs do not use tick numbers: any tick, jumping or going back.
-            tick = data.draw(st.integers(0, 2**64 - 1))
+            # Ticks that jump and go back (beyond MAX_TICK: rejected as invalid).
+            tick = data.draw(st.integers(0, MAX_TICK))
             if role == silent or data.draw(st.booleans()):
                 kind, msg = data.draw(hostile_state(ROLES[role], tick, None, lockstep=False))
                 kinds.append(kind)

@@ -64,14 +64,16 @@ def test_inbox_with_max_ahead_refuses_states_too_far_ahead_and_says_why():
     assert LockstepInbox({'caudal': 'L2'}).refusal('caudal', snap('L2', 10**9), 0) is None
 
 
-def test_a_received_state_beyond_the_position_limit_is_refused():
+def test_a_received_state_beyond_the_position_or_tick_limit_is_refused():
     from dataclasses import replace
 
-    from leg_controller.model.controller import POSITION_LIMIT_MM
-    edge = replace(snap('L2', 0), position_mm=-POSITION_LIMIT_MM)
-    edge.validate()  # the limit itself is allowed (the leg node's initial_position range)
+    from leg_controller.model.controller import MAX_TICK, POSITION_LIMIT_MM
+    edge = replace(snap('L2', MAX_TICK), position_mm=-POSITION_LIMIT_MM)
+    edge.validate()  # the limits themselves are allowed (position: initial_position's range)
     with pytest.raises(ValueError, match='position_mm = 1000.5 is beyond'):
         replace(edge, position_mm=POSITION_LIMIT_MM + 0.5).validate()
+    with pytest.raises(ValueError, match='tick = 4611686018427387905 is beyond'):
+        replace(edge, tick=MAX_TICK + 1).validate()
 
 
 def test_watch_marks_silent_neighbours_absent_and_back():

@@ -42,6 +42,10 @@ it is not a leg's: it would move a receiver's AEP target (targeting follows the 
 position) arbitrarily far.
 """
 
+MAX_TICK = 2 ** 62
+"""Largest tick a received state may carry: no run gets there (at 5 kHz it takes 29 million
+years), and a tick beyond it could not be counted on from (``LegState.tick`` is uint64)."""
+
 
 @dataclass(frozen=True)
 class LegSnapshot:
@@ -78,6 +82,8 @@ class LegSnapshot:
     def validate(self) -> None:
         """Raise ``ValueError`` naming the field when a received state is unusable."""
         leg_index(self.leg)
+        if not 0 <= self.tick <= MAX_TICK:
+            raise ValueError(f'state of {self.leg}: tick = {self.tick} is beyond {MAX_TICK}')
         for name in ('position_mm', 'retracted_mm', 'retraction_velocity_mm_s',
                      'protraction_velocity_mm_s'):
             v = getattr(self, name)

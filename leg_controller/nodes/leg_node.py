@@ -72,7 +72,8 @@ REJECTIONS = ('state_invalid', 'state_wrong_leg', 'state_stale_tick', 'state_dup
 """Kinds of rejected messages, each counted on ``/diagnostics`` as ``rejected_<kind>``:
 a ``LegState`` that fails validation (a non-finite field, a phase other than STANCE or
 SWING, an unknown leg, a speed <= 0, a negative retracted distance, a position beyond
-:data:`~leg_controller.model.controller.POSITION_LIMIT_MM`), one of another leg than the
+:data:`~leg_controller.model.controller.POSITION_LIMIT_MM`, a tick beyond
+:data:`~leg_controller.model.controller.MAX_TICK`), one of another leg than the
 topic's, in lockstep one of a tick already passed, one of a tick already held, one more than
 one tick ahead (a lockstep neighbour cannot be further ahead); a ``Twist`` whose
 ``linear.x`` or ``angular.z`` is not finite. Realtime legs do not use the neighbours' tick
