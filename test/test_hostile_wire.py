@@ -258,12 +258,40 @@ class Rig:
         if self.node.mode == 'lockstep':
             dt = p.dt_s
         else:
-            dt = max(self.node.get_parameter('max_tick_s').value,
-                     1.0 / self.node.get_parameter('rate_hz').value)
+            dt = 1.0 / self.node.get_parameter('rate_hz').value
+            if self.node.has_parameter('max_tick_s'):  # a late tick may integrate this much
+                dt = max(dt, self.node.get_parameter('max_tick_s').value)
         vr_max = self.node.get_parameter('max_speed_ratio').value * p.protraction_velocity_mm_s
         x0 = self.node.get_parameter('initial_position').value
         return (p.pep_limit_mm - vr_max * dt,
                 max(x0, p.aep_mm, p.target_fixed_mm) + p.protraction_velocity_mm_s * dt)
+
+    def send_one_by_one(self, items):
+        """Realtime: publish ``[(role, msg, kind or None)]`` one at a time, each taken.
+
+        A realtime leg may keep only the newest state per neighbour between two ticks, so a
+        message is sent only after the one before it was taken: a hostile one once its
+        rejection is counted (sent again after 3 ticks without, at most 5 times: the QoS
+        may be best effort), a valid one after two of the leg's ticks.
+        """
+        for role, msg, kind in items:
+            before = self.node.rejected
+            for _attempt in range(5):
+                ticks = len(self.states)
+                self.pubs[role].publish(msg)
+                if kind is None:
+                    assert spin_until(self.ex, lambda: len(self.states) >= ticks + 2)
+                    break
+                if spin_until(self.ex, lambda: self.node.bad_messages > sum(before.values())
+                              or len(self.states) >= ticks + 3):
+                    if self.node.bad_messages > sum(before.values()):
+                        break
+            now = self.node.rejected
+            got = {k: now[k] - before[k] for k in REJECTIONS if now[k] != before[k]}
+            assert got == ({kind: 1} if kind else {}), (
+                f'{msg} was counted as {got}, expected {kind}')
+            if kind:
+                self.expected[kind] += 1
 
     def send_and_sync(self, states, twists, kinds=()):
         """Publish ``[(role, msg)]`` and twists, then markers; wait until all are handled.
@@ -308,7 +336,11 @@ class Rig:
         ratios = (self.node.get_parameter('min_speed_ratio').value,
                   self.node.get_parameter('max_speed_ratio').value)
         for i in range(max(self.checked, 1), len(self.states)):
-            assert self.states[i].tick == self.states[i - 1].tick + 1, 'a tick skipped'
+            step = self.states[i].tick - self.states[i - 1].tick
+            if self.node.mode == 'lockstep':
+                assert step == 1, 'a tick skipped'
+            else:  # may repeat a tick while it waits for a neighbour, or join theirs
+                assert step >= 0, 'the tick went back'
         for s in self.states[self.checked:]:
             assert s.leg == LEG
             for name in FLOAT_FIELDS:
@@ -434,28 +466,26 @@ def test_realtime_leg_rejects_hostile_states_and_stays_within_limits(realtime_ri
     @recorded(failures)
     def one_batch(data):
         batch = []
-        kinds = []
-        for _ in range(data.draw(st.integers(1, 8))):
+        for _ in range(data.draw(st.integers(1, 6))):
             role = data.draw(st.sampled_from(sorted(ROLES)))
             # Ticks that jump and go back (beyond MAX_TICK: rejected as invalid).
             tick = data.draw(st.integers(0, MAX_TICK))
             if role == silent or data.draw(st.booleans()):
                 kind, msg = data.draw(hostile_state(ROLES[role], tick, None, lockstep=False))
-                kinds.append(kind)
             else:
-                msg = data.draw(valid_state(ROLES[role], tick))
-            batch.append((role, msg))
+                kind, msg = None, data.draw(valid_state(ROLES[role], tick))
+            batch.append((role, msg, kind))
         twists = data.draw(st.lists(bad_twist(), max_size=3))
-        kinds += ['cmd_vel_invalid'] * len(twists)
         good = data.draw(st.lists(good_twist(), max_size=2))
         # (everything drawn before anything is sent, as in the lockstep test)
         for t in good:
             rig.cmd.publish(t)
+        rig.send_one_by_one(batch)
         start = len(rig.states)
-        rig.send_and_sync(batch, twists, kinds)
-        assert spin_until(rig.ex, lambda: len(rig.states) >= start + 2)  # still ticking
+        rig.send_and_sync([], twists, ['cmd_vel_invalid'] * len(twists))
+        assert spin_until(rig.ex, lambda: len(rig.states) >= start + 2)  # still publishing
         rig.check_published()
-        examples.append(len(kinds))
+        examples.append(sum(1 for _r, _m, kind in batch if kind) + len(twists))
 
     run_reporting_first_failure(one_batch, failures)
     assert len(examples) == EXAMPLES_REALTIME

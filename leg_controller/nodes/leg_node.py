@@ -76,8 +76,8 @@ SWING, an unknown leg, a speed <= 0, a negative retracted distance, a position b
 :data:`~leg_controller.model.controller.MAX_TICK`), one of another leg than the
 topic's, in lockstep one of a tick already passed, one of a tick already held, one more than
 one tick ahead (a lockstep neighbour cannot be further ahead); a ``Twist`` whose
-``linear.x`` or ``angular.z`` is not finite. Realtime legs do not use the neighbours' tick
-numbers (a restarted neighbour counts from 0 again)."""
+``linear.x`` or ``angular.z`` is not finite. In realtime, old, repeated and far-ahead ticks
+are not refused (a restarted neighbour counts from 0 again)."""
 _TICK_REFUSALS = {'stale': 'state_stale_tick', 'duplicate': 'state_duplicate_tick',
                   'ahead': 'state_tick_jump'}
 READ_ONLY = ('leg', 'mode', 'rate_hz', 'max_tick_s', 'initial_position',
