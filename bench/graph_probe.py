@@ -18,8 +18,6 @@
   ``/proc/<pid>/stat`` every ``period_s``; :meth:`CpuSampler.cpu_s` interpolates the CPU
   seconds a process used between two wall-clock instants (``time.time_ns``, the clock of
   the DDS source timestamps stored as MCAP publish times).
-* :func:`child_processes`: the children of this process, named ``leg_<ID>`` / ``recorder``
-  from their command lines.
 * :func:`read_leg_messages`: tick and publish time of every LegState / Influence in a bag.
 """
 
@@ -68,51 +66,6 @@ def process_runqueue_wait_s(pid: int) -> Optional[float]:
         except (OSError, IndexError, ValueError):
             continue  # a thread that ended meanwhile
     return total_ns * 1e-9
-
-
-def _parent_pid(pid: int) -> Optional[int]:
-    try:
-        with open(f'/proc/{pid}/stat', 'rb') as stream:
-            text = stream.read().decode('ascii', 'replace')
-    except OSError:
-        return None
-    return int(text[text.rindex(')') + 2:].split()[1])
-
-
-def _cmdline(pid: int) -> List[str]:
-    try:
-        with open(f'/proc/{pid}/cmdline', 'rb') as stream:
-            return [a.decode('utf-8', 'replace') for a in stream.read().split(b'\0') if a]
-    except OSError:
-        return []
-
-
-def process_name(argv: Sequence[str]) -> Optional[str]:
-    """Return ``leg_<ID>``, ``recorder`` or ``pingpong_peer`` for a known command line."""
-    for arg in argv:
-        if arg.startswith('leg:='):
-            return 'leg_' + arg[len('leg:='):]
-    if any(a.endswith('leg_controller.nodes.recorder') for a in argv):
-        return 'recorder'
-    if any(a.endswith('pingpong_peer.py') for a in argv):
-        return 'pingpong_peer'
-    return None
-
-
-def child_processes(parent: Optional[int] = None) -> Dict[str, int]:
-    """Return ``{name: pid}`` of the known children (see :func:`process_name`) of ``parent``."""
-    parent = os.getpid() if parent is None else parent
-    found: Dict[str, int] = {}
-    for entry in os.listdir('/proc'):
-        if not entry.isdigit():
-            continue
-        pid = int(entry)
-        if _parent_pid(pid) != parent:
-            continue
-        name = process_name(_cmdline(pid))
-        if name is not None:
-            found[name] = pid
-    return found
 
 
 @dataclass
@@ -196,16 +149,18 @@ class LegMessages:
     influence_publish_ns: npt.NDArray[np.int64]
 
 
-def read_leg_messages(mcap_path: Path, legs: Iterable[str]) -> Dict[str, LegMessages]:
-    """Return :class:`LegMessages` of every leg, read straight from the MCAP file."""
+def read_leg_messages(mcap_path: Path, legs: Iterable[str],
+                      namespace: str = '') -> Dict[str, LegMessages]:
+    """Return :class:`LegMessages` of every leg of ``namespace``, read from the MCAP file."""
     from mcap.reader import make_reader
     from rclpy.serialization import deserialize_message
 
     from coordinator_msgs.msg import Influence, LegState
+    from leg_controller.topics import influence_topic, resolve, state_topic
 
     legs = list(legs)
-    topic_of = {f'/legs/{leg}/state': (leg, 's') for leg in legs}
-    topic_of.update({f'/legs/{leg}/influence': (leg, 'i') for leg in legs})
+    topic_of = {resolve(state_topic(leg), namespace): (leg, 's') for leg in legs}
+    topic_of.update({resolve(influence_topic(leg), namespace): (leg, 'i') for leg in legs})
     rows: Dict[Tuple[str, str], List[Tuple[int, int]]] = {k: [] for k in topic_of.values()}
     with open(mcap_path, 'rb') as stream:
         for _schema, channel, message in make_reader(stream).iter_messages(
