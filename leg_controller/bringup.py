@@ -41,7 +41,8 @@ from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, TextI
 import numpy as np
 
 from leg_controller.model.metrics import classify_swing_counts
-from leg_controller.model.params import DEFAULT_INITIAL_POSITIONS_MM, Params, read_params_file
+from leg_controller.model.params import (
+    DEFAULT_INITIAL_POSITIONS_MM, Params, read_params_file, SPECS)
 from leg_controller.model.topology import LEGS
 from leg_controller.topics import normalise_namespace
 
@@ -535,8 +536,12 @@ def run_graph(opts: RunOptions, *, stream: TextIO = sys.stderr,
     """
     params = Params.from_yaml(opts.params_file) if opts.params_file else Params()
     if opts.params_file:  # every leg's own section too, before anything starts
+        from leg_controller.node_params import check, LEG_NODE_SPECS
         for leg in LEGS:
             Params.from_yaml(opts.params_file, f'leg_{leg}')
+            for name, value in read_params_file(opts.params_file, f'leg_{leg}').items():
+                if name in LEG_NODE_SPECS and name not in SPECS:  # the model's: just checked
+                    check(LEG_NODE_SPECS, name, value)
     opts = complete_options(opts, params)
     child_env = dict(os.environ if env is None else env)
     child_env.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')

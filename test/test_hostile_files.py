@@ -106,13 +106,18 @@ def test_hexapod_run_refuses_a_bad_params_file_before_starting(tmp_path, name, c
     assert not out.exists()  # nothing started, nothing created
 
 
-def test_hexapod_run_checks_the_legs_own_sections_before_starting(tmp_path, capsys):
+@pytest.mark.parametrize('section, message', [
+    ('    initial_position: 1.0\n    bogus: 2.0\n', "unknown parameter(s) 'bogus'"),
+    ('    initial_position: abc\n', "'initial_position' = 'abc' is invalid"),
+    ('    initial_phase: 3\n', "'initial_phase' = 3 is invalid"),
+])
+def test_hexapod_run_checks_the_legs_own_sections_before_starting(tmp_path, capsys, section,
+                                                                  message):
     path = tmp_path / 'legs.yaml'
-    path.write_text(LEG_SECTION_UNKNOWN, encoding='utf-8')
+    path.write_text(GOOD + 'leg_L1:\n  ros__parameters:\n' + section, encoding='utf-8')
     out = tmp_path / 'bag'
     assert cli.main(['run', '--params', str(path), '--ticks', '10', '--out', str(out)]) == 2
-    line = one_error_line(capsys.readouterr().err, 'hexapod run:')
-    assert "unknown parameter(s) 'bogus'" in line
+    assert message in one_error_line(capsys.readouterr().err, 'hexapod run:')
     assert not out.exists()
 
 
