@@ -58,7 +58,7 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 import rclpy
 from rclpy.clock import Clock, ClockType
 from rclpy.exceptions import InvalidParameterValueException
-from rclpy.executors import ExternalShutdownException
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
@@ -377,8 +377,10 @@ def main(args: Optional[List[str]] = None) -> None:
             print(f'recorder: cannot create the bag {exc.filename or ""}: '
                   f'{exc.strerror or exc}', file=sys.stderr)
             sys.exit(2)
+        executor = SingleThreadedExecutor()  # what rclpy.spin uses; the node added once
+        executor.add_node(node)
         while rclpy.ok() and node.failure is None:
-            rclpy.spin_once(node, timeout_sec=0.1)
+            executor.spin_once(timeout_sec=0.1)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except (ValueError, InvalidParameterValueException) as exc:  # bad parameters or output
