@@ -22,14 +22,14 @@ body:
   height_m: 0.04
   mass_kg: 1.5
 
-leg_defaults:
+leg_defaults:             # max_velocity_rad_s 12: about a Dynamixel AX-12A's no-load speed
   coxa_m: 0.05
   femur_m: 0.08
   tibia_m: 0.12
   joints:
-    coxa: {min_rad: -0.9, max_rad: 0.9, max_velocity_rad_s: 8.0}
-    femur: {min_rad: -1.5, max_rad: 1.5, max_velocity_rad_s: 8.0}
-    tibia: {min_rad: -2.8, max_rad: 0.0, max_velocity_rad_s: 8.0}
+    coxa: {min_rad: -0.9, max_rad: 0.9, max_velocity_rad_s: 12.0}
+    femur: {min_rad: -1.5, max_rad: 1.5, max_velocity_rad_s: 12.0}
+    tibia: {min_rad: -2.8, max_rad: 0.0, max_velocity_rad_s: 12.0}
 
 legs:
   L1:

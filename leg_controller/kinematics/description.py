@@ -202,9 +202,10 @@ LENGTH_SPECS: Dict[str, Spec] = {
 LIMIT_SPECS: Dict[str, Spec] = {
     'min_rad': _num(0.0, 'lower joint limit (rad)', -2 * math.pi, 2 * math.pi),
     'max_rad': _num(0.0, 'upper joint limit (rad)', -2 * math.pi, 2 * math.pi),
-    'max_velocity_rad_s': _num(8.0, 'largest commanded joint speed (rad/s)', 0.0, 1000.0, True),
+    'max_velocity_rad_s': _num(12.0, 'largest commanded joint speed (rad/s)', 0.0, 1000.0, True),
 }
-"""Keys of a joint (besides ``name``)."""
+"""Keys of a joint (besides ``name``). The default speed, 12 rad/s, is about the no-load speed
+of a common hobby servo (Dynamixel AX-12A, 114 rpm); slower servos set theirs."""
 
 DEFAULT_LIMITS_RAD: Dict[str, Tuple[float, float]] = {
     'coxa': (-0.9, 0.9),
