@@ -32,6 +32,10 @@ from leg_controller.kinematics.description import JointSpec, LegGeometry
 
 Vec3 = Tuple[float, float, float]
 
+ANGLE_TOLERANCE_RAD = 1e-9
+"""A computed angle this close beyond a limit is rounding, not a clamp (moves the foot
+by at most 1e-9 rad times the leg length, well under a micrometre)."""
+
 
 @dataclass(frozen=True)
 class IkResult:
@@ -92,9 +96,13 @@ def _wrap(a: float) -> float:
 def _nearest_in_range(angle: float, j: JointSpec) -> Tuple[float, bool]:
     """Return the angle of ``j``'s range nearest to ``angle`` on the circle, and whether it moved.
 
-    The representative ``angle + 2 pi k`` nearest to the middle of the range is taken; if it
-    lies outside, the nearer end (in angle) is returned.
+    An angle within the range (or less than :data:`ANGLE_TOLERANCE_RAD` outside, which
+    is rounding) is returned as it is (clipped into the range); else the representative
+    ``angle + 2 pi k`` nearest to the middle of the range is taken and, if that lies
+    outside, the nearer end (in angle) is returned.
     """
+    if j.min_rad - ANGLE_TOLERANCE_RAD <= angle <= j.max_rad + ANGLE_TOLERANCE_RAD:
+        return min(j.max_rad, max(j.min_rad, angle)), False
     mid = 0.5 * (j.min_rad + j.max_rad)
     a = mid + _wrap(angle - mid)
     if a < j.min_rad:
@@ -150,13 +158,14 @@ def _plane_candidates(g: LegGeometry, u: float, w: float) -> List[Tuple[float, f
 def solve_ik(g: LegGeometry, foot_m: Sequence[float]) -> IkResult:
     """Return joint angles that put the foot of ``g`` at ``foot_m`` (body frame, m), or nearest.
 
-    The coxa angle points the leg plane at the target (clamped to the coxa limits; a target
-    on the coxa axis keeps the coxa at the angle of its range nearest 0). In that plane the
-    femur and tibia angles reach the target exactly if they can within their limits
-    (preferring the knee-up solution, tibia angle <= 0), else the nearest reachable point of
-    the plane is taken. A clamped result is nearest within the leg plane at the clamped
-    coxa angle (not searched over other coxa angles). The returned angles always satisfy
-    ``min_rad <= q <= max_rad``.
+    The coxa angle turns the leg plane through the target (clamped to the coxa limits; of
+    the two planes, foot outward or inward of the coxa axis, the one reaching nearer is
+    taken; a target on the coxa axis keeps the coxa at the angle of its range nearest 0).
+    In that plane the femur and tibia angles reach the target exactly if they can within
+    their limits (preferring the knee-up solution, tibia angle <= 0), else the nearest
+    reachable point of the plane is taken. A clamped result is nearest within the leg
+    plane at the clamped coxa angle (not searched over other coxa angles). The returned
+    angles always satisfy ``min_rad <= q <= max_rad``.
 
     Raises:
         ValueError: ``foot_m`` is not three finite numbers.
@@ -174,15 +183,26 @@ def solve_ik(g: LegGeometry, foot_m: Sequence[float]) -> IkResult:
     coxa = g.joints[0]
     if horizontal < 1e-12:
         q1, _ = _nearest_in_range(0.0, coxa)  # any coxa angle reaches the axis
-        moved1 = False
+        headings = [(q1, False)]
     else:
-        q1, moved1 = _nearest_in_range(math.atan2(ym, xm), coxa)
-    radial = xm * math.cos(q1) + ym * math.sin(q1)
-    (dist, q2, q3), = _plane_candidates(g, radial - g.coxa_m, dz)
+        # The leg plane through the target: the foot outward (radial > 0) or, for a
+        # target between the coxa axis and the femur joint's circle, possibly inward.
+        ahead = math.atan2(ym, xm)
+        headings = [_nearest_in_range(ahead, coxa), _nearest_in_range(_wrap(ahead + math.pi),
+                                                                      coxa)]
+    best: Tuple[float, float, float, float, bool] = (math.inf, 0.0, 0.0, 0.0, True)
+    for q1, moved1 in headings:
+        radial = xm * math.cos(q1) + ym * math.sin(q1)
+        off_plane = -xm * math.sin(q1) + ym * math.cos(q1)
+        (dist, q2, q3), = _plane_candidates(g, radial - g.coxa_m, dz)
+        total = math.hypot(dist, off_plane) if moved1 else dist
+        if total < best[0]:
+            best = (total, q1, q2, q3, moved1 or dist > 0.0)
+    _, q1, q2, q3, clamped = best
     q = (q1, q2, q3)
     foot = forward_kinematics(g, q)
     error = math.dist(foot, (px, py, pz))
-    return IkResult(q_rad=q, foot_m=foot, clamped=moved1 or dist > 0.0, error_m=error)
+    return IkResult(q_rad=q, foot_m=foot, clamped=clamped, error_m=error)
 
 
 def limit_joint_step(previous_rad: npt.NDArray[np.float64], target_rad: npt.NDArray[np.float64],
