@@ -20,7 +20,7 @@ import sys
 from typing import List
 
 REPO = pathlib.Path(__file__).resolve().parent.parent
-TYPED_PACKAGES = ['leg_controller/model']
+TYPED_PACKAGES = ['leg_controller/model', 'leg_controller/kinematics']
 
 
 def _mypy(paths: List[str]) -> 'subprocess.CompletedProcess[str]':
