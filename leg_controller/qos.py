@@ -56,3 +56,20 @@ RECORDER_QOS = QoSProfile(
     durability=DurabilityPolicy.VOLATILE,
 )
 """What the recorder subscribes with: reliable and deep so that no accepted message is lost."""
+
+SIM_STATE_QOS = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST,
+    depth=10,
+    reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.VOLATILE,
+)
+"""What the simulator publishes each tick: ``/joint_states``, ``/odom``, foot contacts."""
+
+CLOCK_QOS = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST,
+    depth=1,
+    reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.VOLATILE,
+)
+"""``/clock``: only the newest time matters; reliable so that the recorder matches too
+(rclpy's time source subscribes best effort, which a reliable publisher serves)."""

@@ -71,7 +71,7 @@ def _node_env(install: pathlib.Path) -> Dict[str, str]:
 
 def test_install_layout_follows_ros2_run(colcon_install: pathlib.Path) -> None:
     prefix = colcon_install / 'leg_controller'
-    for exe in ('leg_node', 'recorder', 'hexapod'):
+    for exe in ('leg_node', 'recorder', 'hexapod', 'hexapod_sim'):
         path = prefix / 'lib' / 'leg_controller' / exe
         assert path.is_file(), f'{path} missing'
         assert os.access(path, os.X_OK), f'{path} is not executable'
@@ -86,10 +86,11 @@ def test_install_layout_follows_ros2_run(colcon_install: pathlib.Path) -> None:
     msgs = colcon_install / 'coordinator_msgs'
     assert (msgs / 'share' / 'coordinator_msgs' / 'msg' / 'LegState.msg').is_file()
     assert (msgs / 'share' / 'coordinator_msgs' / 'msg' / 'Influence.msg').is_file()
+    assert (msgs / 'share' / 'coordinator_msgs' / 'msg' / 'FootContacts.msg').is_file()
 
 
 def test_venv_has_plain_console_scripts() -> None:
-    for exe in ('leg_node', 'recorder', 'hexapod'):
+    for exe in ('leg_node', 'recorder', 'hexapod', 'hexapod_sim'):
         path = VENV / 'bin' / exe
         assert path.is_file() and os.access(path, os.X_OK), f'{path} missing'
         assert path.read_text(encoding='utf-8').startswith(f'#!{VENV}/bin/python')

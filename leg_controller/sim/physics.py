@@ -274,12 +274,14 @@ class HexapodPhysics:
                          linear_velocity_body_m_s=rot.T @ v_world,
                          angular_velocity_body_rad_s=w_body)
 
-    def foot_contacts(self) -> FootContactState:
+    def foot_contacts(self, min_force_n: float = 0.0) -> FootContactState:
         """Return each foot's floor contact, normal force (N) and position.
 
-        These are what the last step computed from its start state (MuJoCo's ``mj_step``
-        finds contacts and forces before it integrates), so they lag the joint and body
-        readings by one physics step; before the first step, the start state's.
+        A foot is in contact when MuJoCo reports a contact of it with the floor whose total
+        normal force exceeds ``min_force_n`` (N). These are what the last step computed from
+        its start state (MuJoCo's ``mj_step`` finds contacts and forces before it
+        integrates), so they lag the joint and body readings by one physics step; before the
+        first step, the start state's.
         """
         m, d = self._model, self._data
         force = np.zeros(len(LEGS), dtype=np.float64)
@@ -296,6 +298,7 @@ class HexapodPhysics:
             touching[leg] = True
             force[leg] += max(0.0, float(self._force6[0]))
         feet = d.site_xpos[self._foot_sites].copy()
+        touching &= force > min_force_n
         return FootContactState(legs=LEGS, contact=touching, normal_force_n=force,
                                 foot_position_m=feet)
 

@@ -1,0 +1,223 @@
+# Copyright 2026 The leg_controller Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""In-process tests of the hexapod_sim node: commands in, joint states/odometry/contacts out."""
+
+import math
+import time
+
+from diagnostic_msgs.msg import DiagnosticArray
+from nav_msgs.msg import Odometry
+import numpy as np
+import pytest
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.parameter import Parameter
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64MultiArray
+from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
+
+from coordinator_msgs.msg import FootContacts
+from leg_controller import topics
+from leg_controller.kinematics.description import default_description
+from leg_controller.model.params import ParameterError
+from leg_controller.model.topology import LEGS
+from leg_controller.nodes.hexapod_sim import HexapodSimNode
+from leg_controller.qos import CLOCK_QOS, COMMAND_QOS, DIAGNOSTICS_QOS, SIM_STATE_QOS
+from leg_controller.sim.mjcf import start_height_m
+from leg_controller.sim.settings import HEXAPOD_SIM_READ_ONLY, HEXAPOD_SIM_SPECS
+
+
+class Probe:
+    """A second node on the same context: publishes commands, keeps what the sim sends."""
+
+    def __init__(self, context, executor):
+        from rclpy.node import Node
+        self.node = Node('sim_probe', context=context)
+        self.got = {'joints': [], 'odom': [], 'contacts': [], 'clock': [], 'diag': []}
+        n = self.node
+        n.create_subscription(JointState, topics.JOINT_STATES,
+                              self.got['joints'].append, SIM_STATE_QOS)
+        n.create_subscription(Odometry, topics.ODOM, self.got['odom'].append, SIM_STATE_QOS)
+        n.create_subscription(FootContacts, topics.FOOT_CONTACTS,
+                              self.got['contacts'].append, SIM_STATE_QOS)
+        n.create_subscription(Clock, topics.CLOCK, self.got['clock'].append, CLOCK_QOS)
+        n.create_subscription(DiagnosticArray, topics.DIAGNOSTICS,
+                              self.got['diag'].append, DIAGNOSTICS_QOS)
+        self.group = n.create_publisher(Float64MultiArray, topics.JOINT_GROUP_COMMANDS,
+                                        COMMAND_QOS)
+        self.trajectory = n.create_publisher(JointTrajectory, topics.JOINT_TRAJECTORY,
+                                             COMMAND_QOS)
+        self.executor = executor
+        executor.add_node(n)
+
+    def spin_until(self, condition, timeout_s=10.0):
+        end = time.monotonic() + timeout_s
+        while time.monotonic() < end and not condition():
+            self.executor.spin_once(timeout_sec=0.02)
+        return condition()
+
+
+@pytest.fixture
+def graph(context):
+    """Yield a function making (sim node, probe) with parameter overrides, then clean up."""
+    made = []
+
+    def make(**overrides):
+        executor = SingleThreadedExecutor(context=context)
+        params = [Parameter(k, value=v) for k, v in overrides.items()]
+        sim = HexapodSimNode(parameter_overrides=params, context=context)
+        executor.add_node(sim)
+        probe = Probe(context, executor)
+        made.append((executor, sim, probe))
+        assert probe.spin_until(lambda: probe.group.get_subscription_count() >= 1
+                                and probe.trajectory.get_subscription_count() >= 1)
+        return sim, probe
+
+    yield make
+    for executor, sim, probe in made:
+        executor.shutdown()
+        sim.destroy_node()
+        probe.node.destroy_node()
+
+
+def test_publishes_joint_states_odometry_and_contacts(graph) -> None:
+    sim, probe = graph()
+    desc = default_description()
+    assert probe.spin_until(lambda: len(probe.got['contacts']) >= 3)
+    js = probe.got['joints'][-1]
+    assert list(js.name) == list(desc.joint_names)
+    assert len(js.position) == len(js.velocity) == len(js.effort) == 18
+    odom = probe.got['odom'][-1]
+    assert (odom.header.frame_id, odom.child_frame_id) == ('odom', 'base_link')
+    assert odom.pose.pose.position.z == pytest.approx(start_height_m(desc), abs=0.005)
+    assert odom.pose.pose.orientation.w == pytest.approx(1.0, abs=1e-3)
+    fc = probe.got['contacts'][-1]
+    assert list(fc.legs) == list(LEGS)
+    assert all(fc.contact)
+    weight = desc.total_mass_kg * 9.81
+    assert 0.5 * weight < sum(fc.normal_force_n) < 1.5 * weight    # settling: bounces a bit
+    assert not probe.got['clock']                                   # publish_clock off
+
+
+def test_a_group_command_moves_the_joints(graph) -> None:
+    sim, probe = graph()
+    targets = sim.physics.joint_targets_rad()
+    femur = default_description().joint_names.index('R2_femur_joint')
+    targets[femur] += 0.4
+    probe.group.publish(Float64MultiArray(data=targets.tolist()))
+    assert probe.spin_until(lambda: sim.commands == 1)
+
+    def lifted():
+        js = probe.got['joints']
+        return bool(js) and abs(js[-1].position[femur] - targets[femur]) < 0.05
+    assert probe.spin_until(lifted)
+    assert probe.spin_until(lambda: probe.got['contacts']
+                            and not probe.got['contacts'][-1].contact[LEGS.index('R2')])
+    assert sim.bad_commands == 0
+
+
+def test_a_trajectory_command_sets_joints_by_name(graph) -> None:
+    sim, probe = graph()
+    before = sim.physics.joint_targets_rad()
+    msg = JointTrajectory()
+    msg.joint_names = ['L1_coxa_joint', 'R3_tibia_joint']
+    msg.points = [JointTrajectoryPoint(positions=[0.2, -1.0])]
+    probe.trajectory.publish(msg)
+    assert probe.spin_until(lambda: sim.commands == 1)
+    after = sim.physics.joint_targets_rad()
+    names = list(default_description().joint_names)
+    assert after[names.index('L1_coxa_joint')] == 0.2
+    assert after[names.index('R3_tibia_joint')] == -1.0
+    others = [i for i, n in enumerate(names) if n not in msg.joint_names]
+    np.testing.assert_array_equal(after[others], before[others])
+
+
+def test_bad_commands_are_counted_and_ignored(graph) -> None:
+    sim, probe = graph()
+    before = sim.physics.joint_targets_rad()
+    probe.group.publish(Float64MultiArray(data=[0.0] * 17))
+    nan = [0.0] * 18
+    nan[3] = math.nan
+    probe.group.publish(Float64MultiArray(data=nan))
+    unknown = JointTrajectory(joint_names=['no_such_joint'],
+                              points=[JointTrajectoryPoint(positions=[0.1])])
+    probe.trajectory.publish(unknown)
+    probe.trajectory.publish(JointTrajectory(joint_names=['L1_coxa_joint'], points=[]))
+    mismatch = JointTrajectory(joint_names=['L1_coxa_joint', 'L2_coxa_joint'],
+                               points=[JointTrajectoryPoint(positions=[0.1])])
+    probe.trajectory.publish(mismatch)
+    assert probe.spin_until(lambda: sim.bad_commands == 5)
+    np.testing.assert_array_equal(sim.physics.joint_targets_rad(), before)
+    assert sim.commands == 0
+    # Still running, and reporting the count.
+    n = len(probe.got['joints'])
+    assert probe.spin_until(lambda: len(probe.got['joints']) > n + 2)
+
+    def reported():
+        for arr in probe.got['diag']:
+            values = {kv.key: kv.value for kv in arr.status[0].values}
+            if values.get('bad_commands') == '5':
+                return True
+        return False
+    assert probe.spin_until(reported, timeout_s=5.0)
+
+
+def test_simulated_time_on_clock(graph) -> None:
+    sim, probe = graph(publish_clock=True, control_period_s=0.004, diagnostics_period_s=0.2)
+    assert probe.spin_until(lambda: len(probe.got['clock']) >= 5)
+    ns = [c.clock.sec * 10**9 + c.clock.nanosec for c in probe.got['clock']]
+    steps = np.diff(ns)
+    assert (steps > 0).all() and (steps % 4_000_000 == 0).all()   # whole ticks of 4 ms
+    # Stamps of the states are the same simulated time.
+    clock_times = set(ns)
+    js = probe.got['joints'][-1].header.stamp
+    assert js.sec * 10**9 + js.nanosec in clock_times
+
+    def rtf_reported():
+        for arr in probe.got['diag']:
+            values = {kv.key: kv.value for kv in arr.status[0].values}
+            if values.get('real_time_factor', 'nan') != 'nan':
+                return float(values['real_time_factor']) > 0.0
+        return False
+    assert probe.spin_until(rtf_reported, timeout_s=5.0)
+
+
+def test_parameters_from_the_table(graph, context) -> None:
+    sim, _probe = graph()
+    for name, spec in HEXAPOD_SIM_SPECS.items():
+        d = sim.describe_parameter(name)
+        assert d.description == spec.description
+        assert d.read_only == (name in HEXAPOD_SIM_READ_ONLY)
+    res = sim.set_parameters([Parameter('contact_force_threshold_n', value=-1.0)])[0]
+    assert not res.successful
+    res = sim.set_parameters([Parameter('control_period_s', value=0.01)])[0]
+    assert not res.successful                                    # read-only
+    # A threshold above the weight: no foot counts as touching.
+    assert sim.set_parameters([Parameter('contact_force_threshold_n', value=1000.0)])[0] \
+        .successful
+    got = []
+    sub = _probe.node.create_subscription(FootContacts, topics.FOOT_CONTACTS, got.append,
+                                          SIM_STATE_QOS)
+    assert _probe.spin_until(lambda: len(got) >= 2)
+    assert not any(got[-1].contact)
+    _probe.node.destroy_subscription(sub)
+    with pytest.raises(ParameterError, match='description_file'):
+        HexapodSimNode(parameter_overrides=[Parameter('description_file',
+                                                      value='/no/such/file.yaml')],
+                       context=context)
+    with pytest.raises(ParameterError, match='use_sim_time'):
+        HexapodSimNode(parameter_overrides=[Parameter('publish_clock', value=True),
+                                            Parameter('use_sim_time', value=True)],
+                       context=context)
