@@ -49,6 +49,7 @@ setup(
         'console_scripts': [
             'leg_node = leg_controller.nodes.leg_node:main',
             'recorder = leg_controller.nodes.recorder:main',
+            'hexapod_bridge = leg_controller.nodes.hexapod_bridge:main',
             'hexapod_sim = leg_controller.nodes.hexapod_sim:main',
             'hexapod = leg_controller.cli:main',
         ],

@@ -71,7 +71,7 @@ def _node_env(install: pathlib.Path) -> Dict[str, str]:
 
 def test_install_layout_follows_ros2_run(colcon_install: pathlib.Path) -> None:
     prefix = colcon_install / 'leg_controller'
-    for exe in ('leg_node', 'recorder', 'hexapod', 'hexapod_sim'):
+    for exe in ('leg_node', 'recorder', 'hexapod', 'hexapod_sim', 'hexapod_bridge'):
         path = prefix / 'lib' / 'leg_controller' / exe
         assert path.is_file(), f'{path} missing'
         assert os.access(path, os.X_OK), f'{path} is not executable'
@@ -90,7 +90,7 @@ def test_install_layout_follows_ros2_run(colcon_install: pathlib.Path) -> None:
 
 
 def test_venv_has_plain_console_scripts() -> None:
-    for exe in ('leg_node', 'recorder', 'hexapod', 'hexapod_sim'):
+    for exe in ('leg_node', 'recorder', 'hexapod', 'hexapod_sim', 'hexapod_bridge'):
         path = VENV / 'bin' / exe
         assert path.is_file() and os.access(path, os.X_OK), f'{path} missing'
         assert path.read_text(encoding='utf-8').startswith(f'#!{VENV}/bin/python')

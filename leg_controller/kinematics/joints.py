@@ -59,11 +59,12 @@ class JointCommand:
 class JointCommander:
     """Joint targets of the whole robot, one control period at a time.
 
+    Counters (totals since construction): ``clamped_targets`` (leg foot targets clamped),
+    ``velocity_limited_joints``, ``held_leg_updates`` (legs that kept their last target).
+
     Args:
         description: the robot.
 
-    Counters (totals since construction): ``clamped_targets`` (leg foot targets clamped),
-    ``velocity_limited_joints``, ``held_leg_updates`` (legs that kept their last target).
     """
 
     def __init__(self, description: RobotDescription) -> None:
