@@ -198,6 +198,8 @@ def solve_ik(g: LegGeometry, foot_m: Sequence[float]) -> IkResult:
         total = math.hypot(dist, off_plane) if moved1 else dist
         if total < best[0]:
             best = (total, q1, q2, q3, moved1 or dist > 0.0)
+        if not best[4]:
+            break  # reached exactly in the outward plane: nothing can be nearer
     _, q1, q2, q3, clamped = best
     q = (q1, q2, q3)
     foot = forward_kinematics(g, q)
