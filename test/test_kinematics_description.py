@@ -82,7 +82,7 @@ def test_per_leg_override_of_shared_limits() -> None:
         'legs': {'R2': {'joints': {'coxa': {'max_velocity_rad_s': 6.0}}}}})
     assert d.leg('L1').joints[0].max_velocity_rad_s == 5.0
     assert d.leg('R2').joints[0].max_velocity_rad_s == 6.0
-    assert d.leg('R2').joints[1].max_velocity_rad_s == 8.0
+    assert d.leg('R2').joints[1].max_velocity_rad_s == 12.0  # the default
 
 
 @pytest.mark.parametrize('doc, words', [
