@@ -291,3 +291,19 @@ def test_a_bad_description_file_names_the_key(context, tmp_path) -> None:
     f.write_text('stride_scale: -1\n', encoding='utf-8')
     with pytest.raises(DescriptionError, match="'stride_scale' = -1"):
         _make(context, description_file=str(f))
+
+
+def test_example_controller_config_lists_the_bridge_joints(repo_root) -> None:
+    import yaml
+    doc = yaml.safe_load((repo_root / 'config' / 'ros2_controllers.yaml').read_text())
+    names = list(default_description().joint_names)
+    manager = doc['controller_manager']['ros__parameters']
+    assert manager['joint_group_position_controller']['type'] == \
+        'position_controllers/JointGroupPositionController'
+    assert manager['joint_trajectory_controller']['type'] == \
+        'joint_trajectory_controller/JointTrajectoryController'
+    for controller in ('joint_group_position_controller', 'joint_trajectory_controller'):
+        assert doc[controller]['ros__parameters']['joints'] == names, controller
+    # The bridge's topics are these controllers' inputs (names relative to the namespace).
+    assert topics.JOINT_GROUP_COMMANDS == 'joint_group_position_controller/commands'
+    assert topics.JOINT_TRAJECTORY == 'joint_trajectory_controller/joint_trajectory'
