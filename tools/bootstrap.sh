@@ -31,6 +31,10 @@
 #   5. leg_controller pip install --no-deps --no-build-isolation --use-pep517 -e .
 #                     (PEP 660: console scripts in <venv>/bin; the legacy `setup.py develop`
 #                     path would obey setup.cfg [develop] and hide them in <venv>/lib/leg_controller)
+#   6. rendering      optional: the Debian packages of headless OpenGL (EGL + Mesa) that
+#                     leg_controller.sim.render needs; installed with apt-get when run as
+#                     root, else listed. Never fails the bootstrap: without them only the
+#                     rendering test is skipped (with the reason) and `render` says why.
 # Environment: VENV (venv path), PYTHON (interpreter that creates it), BOOTSTRAP_FORCE=1
 # (ignore the stamps and redo every stage).
 
@@ -69,8 +73,11 @@ h_wheels="$(hash_files "${WHEEL_INPUTS[@]}")-$h_script"
 h_msgs="$(hash_files "${MSG_INPUTS[@]}")-$h_wheels"
 h_pkg="$(hash_files "${PKG_INPUTS[@]}")-$h_wheels"
 
+h_render="$h_pkg"
+
 if [[ "${BOOTSTRAP_FORCE:-0}" != 1 && -x "$VENV/bin/python" ]] \
-    && stamp_ok wheels "$h_wheels" && stamp_ok msgs "$h_msgs" && stamp_ok pkg "$h_pkg"; then
+    && stamp_ok wheels "$h_wheels" && stamp_ok msgs "$h_msgs" && stamp_ok pkg "$h_pkg" \
+    && stamp_ok render "$h_render"; then
   log "up to date ($VENV)"
   exit 0
 fi
@@ -145,6 +152,48 @@ if ! stamp_ok pkg "$h_pkg"; then
     --no-deps --no-build-isolation --use-pep517 -e "$REPO"
   [[ -x "$VENV/bin/hexapod" ]] || die "$VENV/bin/hexapod was not created by the editable install"
   stamp_set pkg "$h_pkg"
+fi
+
+# Stage 6 (optional): headless OpenGL for MuJoCo's off-screen rendering (MUJOCO_GL=egl):
+# libEGL and libOpenGL (glvnd) with Mesa's EGL vendor library and DRI drivers (llvmpipe
+# renders without a GPU). OSMesa (MUJOCO_GL=osmesa) would need libosmesa6 instead.
+RENDER_PKGS=(libegl1 libopengl0 libegl-mesa0 libgl1-mesa-dri)
+if ! stamp_ok render "$h_render"; then
+  missing=()
+  if command -v dpkg-query > /dev/null 2>&1; then
+    for p in "${RENDER_PKGS[@]}"; do
+      dpkg-query -W -f='${Status}' "$p" 2> /dev/null | grep -q 'install ok installed' \
+        || missing+=("$p")
+    done
+  fi
+  if (( ${#missing[@]} )); then
+    if [[ "$(id -u)" == 0 ]] && command -v apt-get > /dev/null 2>&1; then
+      log "installing Debian packages for headless rendering: ${missing[*]}"
+      { DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends \
+          "${missing[@]}" || { apt-get update -q \
+          && DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends \
+               "${missing[@]}"; }; } > "$BUILD/render_packages.log" 2>&1 \
+        || log "could not install ${missing[*]} (log: $BUILD/render_packages.log)"
+    else
+      log "headless rendering needs the Debian packages ${missing[*]}:" \
+          "run 'apt-get install ${missing[*]}' as root (optional: only rendering needs them)"
+    fi
+  fi
+  why="$(HOME="${HOME:-$BUILD}" ROS_LOG_DIR="${ROS_LOG_DIR:-$BUILD/ros_log}" "$PY" -c '
+import os
+try:
+    from leg_controller.sim.render import rendering_backend
+    backend, why = rendering_backend()
+except Exception as exc:  # mujoco itself does not import with a broken MUJOCO_GL backend
+    backend, why = None, "import mujoco failed (MUJOCO_GL=%r): %s: %s" % (
+        os.environ.get("MUJOCO_GL", ""), type(exc).__name__, exc)
+print(why if backend is None else "")' 2> /dev/null | tail -n 1)" || true
+  if [[ -n "$why" ]]; then
+    log "headless rendering does not work (optional; the rendering test will be skipped): $why"
+  else
+    log 'headless rendering works (EGL)'
+  fi
+  stamp_set render "$h_render"
 fi
 
 log "ready: $VENV"

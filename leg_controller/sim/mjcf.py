@@ -64,6 +64,8 @@ CAMERA_OFFSET_M = (-0.55, -0.55, 0.40)
 """Chase camera position relative to the body's centre of mass (m, world axes)."""
 OFFSCREEN_SIZE_PX = (1280, 960)
 """Largest frame (width, height) that can be rendered off screen from this model."""
+SHADOW_MAP_PX = 2048
+"""Shadow map size (pixels; MuJoCo's default 4096 costs software renderers much time)."""
 
 _AXES = {'coxa': COXA_AXIS, 'femur': FEMUR_AXIS, 'tibia': TIBIA_AXIS}
 _CONTACT_FLOOR = ('1', '2')   # contype, conaffinity of the floor
@@ -168,6 +170,7 @@ def build_mjcf(desc: RobotDescription) -> str:
     ET.SubElement(root, 'option', timestep=_num(desc.sim.timestep_s), integrator='implicitfast',
                   gravity='0 0 -9.81')
     visual = ET.SubElement(root, 'visual')
+    ET.SubElement(visual, 'quality', shadowsize=str(SHADOW_MAP_PX))
     ET.SubElement(visual, 'global', offwidth=str(OFFSCREEN_SIZE_PX[0]),
                   offheight=str(OFFSCREEN_SIZE_PX[1]))
     ET.SubElement(visual, 'headlight', ambient='0.35 0.35 0.35', diffuse='0.5 0.5 0.5')

@@ -1,0 +1,110 @@
+# Copyright 2026 The leg_controller Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""Headless rendering of a state sequence (where EGL or OSMesa works; skipped elsewhere)."""
+
+import shutil
+
+import numpy as np
+import pytest
+
+from leg_controller.kinematics.description import default_description
+from leg_controller.sim.mjcf import start_height_m
+from leg_controller.sim.physics import HexapodPhysics
+from leg_controller.sim.render import (
+    frame_indices, output_kind, render_frames, rendering_backend, StateSequence, write_frames)
+
+
+def _standing_then_lifted() -> StateSequence:
+    """Return two samples 1 s apart: the neutral stance, then with leg R2 raised high."""
+    desc = default_description()
+    q = HexapodPhysics(desc).joint_positions_rad()
+    lifted = q.copy()
+    lifted[desc.joint_names.index('R2_femur_joint')] = 1.2
+    z = start_height_m(desc)
+    return StateSequence(time_s=np.array([0.0, 1.0]),
+                         body_position_m=np.array([[0.0, 0.0, z], [0.0, 0.0, z]]),
+                         body_quaternion_wxyz=np.array([[1.0, 0, 0, 0], [1.0, 0, 0, 0]]),
+                         joint_positions_rad=np.stack([q, lifted]),
+                         joint_names=desc.joint_names)
+
+
+def test_output_kinds() -> None:
+    assert output_kind('walk.gif') == 'gif'
+    assert output_kind('out/walk.MP4') == 'mp4'
+    assert output_kind('frames') == 'png'
+    assert output_kind('frames/') == 'png'
+    with pytest.raises(ValueError, match=r'\.gif or \.mp4 file or a directory'):
+        output_kind('walk.avi')
+
+
+def test_frame_indices_pick_the_latest_sample() -> None:
+    t = np.arange(11) * 0.1                       # 0 .. 1 s every 0.1 s
+    np.testing.assert_array_equal(frame_indices(t, 4.0), [0, 2, 5, 7, 10])
+    np.testing.assert_array_equal(frame_indices(t[:1], 30.0), [0])
+    with pytest.raises(ValueError, match='fps'):
+        frame_indices(t, 0.0)
+
+
+def test_state_sequence_checks_shapes() -> None:
+    s = _standing_then_lifted()
+    with pytest.raises(ValueError, match=r'joint_positions_rad has shape \(2, 18\); expected'):
+        StateSequence(s.time_s, s.body_position_m, s.body_quaternion_wxyz,
+                      s.joint_positions_rad, s.joint_names[:17])
+    with pytest.raises(ValueError, match='increase'):
+        StateSequence(s.time_s[::-1].copy(), s.body_position_m, s.body_quaternion_wxyz,
+                      s.joint_positions_rad, s.joint_names)
+
+
+def test_mp4_needs_ffmpeg(tmp_path) -> None:
+    frames = iter([np.zeros((8, 8, 3), dtype=np.uint8)] * 3)
+    if shutil.which('ffmpeg') is None:
+        with pytest.raises(RuntimeError, match='MP4 needs ffmpeg'):
+            write_frames(frames, tmp_path / 'walk.mp4')
+    else:
+        (path,) = write_frames(frames, tmp_path / 'walk.mp4', fps=10.0)
+        assert path.stat().st_size > 0
+
+
+def test_renders_frames_of_the_robot(tmp_path) -> None:
+    backend, why = rendering_backend()
+    if backend is None:
+        pytest.skip(why)
+    desc = default_description()
+    with pytest.raises(ValueError, match='not in the robot description'):
+        bad = _standing_then_lifted()
+        next(render_frames(desc, StateSequence(bad.time_s, bad.body_position_m,
+                                               bad.body_quaternion_wxyz,
+                                               bad.joint_positions_rad,
+                                               ('nope',) + bad.joint_names[1:])))
+    frames = list(render_frames(desc, _standing_then_lifted(), fps=1.0, width=160,
+                                height=120))
+    assert len(frames) == 2
+    for f in frames:
+        assert f.shape == (120, 160, 3) and f.dtype == np.uint8
+        assert f.std() > 10.0                         # a scene, not a blank buffer
+        # The body's colour (rgba 0.80 0.78 0.70, lit) is on screen near the centre.
+        centre = f[30:90, 40:120].astype(int)
+        bodyish = (np.abs(centre[..., 0] - centre[..., 2]) > 15) & (centre[..., 0] > 150)
+        assert bodyish.sum() > 30
+    moved = np.any(frames[0] != frames[1], axis=2)
+    assert moved.sum() > 50                           # the raised leg changes the picture
+    (gif,) = write_frames(iter(frames), tmp_path / 'walk.gif', fps=1.0)
+    pngs = write_frames(iter(frames), tmp_path / 'frames')
+    from PIL import Image
+    with Image.open(gif) as im:
+        assert im.n_frames == 2 and im.size == (160, 120)
+    assert [p.name for p in pngs] == ['frame_000000.png', 'frame_000001.png']
+    with Image.open(pngs[1]) as im:
+        np.testing.assert_array_equal(np.asarray(im.convert('RGB')), frames[1])
