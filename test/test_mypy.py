@@ -20,7 +20,7 @@ import sys
 from typing import List
 
 REPO = pathlib.Path(__file__).resolve().parent.parent
-TYPED_PACKAGES = ['leg_controller/model', 'leg_controller/kinematics']
+TYPED_PACKAGES = ['leg_controller/model', 'leg_controller/kinematics', 'leg_controller/sim']
 
 
 def _mypy(paths: List[str]) -> 'subprocess.CompletedProcess[str]':
