@@ -197,6 +197,10 @@ class BridgeCore:
         absent = set(self._watch.absent())
         return tuple(leg for leg in LEGS if leg in absent)
 
+    def ever_heard(self, leg: str) -> bool:
+        """Return True once a state of ``leg`` has been taken."""
+        return leg in self._stamps
+
     def record_latency(self, latency_s: float) -> None:
         """Keep one command latency (s) for :meth:`latency_percentiles_ms`."""
         if math.isfinite(latency_s):

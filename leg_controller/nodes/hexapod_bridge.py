@@ -319,7 +319,9 @@ class HexapodBridgeNode(Node):
             self._publish_diagnostics()  # a change is reported at once, not within 1 s
 
     def _note_missing(self, missing: Tuple[str, ...]) -> None:
-        gone = [leg for leg in missing if leg not in self._missing]
+        # Legs never heard are waiting, not lost: they are reported on /diagnostics only.
+        gone = [leg for leg in missing
+                if leg not in self._missing and self._core.ever_heard(leg)]
         back = [leg for leg in self._missing if leg not in missing]
         if gone:
             self.get_logger().warning(
@@ -328,7 +330,7 @@ class HexapodBridgeNode(Node):
                 + ('keeping their last foot targets' if self._mode == 'realtime'
                    else 'lockstep commands wait for them'))
         if back:
-            self.get_logger().info(f'leg(s) {", ".join(back)} heard again')
+            self.get_logger().info(f'leg(s) {", ".join(back)} heard')
         self._missing = missing
 
     def _publish_diagnostics(self) -> None:
