@@ -14,6 +14,7 @@
 
 """The hexapod bridge: leg states to ros2_control commands (pure parts, then in-process)."""
 
+import contextlib
 import math
 import time
 from typing import List
@@ -165,22 +166,34 @@ def _make(context, **overrides) -> HexapodBridgeNode:
                              context=context)
 
 
-@pytest.mark.timeout(120)
-def test_graph_every_tick_gives_18_finite_targets_within_limits(context) -> None:
-    from std_msgs.msg import Float64MultiArray
-    from trajectory_msgs.msg import JointTrajectory
-
-    from leg_controller.qos import COMMAND_QOS, LEG_STATE_QOS
-    ticks = 120
-    recorded = _recorded(_run(ticks - 1))
-    bridge = _make(context, publish_trajectory=True)
+@contextlib.contextmanager
+def _graph(context, legs, **overrides):
+    """Yield a bridge, a stand-in node, their executor and stand-in state publishers."""
+    from leg_controller.qos import LEG_STATE_QOS
+    bridge = _make(context, **overrides)
     peer = rclpy.create_node('stand_ins', context=context)
     ex = SingleThreadedExecutor(context=context)
     ex.add_node(bridge)
     ex.add_node(peer)
     try:
         pubs = {leg: peer.create_publisher(LegState, topics.state_topic(leg), LEG_STATE_QOS)
-                for leg in LEGS}
+                for leg in legs}
+        yield bridge, peer, ex, pubs
+    finally:
+        ex.shutdown()
+        bridge.destroy_node()
+        peer.destroy_node()
+
+
+@pytest.mark.timeout(120)
+def test_graph_every_tick_gives_18_finite_targets_within_limits(context) -> None:
+    from std_msgs.msg import Float64MultiArray
+    from trajectory_msgs.msg import JointTrajectory
+
+    from leg_controller.qos import COMMAND_QOS
+    ticks = 120
+    recorded = _recorded(_run(ticks - 1))
+    with _graph(context, LEGS, publish_trajectory=True) as (bridge, peer, ex, pubs):
         groups: List[Float64MultiArray] = []
         trajs: List[JointTrajectory] = []
         subs = [peer.create_subscription(Float64MultiArray, topics.JOINT_GROUP_COMMANDS,
@@ -213,25 +226,15 @@ def test_graph_every_tick_gives_18_finite_targets_within_limits(context) -> None
             assert t.points[0].time_from_start.nanosec > 0
         assert bridge.core.bad_states == 1
         assert bridge.core.commander.clamped_targets == 0
-    finally:
-        ex.shutdown()
-        bridge.destroy_node()
-        peer.destroy_node()
 
 
 @pytest.mark.timeout(60)
 def test_realtime_diagnostics_report_a_missing_leg_and_latency(context) -> None:
     from diagnostic_msgs.msg import DiagnosticArray
 
-    from leg_controller.qos import DIAGNOSTICS_QOS, LEG_STATE_QOS
-    bridge = _make(context, mode='realtime', rate_hz=100.0, leg_timeout_s=0.1)
-    peer = rclpy.create_node('stand_ins', context=context)
-    ex = SingleThreadedExecutor(context=context)
-    ex.add_node(bridge)
-    ex.add_node(peer)
-    try:
-        pubs = {leg: peer.create_publisher(LegState, topics.state_topic(leg), LEG_STATE_QOS)
-                for leg in LEGS[:5]}  # no R3
+    from leg_controller.qos import DIAGNOSTICS_QOS
+    with _graph(context, LEGS[:5], mode='realtime', rate_hz=100.0,  # no R3
+                leg_timeout_s=0.1) as (bridge, peer, ex, pubs):
         diags: List[DiagnosticArray] = []
         peer.create_subscription(DiagnosticArray, topics.DIAGNOSTICS, diags.append,
                                  DIAGNOSTICS_QOS)
@@ -261,10 +264,6 @@ def test_realtime_diagnostics_report_a_missing_leg_and_latency(context) -> None:
         assert 'R3' in status.message and status.level == status.WARN
         assert int(values['held_leg_updates']) > 0
         assert 0.0 <= float(values['latency_p50_ms']) <= float(values['latency_p99_ms'])
-    finally:
-        ex.shutdown()
-        bridge.destroy_node()
-        peer.destroy_node()
 
 
 def test_parameters_are_checked_and_switches_change_at_run_time(context) -> None:
