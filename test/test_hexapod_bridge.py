@@ -306,3 +306,37 @@ def test_example_controller_config_lists_the_bridge_joints(repo_root) -> None:
     # The bridge's topics are these controllers' inputs (names relative to the namespace).
     assert topics.JOINT_GROUP_COMMANDS == 'joint_group_position_controller/commands'
     assert topics.JOINT_TRAJECTORY == 'joint_trajectory_controller/joint_trajectory'
+
+
+@pytest.mark.timeout(180)
+def test_lockstep_legs_and_bridge_equal_the_offline_pipeline(context) -> None:
+    """Six real lockstep leg nodes + the bridge give the commands of simulate() -> core."""
+    from std_msgs.msg import Float64MultiArray
+
+    from leg_controller.nodes.leg_node import LegControllerNode
+    from leg_controller.qos import COMMAND_QOS
+    ticks = 300
+    with _graph(context, ()) as (bridge, peer, ex, _pubs):
+        got: List[Float64MultiArray] = []
+        sub = peer.create_subscription(Float64MultiArray, topics.JOINT_GROUP_COMMANDS,
+                                       got.append, COMMAND_QOS)
+        assert _spin_until(ex, lambda: sub.get_publisher_count() >= 1)
+        legs = [LegControllerNode(leg, context=context, parameter_overrides=[
+            Parameter('initial_position', value=x), Parameter('max_ticks', value=ticks),
+            Parameter('start_subscribers', value=1)])   # the bridge
+            for leg, x in zip(LEGS, DEFAULT_INITIAL_POSITIONS_MM)]
+        try:
+            for node in legs:
+                ex.add_node(node)
+            assert _spin_until(ex, lambda: len(got) >= ticks + 1, 120.0)
+        finally:
+            for node in legs:
+                ex.remove_node(node)
+                node.destroy_node()
+    expected = BridgeCore(default_description(), 'lockstep', DT, 0.25)
+    offline = [t for msgs in _recorded(_run(ticks)) for t in _offer_all(expected, msgs)]
+    assert len(got) == len(offline) == ticks + 1
+    for k, (msg, tick) in enumerate(zip(got, offline)):
+        # Bit for bit: the lockstep graph equals simulate(), and the bridge is deterministic.
+        np.testing.assert_array_equal(msg.data, tick.command.positions_rad, err_msg=f'tick {k}')
+    assert bridge.core.stale_states == 0 and bridge.core.bad_states == 0
