@@ -108,3 +108,89 @@ def test_renders_frames_of_the_robot(tmp_path) -> None:
     assert [p.name for p in pngs] == ['frame_000000.png', 'frame_000001.png']
     with Image.open(pngs[1]) as im:
         np.testing.assert_array_equal(np.asarray(im.convert('RGB')), frames[1])
+
+
+def _write_sim_bag(directory, record, odom_every=2):
+    """Write a record's joint states (every sample) and odometry (every odom_every-th)."""
+    from nav_msgs.msg import Odometry
+    from rclpy.serialization import serialize_message
+    from sensor_msgs.msg import JointState
+
+    from leg_controller.bag.writer import BagWriter
+
+    t0 = 1_000_000_000
+    with BagWriter(directory) as writer:
+        writer.add_topic('/joint_states', 'sensor_msgs/msg/JointState')
+        writer.add_topic('/odom', 'nav_msgs/msg/Odometry')
+        for k, t in enumerate(record.time_s):
+            ns = t0 + int(round(t * 1e9))
+            stamp = {'sec': ns // 10**9, 'nanosec': ns % 10**9}
+            if k % odom_every == 1:                 # the first joint state precedes any odom
+                odom = Odometry()
+                odom.header.stamp.sec, odom.header.stamp.nanosec = stamp['sec'], stamp['nanosec']
+                p, q = odom.pose.pose.position, odom.pose.pose.orientation
+                p.x, p.y, p.z = (float(v) for v in record.body_position_m[k])
+                q.w, q.x, q.y, q.z = (float(v) for v in record.body_quaternion_wxyz[k])
+                writer.write('/odom', serialize_message(odom), ns)
+            js = JointState(name=list(record.joint_names),
+                            position=[float(v) for v in record.joint_positions_rad[k]])
+            js.header.stamp.sec, js.header.stamp.nanosec = stamp['sec'], stamp['nanosec']
+            writer.write('/joint_states', serialize_message(js), ns + 1)
+
+
+@pytest.fixture(scope='module')
+def short_walk():
+    """Return the SimRecord of a 0.3 s open-loop walk."""
+    from leg_controller.model import Params, simulate
+    from leg_controller.model.params import DEFAULT_INITIAL_POSITIONS_MM
+    from leg_controller.sim.openloop import run_open_loop
+
+    params = Params(retraction_ratio=0.5)
+    trajectory = simulate(params, steps=60, initial_positions=DEFAULT_INITIAL_POSITIONS_MM)
+    return run_open_loop(HexapodPhysics(default_description()), trajectory, params,
+                         settle_s=0.1)
+
+
+def test_states_from_a_bag_pair_joints_with_the_latest_odometry(tmp_path, short_walk) -> None:
+    from leg_controller.cli.render import sequence_from_bag
+
+    record = short_walk
+    _write_sim_bag(tmp_path / 'bag', record)
+    s = sequence_from_bag(tmp_path / 'bag')
+    # Sample 0 has no odometry before it; samples 1.. pair with odometry of 1, 1, 3, 3, ...
+    n = len(record.time_s) - 1
+    assert len(s.time_s) == n
+    np.testing.assert_allclose(s.time_s, record.time_s[1:] - record.time_s[1], atol=2e-9)
+    np.testing.assert_array_equal(s.joint_positions_rad, record.joint_positions_rad[1:])
+    odom_rows = 1 + 2 * (np.arange(n) // 2)
+    np.testing.assert_array_equal(s.body_position_m, record.body_position_m[odom_rows])
+    np.testing.assert_array_equal(s.body_quaternion_wxyz, record.body_quaternion_wxyz[odom_rows])
+    assert s.joint_names == record.joint_names
+
+
+def test_a_bag_without_the_sim_topics_is_refused(tmp_path) -> None:
+    from leg_controller.bag.writer import BagWriter
+    from leg_controller.cli.render import sequence_from_bag
+
+    with BagWriter(tmp_path / 'bag') as writer:
+        writer.add_topic('/joint_states', 'sensor_msgs/msg/JointState')
+    with pytest.raises(ValueError, match='missing topics /odom'):
+        sequence_from_bag(tmp_path / 'bag')
+
+
+def test_hexapod_render_writes_a_gif_of_a_bag(tmp_path, short_walk, capsys) -> None:
+    from leg_controller.cli import main
+
+    backend, why = rendering_backend()
+    if backend is None:
+        pytest.skip(why)
+    _write_sim_bag(tmp_path / 'bag', short_walk)
+    out = tmp_path / 'walk.gif'
+    assert main(['render', str(tmp_path / 'bag'), '-o', str(out), '--fps', '10',
+                 '--width', '160', '--height', '120']) == 0
+    assert 'wrote' in capsys.readouterr().out
+    from PIL import Image
+    duration = short_walk.time_s[-1] - short_walk.time_s[1]
+    with Image.open(out) as im:
+        assert im.n_frames == int(np.floor(duration * 10 + 1e-9)) + 1
+    assert main(['render', str(tmp_path / 'bag'), '--open-loop', '1', '-o', 'x.gif']) == 2
