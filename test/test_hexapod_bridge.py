@@ -340,3 +340,21 @@ def test_lockstep_legs_and_bridge_equal_the_offline_pipeline(context) -> None:
         # Bit for bit: the lockstep graph equals simulate(), and the bridge is deterministic.
         np.testing.assert_array_equal(msg.data, tick.command.positions_rad, err_msg=f'tick {k}')
     assert bridge.core.stale_states == 0 and bridge.core.bad_states == 0
+
+
+def test_bad_parameters_exit_1_naming_them(tmp_path) -> None:
+    import subprocess
+    import sys
+    robot = tmp_path / 'robot.yaml'
+    robot.write_text('legs: {L1: {joints: {coxa: {min_rad: 1.0}}}}\n', encoding='utf-8')
+    for args, words in ((['-p', 'rate_hz:=0.5'], ["'rate_hz'", 'allowed']),
+                        (['-p', 'rate_hz:=100'], ["'rate_hz'", 'wrong type', '10.0, not 10']),
+                        (['-p', f'description_file:={robot}'],
+                         ["'legs.L1.joints.coxa.min_rad' = 1.0", "'max_rad' = 0.9"])):
+        proc = subprocess.run([sys.executable, '-m', 'leg_controller.nodes.hexapod_bridge',
+                               '--ros-args', *args], capture_output=True, text=True,
+                              timeout=60)
+        assert proc.returncode == 1, proc.stderr
+        assert 'Traceback' not in proc.stderr
+        for w in words:
+            assert w in proc.stderr, (w, proc.stderr)
