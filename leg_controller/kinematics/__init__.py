@@ -21,5 +21,7 @@
 - :mod:`~leg_controller.kinematics.foot`: a leg's foot target from its model state
   (stance on the ground line, swing on a smooth lift);
 - :mod:`~leg_controller.kinematics.joints`: the 18 joint targets of the whole robot from
-  the six leg states, with joint position and velocity limits (what the bridge node runs).
+  the six leg states, with joint position and velocity limits;
+- :mod:`~leg_controller.kinematics.bridge`: when the ``hexapod_bridge`` node computes a
+  command and from which states (lockstep ticks, realtime timer, missing legs, latency).
 """
