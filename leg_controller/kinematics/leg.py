@@ -133,9 +133,7 @@ def _plane_candidates(g: LegGeometry, u: float, w: float) -> List[Tuple[float, f
             q2r, moved2 = _nearest_in_range(q2, femur)
             q3r, moved3 = _nearest_in_range(q3, tibia)
             if not (moved2 or moved3):
-                out.append((0.0, q2r, q3r))
-        if out:
-            return out[:1]
+                return [(0.0, q2r, q3r)]
     alpha = math.atan2(w, u)
     fixed3 = [tibia.min_rad, tibia.max_rad]
     fixed3 += [v for v in (0.0, math.pi, -math.pi) if tibia.min_rad < v < tibia.max_rad]
@@ -182,16 +180,16 @@ def solve_ik(g: LegGeometry, foot_m: Sequence[float]) -> IkResult:
     horizontal = math.hypot(xm, ym)
     coxa = g.joints[0]
     if horizontal < 1e-12:
-        q1, _ = _nearest_in_range(0.0, coxa)  # any coxa angle reaches the axis
-        headings = [(q1, False)]
+        headings = [0.0]  # any coxa angle reaches the axis: the one nearest 0
     else:
         # The leg plane through the target: the foot outward (radial > 0) or, for a
         # target between the coxa axis and the femur joint's circle, possibly inward.
         ahead = math.atan2(ym, xm)
-        headings = [_nearest_in_range(ahead, coxa), _nearest_in_range(_wrap(ahead + math.pi),
-                                                                      coxa)]
+        headings = [ahead, _wrap(ahead + math.pi)]
     best: Tuple[float, float, float, float, bool] = (math.inf, 0.0, 0.0, 0.0, True)
-    for q1, moved1 in headings:
+    for heading in headings:
+        q1, moved1 = _nearest_in_range(heading, coxa)
+        moved1 = moved1 and horizontal >= 1e-12
         radial = xm * math.cos(q1) + ym * math.sin(q1)
         off_plane = -xm * math.sin(q1) + ym * math.cos(q1)
         (dist, q2, q3), = _plane_candidates(g, radial - g.coxa_m, dz)
