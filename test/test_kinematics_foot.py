@@ -17,6 +17,7 @@
 import math
 from typing import Dict, List
 
+from hypothesis import given, settings, strategies as st
 import numpy as np
 import pytest
 
@@ -205,3 +206,18 @@ def test_command_order_follows_joint_order() -> None:
     bad['L1'] = LegSnapshot('L1', 0, False, math.inf, 0.0, 50.0, 100.0, -10.0, 10.0)
     with pytest.raises(ValueError, match='not finite'):
         JointCommander(DESC).update(bad, 0.005)
+
+
+@settings(max_examples=25, deadline=None, derandomize=True, database=None)
+@given(ratio=st.floats(0.1, 1.0), seed=st.integers(0, 2**31 - 1),
+       targeting=st.booleans())
+def test_no_jump_at_any_phase_change_from_random_starts(ratio: float, seed: int,
+                                                        targeting: bool) -> None:
+    params = Params(retraction_ratio=ratio, targeting=targeting)
+    tr = simulate(params, steps=800, seed=seed, batch=1).run(0)
+    feet = _feet(tr)
+    change = np.diff(tr.phase.astype(int), axis=0) != 0
+    steps = np.linalg.norm(np.diff(feet, axis=0), axis=2)
+    per_tick = DESC.stride_scale * 100.0 * 0.005 * 1e-3   # as in the test above
+    assert np.max(steps[change], initial=0.0) <= 2.0 * per_tick
+    assert np.all(feet[..., 2][~tr.phase.astype(bool)] == GROUND)
