@@ -23,7 +23,8 @@ from leg_controller.kinematics.description import default_description
 from leg_controller.sim.mjcf import start_height_m
 from leg_controller.sim.physics import HexapodPhysics
 from leg_controller.sim.render import (
-    frame_indices, output_kind, render_frames, rendering_backend, StateSequence, write_frames)
+    cut, frame_indices, output_kind, render_frames, rendering_backend, StateSequence,
+    write_frames)
 
 
 def _standing_then_lifted() -> StateSequence:
@@ -45,7 +46,8 @@ def test_output_kinds() -> None:
     assert output_kind('out/walk.MP4') == 'mp4'
     assert output_kind('frames') == 'png'
     assert output_kind('frames/') == 'png'
-    with pytest.raises(ValueError, match=r'\.gif or \.mp4 file or a directory'):
+    assert output_kind('strip.png') == 'strip'
+    with pytest.raises(ValueError, match=r'\.gif or \.mp4 file, a \.png file'):
         output_kind('walk.avi')
 
 
@@ -55,6 +57,16 @@ def test_frame_indices_pick_the_latest_sample() -> None:
     np.testing.assert_array_equal(frame_indices(t[:1], 30.0), [0])
     with pytest.raises(ValueError, match='fps'):
         frame_indices(t, 0.0)
+
+
+def test_cut_keeps_the_later_samples() -> None:
+    s = _standing_then_lifted()
+    later = cut(s, 0.5)
+    np.testing.assert_array_equal(later.time_s, [1.0])
+    np.testing.assert_array_equal(later.joint_positions_rad, s.joint_positions_rad[1:])
+    assert len(cut(s, 0.0).time_s) == 2
+    with pytest.raises(ValueError, match='leaves no sample'):
+        cut(s, 2.0)
 
 
 def test_state_sequence_checks_shapes() -> None:
@@ -106,6 +118,10 @@ def test_renders_frames_of_the_robot(tmp_path) -> None:
     with Image.open(gif) as im:
         assert im.n_frames == 2 and im.size == (160, 120)
     assert [p.name for p in pngs] == ['frame_000000.png', 'frame_000001.png']
+    (strip,) = write_frames(iter(frames), tmp_path / 'strip.png')
+    with Image.open(strip) as im:
+        np.testing.assert_array_equal(np.asarray(im.convert('RGB')),
+                                      np.concatenate(frames, axis=1))
     with Image.open(pngs[1]) as im:
         np.testing.assert_array_equal(np.asarray(im.convert('RGB')), frames[1])
 

@@ -44,9 +44,14 @@ def register(subparsers: Any) -> None:
                         help='robot description (default: the built-in default robot)')
     parser.add_argument('--namespace', default='', help='namespace the bag was recorded in')
     parser.add_argument('-o', '--output', default='walk.gif', metavar='OUT',
-                        help='a .gif or .mp4 file, or a directory for PNG frames '
+                        help='a .gif or .mp4 file, a .png file (a still strip of --frames '
+                             'frames side by side), or a directory for PNG frames '
                              '(default walk.gif)')
     parser.add_argument('--fps', type=float, default=25.0, help='frames per second (25)')
+    parser.add_argument('--frames', type=int, default=5, metavar='N',
+                        help='.png strip: N frames spread evenly over the run (default 5)')
+    parser.add_argument('--after', type=float, default=0.0, metavar='S',
+                        help='start at S seconds (default 0)')
     parser.add_argument('--width', type=int, default=640, help='frame width (640 pixels)')
     parser.add_argument('--height', type=int, default=480, help='frame height (480 pixels)')
     parser.set_defaults(func=run)
@@ -68,7 +73,9 @@ def _render(args: argparse.Namespace) -> int:
 
     if (args.bag is None) == (args.open_loop is None):
         raise ValueError('give either a BAG or --open-loop S (not both, not neither)')
-    render.output_kind(args.output)            # a bad suffix fails before any work
+    kind = render.output_kind(args.output)     # a bad suffix fails before any work
+    if kind == 'strip' and not 1 <= args.frames <= 50:
+        raise ValueError(f'--frames {args.frames} is invalid; allowed: 1 .. 50')
     desc = load_description(args.description) if args.description else default_description()
     if args.bag is not None:
         states = sequence_from_bag(args.bag, args.namespace)
@@ -76,14 +83,19 @@ def _render(args: argparse.Namespace) -> int:
     else:
         states = _open_loop(desc, float(args.open_loop), float(args.ratio))
         source = f'open-loop walk of {args.open_loop:g} s at vr/vp {args.ratio:g}'
+    states = render.cut(states, float(args.after))
+    duration = float(states.time_s[-1] - states.time_s[0])
+    fps = float(args.fps)
+    if kind == 'strip':
+        fps = (args.frames - 1) / duration if args.frames > 1 and duration > 0 else 1.0
     backend, why = render.rendering_backend()
     if backend is None:
         raise RuntimeError(why)
-    frames = render.render_frames(desc, states, fps=args.fps, width=args.width,
+    frames = render.render_frames(desc, states, fps=fps, width=args.width,
                                   height=args.height)
-    written = render.write_frames(frames, args.output, fps=args.fps)
-    print(f'wrote {args.output} ({len(written)} file(s), {source}, '
-          f'{states.time_s[-1] - states.time_s[0]:.2f} s at {args.fps:g} frames/s)')
+    written = render.write_frames(frames, args.output, fps=fps)
+    print(f'wrote {args.output} ({len(written)} file(s), {source}, {duration:.2f} s at '
+          f'{fps:g} frames/s)')
     return 0
 
 

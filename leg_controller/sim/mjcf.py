@@ -60,7 +60,7 @@ LINK_RADIUS_M = 0.008
 ARMATURE_KG_M2 = 0.0002
 """Reflected rotor inertia added to every joint (kg m^2; a small servo's gearbox). It keeps
 the light distal links stable at a 1-2 ms step without changing the walk."""
-CAMERA_OFFSET_M = (-0.55, -0.55, 0.40)
+CAMERA_OFFSET_M = (-0.38, -0.42, 0.26)
 """Chase camera position relative to the body's centre of mass (m, world axes)."""
 OFFSCREEN_SIZE_PX = (1280, 960)
 """Largest frame (width, height) that can be rendered off screen from this model."""

@@ -45,8 +45,9 @@ from leg_controller.sim.mjcf import (
 
 BACKENDS = ('egl', 'osmesa')
 """Off-screen OpenGL backends, chosen by ``MUJOCO_GL`` (default ``egl``)."""
-OUTPUT_KINDS = ('png', 'gif', 'mp4')
-"""What :func:`write_frames` writes: a directory of PNG frames, a GIF, or an MP4."""
+OUTPUT_KINDS = ('png', 'gif', 'mp4', 'strip')
+"""What :func:`write_frames` writes: a directory of PNG frames, a GIF, an MP4, or one PNG
+with the frames side by side (a still strip)."""
 
 
 @dataclass(frozen=True)
@@ -117,6 +118,25 @@ def sequence_from_record(record: Any) -> StateSequence:
                          body_quaternion_wxyz=record.body_quaternion_wxyz,
                          joint_positions_rad=record.joint_positions_rad,
                          joint_names=tuple(record.joint_names))
+
+
+def cut(states: StateSequence, after_s: float) -> StateSequence:
+    """Return the samples of ``states`` from ``after_s`` seconds after its first one on.
+
+    Raises:
+        ValueError: ``after_s`` is negative or leaves no sample.
+
+    """
+    if not after_s >= 0.0:
+        raise ValueError(f'after = {after_s!r} s is invalid; allowed: a number >= 0')
+    keep = states.time_s >= states.time_s[0] + after_s - 1e-12
+    if not keep.any():
+        raise ValueError(f'after = {after_s:g} s leaves no sample: the states last '
+                         f'{states.time_s[-1] - states.time_s[0]:.3f} s')
+    return StateSequence(time_s=states.time_s[keep], body_position_m=states.body_position_m[keep],
+                         body_quaternion_wxyz=states.body_quaternion_wxyz[keep],
+                         joint_positions_rad=states.joint_positions_rad[keep],
+                         joint_names=states.joint_names)
 
 
 def frame_indices(time_s: npt.NDArray[np.float64], fps: float) -> npt.NDArray[np.intp]:
@@ -190,10 +210,11 @@ def render_frames(description: RobotDescription, states: StateSequence, *, fps: 
 
 
 def output_kind(path: Union[str, Path]) -> str:
-    """Return what :func:`write_frames` writes to ``path``: ``gif``, ``mp4`` or ``png``.
+    """Return what :func:`write_frames` writes to ``path``: ``gif``, ``mp4``, ``strip`` or ``png``.
 
-    A ``.gif`` or ``.mp4`` suffix names the file; a path without a suffix (or ending in a
-    separator) is a directory of PNG frames.
+    A ``.gif`` or ``.mp4`` suffix names the file, a ``.png`` file is a still strip (all
+    frames side by side); a path without a suffix (or ending in a separator) is a directory
+    of PNG frames.
 
     Raises:
         ValueError: another suffix.
@@ -201,12 +222,14 @@ def output_kind(path: Union[str, Path]) -> str:
     """
     p = Path(path)
     suffix = p.suffix.lower()
+    if str(path).endswith(os.sep) or suffix == '':
+        return 'png'
     if suffix in ('.gif', '.mp4'):
         return suffix[1:]
-    if suffix == '' or str(path).endswith(os.sep):
-        return 'png'
-    raise ValueError(f'cannot write {str(path)!r}: allowed are a .gif or .mp4 file or a '
-                     'directory (no suffix) for PNG frames')
+    if suffix == '.png':
+        return 'strip'
+    raise ValueError(f'cannot write {str(path)!r}: allowed are a .gif or .mp4 file, a .png '
+                     'file (a still strip) or a directory (no suffix) for PNG frames')
 
 
 def write_frames(frames: Iterator[npt.NDArray[np.uint8]], path: Union[str, Path],
@@ -231,6 +254,12 @@ def write_frames(frames: Iterator[npt.NDArray[np.uint8]], path: Union[str, Path]
             written.append(f)
         return written
     p.parent.mkdir(parents=True, exist_ok=True)
+    if kind == 'strip':
+        strip = list(frames)
+        if not strip:
+            raise ValueError('no frames to write')
+        Image.fromarray(np.concatenate(strip, axis=1)).save(p)
+        return [p]
     if kind == 'gif':
         images = [Image.fromarray(frame) for frame in frames]
         if not images:
