@@ -221,3 +221,64 @@ def test_parameters_from_the_table(graph, context) -> None:
         HexapodSimNode(parameter_overrides=[Parameter('publish_clock', value=True),
                                             Parameter('use_sim_time', value=True)],
                        context=context)
+
+
+@pytest.mark.timeout(180)
+def test_lockstep_legs_bridge_and_sim_equal_the_open_loop_walk(context) -> None:
+    """Lockstep legs, bridge and a sim stepping per command walk exactly as run_open_loop().
+
+    Same joint targets (the bridge equals the offline joint path) and the same physics
+    steps per command, so the final MuJoCo state is bit-identical.
+    """
+    from leg_controller.model import Params, simulate
+    from leg_controller.model.params import DEFAULT_INITIAL_POSITIONS_MM
+    from leg_controller.nodes.hexapod_bridge import HexapodBridgeNode
+    from leg_controller.nodes.leg_node import LegControllerNode
+    from leg_controller.sim.openloop import run_open_loop
+    from leg_controller.sim.physics import HexapodPhysics
+
+    ticks = 200
+    executor = SingleThreadedExecutor(context=context)
+    sim = HexapodSimNode(context=context,
+                         parameter_overrides=[Parameter('step_on_command', value=True)])
+    bridge = HexapodBridgeNode(context=context)
+    probe = Probe(context, executor)
+    legs = []
+    try:
+        executor.add_node(sim)
+        executor.add_node(bridge)
+        # The probe's two command publishers and the bridge's one.
+        assert probe.spin_until(lambda: sim.command_publisher_count() >= 3)
+        legs = [LegControllerNode(leg, context=context, parameter_overrides=[
+            Parameter('initial_position', value=x), Parameter('max_ticks', value=ticks),
+            Parameter('start_subscribers', value=1)])   # the bridge
+            for leg, x in zip(LEGS, DEFAULT_INITIAL_POSITIONS_MM)]
+        for node in legs:
+            executor.add_node(node)
+        assert probe.spin_until(lambda: sim.commands >= ticks + 1, 120.0), sim.commands
+
+        def final_odometry():
+            if not probe.got['odom']:
+                return False
+            p = probe.got['odom'][-1].pose.pose.position
+            return (p.x, p.y, p.z) == tuple(sim.physics.body_state().position_m)
+        assert probe.spin_until(final_odometry, 10.0)
+    finally:
+        for node in legs:
+            executor.remove_node(node)
+            node.destroy_node()
+        executor.shutdown()
+        bridge.destroy_node()
+        probe.node.destroy_node()
+        sim.destroy_node()
+    assert sim.commands == ticks + 1 and sim.bad_commands == 0
+    params = Params()
+    reference = HexapodPhysics(default_description())
+    record = run_open_loop(reference, simulate(params, steps=ticks,
+                                               initial_positions=DEFAULT_INITIAL_POSITIONS_MM),
+                           params, settle_s=0.0)
+    np.testing.assert_array_equal(sim.physics.data.qpos, reference.data.qpos)
+    np.testing.assert_array_equal(sim.physics.data.qvel, reference.data.qvel)
+    assert record.body_position_m[-1, 0] - record.body_position_m[0, 0] > 0.05   # it walked
+    last = probe.got['odom'][-1].pose.pose.position
+    assert (last.x, last.y, last.z) == tuple(reference.body_state().position_m)

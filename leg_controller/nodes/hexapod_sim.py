@@ -26,15 +26,20 @@ A message of the wrong size, with a non-finite value, an unknown or repeated joi
 no point is ignored and counted (``bad_commands`` on ``/diagnostics``). A target beyond a
 joint's range is clipped to it and counted (``clipped_targets``).
 
-Each tick (every ``control_period_s``) the physics advances by ``control_period_s`` and
-the node publishes ``sensor_msgs/JointState`` on ``joint_states``, ``nav_msgs/Odometry`` on
-``odom`` (frame ``odom``, child ``base_link``; twist in ``base_link`` axes as ROS defines
-it) and ``coordinator_msgs/FootContacts`` on ``hexapod/foot_contacts``. With
-``publish_clock`` the stamps are simulated time, published on ``/clock``
-(``rosgraph_msgs/Clock``), and the ticks are paced at ``real_time_factor``: the other nodes
-run with ``use_sim_time`` and stay correct when the machine cannot keep up. Without it the
-stamps are the node clock's. The real-time factor achieved (simulated time advanced per
-second of the node's own clock) is reported on ``/diagnostics``.
+Each tick (every ``control_period_s``, or with ``step_on_command`` once per accepted
+command) the physics advances by ``control_period_s`` and the node publishes
+``sensor_msgs/JointState`` on ``joint_states``, ``nav_msgs/Odometry`` on ``odom`` (frame
+``odom``, child ``base_link``; twist in ``base_link`` axes as ROS defines it) and
+``coordinator_msgs/FootContacts`` on ``hexapod/foot_contacts``. With ``publish_clock`` the
+stamps are simulated time, published on ``/clock`` (``rosgraph_msgs/Clock``), and the
+timer ticks are paced at ``real_time_factor``: the other nodes run with ``use_sim_time``.
+Without it the stamps are the node clock's. The real-time factor achieved (simulated time
+advanced per second of the node's own clock) is reported on ``/diagnostics``.
+
+``step_on_command`` with lockstep legs and a lockstep bridge makes the whole walk
+deterministic: the sim waits for each command, so a slow machine only makes it slower
+(the legs, the bridge and this node then compute exactly what
+:func:`leg_controller.sim.openloop.run_open_loop` computes).
 """
 
 import math
@@ -206,9 +211,11 @@ class HexapodSimNode(Node):
         self._trajectory_sub = self.create_subscription(
             JointTrajectory, topics.JOINT_TRAJECTORY, self._on_trajectory, COMMAND_QOS)
         pace = float(self._values['real_time_factor']) if self._publish_clock else 1.0
-        self._rtf_aim = pace
+        self._step_on_command = bool(self._values['step_on_command'])
+        self._rtf_aim = math.nan if self._step_on_command else pace
         tick_s = self._steps_per_tick * self._physics.timestep_s
-        self._tick_timer = self.create_timer(tick_s / pace, self._on_tick)
+        self._tick_timer = (None if self._step_on_command
+                            else self.create_timer(tick_s / pace, self._on_tick))
         self._diag_timer = self.create_timer(float(self._values['diagnostics_period_s']),
                                              self._publish_diagnostics)
         self.add_on_set_parameters_callback(self._check_parameters)
@@ -216,8 +223,9 @@ class HexapodSimNode(Node):
         self.get_logger().info(
             f'hexapod_sim: {len(self._names)} joints, physics step '
             f'{self._physics.timestep_s * 1e3:.3f} ms x {self._steps_per_tick} per tick, '
-            + ('simulated time on /clock at real-time factor ' f'{pace:g}'
-               if self._publish_clock else 'node clock'))
+            + ('one tick per command' if self._step_on_command
+               else f'real-time factor {pace:g}')
+            + (', simulated time on /clock' if self._publish_clock else ''))
 
     # ------------------------------------------------------------------ parameters
     def _declare_table(self) -> Dict[str, Any]:
@@ -257,6 +265,11 @@ class HexapodSimNode(Node):
         """Return the number of command messages ignored as unusable."""
         return self._bad_commands
 
+    def command_publisher_count(self) -> int:
+        """Return how many publishers the two command subscriptions are matched with."""
+        return (self._group_sub.get_publisher_count()
+                + self._trajectory_sub.get_publisher_count())
+
     @property
     def commands(self) -> int:
         """Return the number of command messages applied."""
@@ -277,6 +290,8 @@ class HexapodSimNode(Node):
     def _apply(self, targets: Sequence[float]) -> None:
         self._clipped += self._physics.set_joint_targets(targets)
         self._commands += 1
+        if self._step_on_command:
+            self._on_tick()
 
     def _on_group_command(self, msg: Float64MultiArray) -> None:
         data = list(msg.data)
@@ -317,7 +332,8 @@ class HexapodSimNode(Node):
         status = DiagnosticStatus()
         status.name = 'leg_controller: hexapod_sim'
         status.hardware_id = 'hexapod_sim'
-        slow = math.isfinite(self._rtf) and self._rtf < RTF_WARN_FRACTION * self._rtf_aim
+        slow = (math.isfinite(self._rtf) and math.isfinite(self._rtf_aim)
+                and self._rtf < RTF_WARN_FRACTION * self._rtf_aim)
         status.level = DiagnosticStatus.WARN if slow else DiagnosticStatus.OK
         status.message = (f'real-time factor {self._rtf:.2f} below its aim {self._rtf_aim:g}'
                           if slow else 'running')

@@ -31,11 +31,14 @@ HEXAPOD_SIM_SPECS: Dict[str, Spec] = {
     'control_period_s': Spec('float', 0.005, 'simulated time advanced per tick (s); the '
                              'physics steps the whole number of its own steps nearest to it',
                              0.0001, 1.0),
+    'step_on_command': Spec('bool', False, 'advance one control period per accepted command '
+                            'instead of on a timer (with lockstep legs and bridge the walk is '
+                            'then deterministic and independent of the machine speed)'),
     'publish_clock': Spec('bool', False, 'publish the simulated time on /clock and stamp '
                           'everything with it (run the other nodes with use_sim_time); the '
                           'ticks are then paced at real_time_factor'),
-    'real_time_factor': Spec('float', 1.0, 'with publish_clock: simulated s per wall s to aim '
-                             'for', 0.01, 100.0),
+    'real_time_factor': Spec('float', 1.0, 'with publish_clock (and without step_on_command): '
+                             'simulated s per wall s to aim for', 0.01, 100.0),
     'contact_force_threshold_n': Spec('float', 0.05, 'a foot is in contact when its normal '
                                       'force exceeds this (N)', 0.0, 10000.0),
     'diagnostics_period_s': Spec('float', 1.0, 'period of the /diagnostics report (s, wall '
@@ -44,8 +47,8 @@ HEXAPOD_SIM_SPECS: Dict[str, Spec] = {
 """Every parameter of the simulator node."""
 
 HEXAPOD_SIM_READ_ONLY: FrozenSet[str] = frozenset(
-    {'description_file', 'control_period_s', 'publish_clock', 'real_time_factor',
-     'diagnostics_period_s'})
+    {'description_file', 'control_period_s', 'step_on_command', 'publish_clock',
+     'real_time_factor', 'diagnostics_period_s'})
 """Parameters fixed at start (the others may change at run time)."""
 
 
