@@ -81,6 +81,28 @@ def test_mjcf_carries_the_description() -> None:
     assert sum(model.body_mass) == pytest.approx(desc.total_mass_kg, rel=1e-12)
 
 
+def test_foot_contacts_use_the_description_friction() -> None:
+    """The feet's friction decides the contact, even on a floor of other friction."""
+    desc = _renamed_description()          # foot_friction 0.7
+    root = ET.fromstring(build_mjcf(desc))
+    floor = [g for g in root.iter('geom') if g.get('name') == 'floor'][0]
+    floor.set('friction', '2.0 0.005 0.0001')
+    model = mujoco.MjModel.from_xml_string(ET.tostring(root, encoding='unicode'))
+    data = mujoco.MjData(model)
+    leg_major = [n for g in desc.legs for n in g.joint_names]   # the tree's joint order
+    neutral = dict(zip(leg_major, neutral_joint_positions(desc)))
+    data.qpos[7:] = [neutral[n] for n in leg_major]
+    data.ctrl[:] = [neutral[n] for n in desc.joint_names]        # actuators: command order
+    mujoco.mj_step(model, data, nstep=20)
+    assert data.ncon >= 6
+    feet = {mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, foot_geom_name(leg))
+            for leg in LEGS}
+    for i in range(data.ncon):
+        c = data.contact[i]
+        assert {int(c.geom1), int(c.geom2)} & feet      # only feet touch the floor
+        assert c.friction[0] == 0.7
+
+
 def test_model_kinematics_equal_the_description_forward_kinematics() -> None:
     """The MJCF chain (axes, offsets, mount yaw) is the chain of kinematics.leg."""
     desc = default_description()
