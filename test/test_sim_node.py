@@ -282,3 +282,19 @@ def test_lockstep_legs_bridge_and_sim_equal_the_open_loop_walk(context) -> None:
     assert record.body_position_m[-1, 0] - record.body_position_m[0, 0] > 0.05   # it walked
     last = probe.got['odom'][-1].pose.pose.position
     assert (last.x, last.y, last.z) == tuple(reference.body_state().position_m)
+
+
+def test_bad_parameters_exit_1_naming_them() -> None:
+    import subprocess
+    import sys
+    for args, words in ((['-p', 'control_period_s:=5.0'], ["'control_period_s'", '1.0']),
+                        (['-p', 'control_period_s:=1'], ["'control_period_s'", 'DOUBLE']),
+                        (['-p', 'description_file:=/no/such.yaml'],
+                         ["'description_file'", 'No such file'])):
+        proc = subprocess.run([sys.executable, '-m', 'leg_controller.nodes.hexapod_sim',
+                               '--ros-args', *args], capture_output=True, text=True,
+                              timeout=60)
+        assert proc.returncode == 1, proc.stderr
+        assert 'Traceback' not in proc.stderr
+        for w in words:
+            assert w in proc.stderr, (w, proc.stderr)
