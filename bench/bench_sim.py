@@ -22,7 +22,11 @@ at its physics step (1 ms) and at 2 ms:
 * ``physics_and_readings``: the same plus what the ``hexapod_sim`` node reads each
   period (joint positions, velocities, efforts, body state, foot contacts);
 * ``open_loop``: the whole core path of a walk (:func:`leg_controller.sim.openloop.run_open_loop`:
-  model states -> foot trajectory -> IK -> physics -> samples).
+  model states -> foot trajectory -> IK -> physics -> samples);
+* ``node`` (1 ms step only): the ``hexapod_sim`` node in this process with
+  ``step_on_command``, fed the same targets as ``Float64MultiArray`` messages by a second
+  node that sends the next command when the odometry of the previous one arrives (one
+  round trip through rclpy per control period; wall time, as the round trip waits).
 
 The real-time factor (RTF) is simulated seconds per second (CPU time of the process, best
 of the repeats after a warm-up; the best wall-clock RTF is reported alongside: the machine
@@ -125,6 +129,63 @@ def bench_step(timestep_s: float, duration_s: float, repeats: int) -> Dict[str, 
             'walk_speed_ratio': speed / commanded}
 
 
+def bench_node(duration_s: float) -> Dict[str, Any]:
+    """RTF of the hexapod_sim node stepping per command, fed over rclpy (wall time)."""
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.parameter import Parameter
+    from nav_msgs.msg import Odometry
+    from std_msgs.msg import Float64MultiArray
+
+    from leg_controller import topics
+    from leg_controller.nodes.hexapod_sim import HexapodSimNode
+    from leg_controller.qos import COMMAND_QOS, SIM_STATE_QOS
+
+    desc = default_description()
+    params = Params(retraction_ratio=RATIO)
+    trajectory = simulate(params, steps=int(round(duration_s / params.dt_s)),
+                          initial_positions=DEFAULT_INITIAL_POSITIONS_MM)
+    record = run_open_loop(HexapodPhysics(desc), trajectory, params, settle_s=0.0)
+    targets = [Float64MultiArray(data=q.tolist()) for q in record.joint_targets_rad[1:]]
+    context = rclpy.context.Context()
+    rclpy.init(context=context)
+    try:
+        sim = HexapodSimNode(context=context,
+                             parameter_overrides=[Parameter('step_on_command', value=True)])
+        driver = rclpy.create_node('bench_sim_driver', context=context)
+        pub = driver.create_publisher(Float64MultiArray, topics.JOINT_GROUP_COMMANDS,
+                                      COMMAND_QOS)
+        sent = [0]
+
+        def next_command(_msg: Any = None) -> None:
+            if sent[0] < len(targets):
+                pub.publish(targets[sent[0]])
+                sent[0] += 1
+        driver.create_subscription(Odometry, topics.ODOM, next_command, SIM_STATE_QOS)
+        executor = SingleThreadedExecutor(context=context)
+        executor.add_node(sim)
+        executor.add_node(driver)
+        end = time.monotonic() + 30.0
+        while sim.command_publisher_count() < 1 and time.monotonic() < end:
+            executor.spin_once(timeout_sec=0.05)
+        w0, c0 = time.perf_counter(), time.process_time()
+        next_command()
+        while sim.commands < len(targets) and time.monotonic() < end + 600.0:
+            executor.spin_once(timeout_sec=0.5)
+        c1, w1 = time.process_time(), time.perf_counter()
+        simulated = sim.physics.time_s
+        same = bool(np.array_equal(sim.physics.joint_positions_rad(),
+                                   record.joint_positions_rad[-1]))
+        executor.shutdown()
+        sim.destroy_node()
+        driver.destroy_node()
+    finally:
+        rclpy.try_shutdown(context=context)
+    return {'simulated_s': simulated, 'commands': len(targets), 'wall_s': w1 - w0,
+            'cpu_s': c1 - c0, 'rtf_wall': simulated / (w1 - w0), 'rtf': simulated / (c1 - c0),
+            'same_joints_as_open_loop': same}
+
+
 def main(argv: List[str]) -> int:
     """Run the benchmark; print the table to stderr and the JSON to stdout."""
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
@@ -134,10 +195,14 @@ def main(argv: List[str]) -> int:
     args = parser.parse_args(argv)
     duration, repeats = (0.2, 1) if args.smoke else (2.0, 2) if args.quick else (10.0, 3)
     results = {str(ts): bench_step(ts, duration, repeats) for ts in (0.001, 0.002)}
+    node = bench_node(duration)
+    base = results['0.001']['physics']
+    node['ratio_to_physics'] = node['rtf'] / base['rtf']
+    node['ratio_to_physics_wall'] = node['rtf_wall'] / base['rtf_wall_best']
     result = {'bench': 'sim', 'mujoco': mujoco.__version__, 'python': platform.python_version(),
               'machine': platform.machine(), 'control_period_s': CONTROL_PERIOD_S,
               'walk_ratio': RATIO, 'duration_s': duration, 'repeats': repeats,
-              'steps': results}
+              'steps': results, 'node': node}
     lines = [f'{"step":>6} {"config":<22} {"RTF (cpu)":>10} {"RTF (wall)":>10} {"ratio":>6}']
     for ts, row in results.items():
         for name in ('physics', 'physics_and_readings', 'open_loop'):
@@ -145,6 +210,9 @@ def main(argv: List[str]) -> int:
             lines.append(f'{float(ts) * 1e3:>4.0f}ms {name:<22} {r["rtf"]:>10.1f} '
                          f'{r["rtf_wall_best"]:>10.1f} {r["ratio_to_physics"]:>6.2f}')
         lines.append(f'{"":>6} walk speed / commanded: {row["walk_speed_ratio"]:.3f}')
+    lines.append(f'{1:>4.0f}ms {"node (rclpy)":<22} {node["rtf"]:>10.1f} '
+                 f'{node["rtf_wall"]:>10.1f} {node["ratio_to_physics"]:>6.2f}'
+                 f'  same joints as open loop: {node["same_joints_as_open_loop"]}')
     emit(result, '\n'.join(lines), args.out)
     return 0
 

@@ -37,4 +37,7 @@ def test_bench_sim_smoke_writes_the_expected_json(tmp_path) -> None:
             assert r['rtf'] > 0 and r['rtf_wall_best'] > 0
             # every configuration simulates the same walk
             assert r['simulated_s'] == row['physics']['simulated_s']
+    node = data['node']
+    assert node['commands'] > 0 and node['rtf_wall'] > 0
+    assert node['same_joints_as_open_loop'] is True   # the node steps what the core steps
     assert 'RTF (cpu)' in res.stderr  # the table
