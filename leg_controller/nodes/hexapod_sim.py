@@ -89,20 +89,27 @@ def _descriptor(name: str) -> ParameterDescriptor:
     return d
 
 
-def joint_state_msg(names: Sequence[str], physics: HexapodPhysics, stamp: Time) -> JointState:
-    """Return the joint state (positions rad, velocities rad/s, efforts N m) of ``physics``."""
-    msg = JointState()
+def joint_state_msg(names: Sequence[str], physics: HexapodPhysics, stamp: Time,
+                    msg: Optional[JointState] = None) -> JointState:
+    """Return the joint state (positions rad, velocities rad/s, efforts N m) of ``physics``.
+
+    ``msg``, if given (its ``name`` already set), is filled and returned: the node reuses
+    one message per topic instead of building one each tick.
+    """
+    msg = JointState(name=list(names)) if msg is None else msg
     msg.header.stamp = stamp
-    msg.name = list(names)
     msg.position = physics.joint_positions_rad().tolist()
     msg.velocity = physics.joint_velocities_rad_s().tolist()
     msg.effort = physics.joint_efforts_nm().tolist()
     return msg
 
 
-def odometry_msg(body: BodyState, stamp: Time) -> Odometry:
-    """Return the odometry of ``body``: pose in ``odom``, twist in ``base_link`` axes."""
-    msg = Odometry()
+def odometry_msg(body: BodyState, stamp: Time, msg: Optional[Odometry] = None) -> Odometry:
+    """Return the odometry of ``body``: pose in ``odom``, twist in ``base_link`` axes.
+
+    ``msg``, if given, is filled and returned.
+    """
+    msg = Odometry() if msg is None else msg
     msg.header.stamp = stamp
     msg.header.frame_id = ODOM_FRAME
     msg.child_frame_id = BODY_NAME
@@ -117,9 +124,10 @@ def odometry_msg(body: BodyState, stamp: Time) -> Odometry:
     return msg
 
 
-def foot_contacts_msg(contacts: FootContactState, stamp: Time) -> FootContacts:
-    """Return the FootContacts message of ``contacts``."""
-    msg = FootContacts()
+def foot_contacts_msg(contacts: FootContactState, stamp: Time,
+                      msg: Optional[FootContacts] = None) -> FootContacts:
+    """Return the FootContacts message of ``contacts`` (``msg``, if given, filled)."""
+    msg = FootContacts() if msg is None else msg
     msg.header.stamp = stamp
     msg.header.frame_id = BODY_NAME
     msg.legs = list(contacts.legs)
@@ -197,6 +205,10 @@ class HexapodSimNode(Node):
         self._ticks = 0
         self._rtf = math.nan
         self._rtf_mark: Optional[tuple] = None
+        # Messages filled anew each tick (rclpy serializes at publish).
+        self._joint_msg = JointState(name=list(self._names))
+        self._odom_msg = Odometry()
+        self._contact_msg = FootContacts()
 
         self._joint_pub = self.create_publisher(JointState, topics.JOINT_STATES, SIM_STATE_QOS)
         self._odom_pub = self.create_publisher(Odometry, topics.ODOM, SIM_STATE_QOS)
@@ -318,10 +330,11 @@ class HexapodSimNode(Node):
         stamp = self._stamp()
         if self._clock_pub is not None:
             self._clock_pub.publish(Clock(clock=stamp))
-        self._joint_pub.publish(joint_state_msg(self._names, self._physics, stamp))
-        self._odom_pub.publish(odometry_msg(self._physics.body_state(), stamp))
+        self._joint_pub.publish(joint_state_msg(self._names, self._physics, stamp,
+                                                self._joint_msg))
+        self._odom_pub.publish(odometry_msg(self._physics.body_state(), stamp, self._odom_msg))
         self._contact_pub.publish(foot_contacts_msg(
-            self._physics.foot_contacts(self._min_force_n), stamp))
+            self._physics.foot_contacts(self._min_force_n), stamp, self._contact_msg))
 
     def _publish_diagnostics(self) -> None:
         now_ns = self.get_clock().now().nanoseconds
