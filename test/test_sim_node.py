@@ -36,7 +36,7 @@ from leg_controller.model.topology import LEGS
 from leg_controller.nodes.hexapod_sim import HexapodSimNode
 from leg_controller.qos import CLOCK_QOS, COMMAND_QOS, DIAGNOSTICS_QOS, SIM_STATE_QOS
 from leg_controller.sim.mjcf import start_height_m
-from leg_controller.sim.settings import HEXAPOD_SIM_READ_ONLY, HEXAPOD_SIM_SPECS
+from leg_controller.sim.settings import HEXAPOD_SIM_SPECS
 
 
 class Probe:
@@ -199,7 +199,8 @@ def test_parameters_from_the_table(graph, context) -> None:
     for name, spec in HEXAPOD_SIM_SPECS.items():
         d = sim.describe_parameter(name)
         assert d.description == spec.description
-        assert d.read_only == (name in HEXAPOD_SIM_READ_ONLY)
+        assert d.read_only == spec.read_only
+    assert not HEXAPOD_SIM_SPECS['contact_force_threshold_n'].read_only
     res = sim.set_parameters([Parameter('contact_force_threshold_n', value=-1.0)])[0]
     assert not res.successful
     res = sim.set_parameters([Parameter('control_period_s', value=0.01)])[0]
@@ -288,7 +289,7 @@ def test_bad_parameters_exit_1_naming_them() -> None:
     import subprocess
     import sys
     for args, words in ((['-p', 'control_period_s:=5.0'], ["'control_period_s'", '1.0']),
-                        (['-p', 'control_period_s:=1'], ["'control_period_s'", 'DOUBLE']),
+                        (['-p', 'control_period_s:=1'], ["'control_period_s'", '10.0, not 10']),
                         (['-p', 'description_file:=/no/such.yaml'],
                          ["'description_file'", 'No such file'])):
         proc = subprocess.run([sys.executable, '-m', 'leg_controller.nodes.hexapod_sim',

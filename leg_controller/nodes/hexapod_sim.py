@@ -49,9 +49,8 @@ from typing import Any, Dict, List, Optional, Sequence
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from nav_msgs.msg import Odometry
-from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, SetParametersResult
+from rcl_interfaces.msg import SetParametersResult
 import rclpy
-from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -64,29 +63,18 @@ from coordinator_msgs.msg import FootContacts
 from leg_controller import topics
 from leg_controller.kinematics.description import (
     default_description, load_description, RobotDescription)
-from leg_controller.model.params import ParameterError
+from leg_controller.model.params import check_value, ParameterError
 from leg_controller.nodes.conversions import stamp_from_ns
+from leg_controller.nodes.parameters import declare_table
 from leg_controller.qos import CLOCK_QOS, COMMAND_QOS, DIAGNOSTICS_QOS, SIM_STATE_QOS
 from leg_controller.sim.mjcf import BODY_NAME
 from leg_controller.sim.physics import BodyState, FootContactState, HexapodPhysics
-from leg_controller.sim.settings import (
-    allowed_text, check_sim_parameter, HEXAPOD_SIM_READ_ONLY, HEXAPOD_SIM_SPECS)
+from leg_controller.sim.settings import HEXAPOD_SIM_SPECS
 
 ODOM_FRAME = 'odom'
 """Frame of the odometry pose (the simulation's world frame)."""
 RTF_WARN_FRACTION = 0.9
 """``/diagnostics`` warns when the real-time factor falls below this fraction of its aim."""
-
-
-def _descriptor(name: str) -> ParameterDescriptor:
-    spec = HEXAPOD_SIM_SPECS[name]
-    d = ParameterDescriptor(description=spec.description,
-                            read_only=name in HEXAPOD_SIM_READ_ONLY,
-                            additional_constraints=f'allowed: {allowed_text(spec)}')
-    if spec.kind == 'float' and spec.low is not None and spec.high is not None:
-        d.floating_point_range = [FloatingPointRange(from_value=float(spec.low),
-                                                     to_value=float(spec.high), step=0.0)]
-    return d
 
 
 def joint_state_msg(names: Sequence[str], physics: HexapodPhysics, stamp: Time,
@@ -180,7 +168,11 @@ class HexapodSimNode(Node):
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__('hexapod_sim', **kwargs)
-        self._values = self._declare_table()
+        try:
+            self._values = declare_table(self, HEXAPOD_SIM_SPECS)
+        except ParameterError:
+            self.destroy_node()
+            raise
         path = str(self._values['description_file'])
         try:
             desc: RobotDescription = load_description(path) if path else default_description()
@@ -240,23 +232,13 @@ class HexapodSimNode(Node):
             + (', simulated time on /clock' if self._publish_clock else ''))
 
     # ------------------------------------------------------------------ parameters
-    def _declare_table(self) -> Dict[str, Any]:
-        values: Dict[str, Any] = {}
-        for name, spec in HEXAPOD_SIM_SPECS.items():
-            try:
-                value = self.declare_parameter(name, spec.default, _descriptor(name)).value
-            except (InvalidParameterValueException, InvalidParameterTypeException) as exc:
-                raise ParameterError(f'parameter {name!r}: {exc}; allowed: '
-                                     f'{allowed_text(spec)}') from None
-            values[name] = check_sim_parameter(name, value)
-        return values
-
     def _check_parameters(self, params: List[Parameter]) -> SetParametersResult:
         for p in params:
-            if p.name not in HEXAPOD_SIM_SPECS:
+            spec = HEXAPOD_SIM_SPECS.get(p.name)
+            if spec is None:
                 continue
             try:
-                check_sim_parameter(p.name, p.value)
+                check_value(p.name, spec, p.value)
             except ParameterError as exc:
                 return SetParametersResult(successful=False, reason=str(exc))
         return SetParametersResult(successful=True)
