@@ -26,11 +26,14 @@ Pure Python, no rclpy.
 
 from typing import AbstractSet, Any, Dict, FrozenSet, Iterable, Mapping, Optional
 
+from leg_controller.kinematics.bridge import BRIDGE_MODES
 from leg_controller.model.command import MAX_RATIO, MIN_RATIO
 from leg_controller.model.params import (
     check_value, DEFAULT_INITIAL_POSITIONS_MM, ParameterError, ParamValue, Spec, SPECS)
 from leg_controller.model.topology import LEGS
-from leg_controller.topics import CMD_VEL, DIAGNOSTICS, LEG_INFLUENCES, LEG_STATES
+from leg_controller.sim.settings import HEXAPOD_SIM_SPECS
+from leg_controller.topics import (
+    CMD_VEL, DIAGNOSTICS, JOINT_GROUP_COMMANDS, JOINT_TRAJECTORY, LEG_INFLUENCES, LEG_STATES)
 
 MODES = ('lockstep', 'realtime')
 """Values of the leg node's ``mode`` parameter."""
@@ -89,8 +92,32 @@ RECORDER_SPECS: Dict[str, Spec] = {
 }
 """Every parameter of the recorder node (all fixed at start)."""
 
+BRIDGE_SPECS: Dict[str, Spec] = {
+    'description_file': Spec('str', '', 'robot description YAML (config/hexapod.yaml format); '
+                             "'' = the built-in default hexapod", read_only=True),
+    'mode': Spec('str', 'lockstep', 'lockstep (a command per complete tick of the six legs) '
+                 'or realtime (a timer at rate_hz)', choices=BRIDGE_MODES, read_only=True),
+    'rate_hz': Spec('float', 200.0, 'realtime command rate in Hz', 1.0, 5000.0,
+                    read_only=True),
+    'dt_s': Spec('float', 0.005, 'lockstep: control period (s) until two ticks give it from '
+                 "their stamps (the legs' dt_s)", 0.0, 1.0, low_open=True, read_only=True),
+    'leg_timeout_s': Spec('float', 0.25, 'a leg silent for longer is missing (s); realtime: '
+                          'it keeps its last foot target', 0.001, 60.0, read_only=True),
+    'max_tick_s': Spec('float', 0.05, 'realtime: the joint speed limit integrates the time '
+                       'since the previous command, but at most this long (s)', 0.0001, 1.0,
+                       read_only=True),
+    'publish_group_commands': Spec('bool', True, 'publish std_msgs/Float64MultiArray on '
+                                   + JOINT_GROUP_COMMANDS),
+    'publish_trajectory': Spec('bool', False, 'publish trajectory_msgs/JointTrajectory on '
+                               + JOINT_TRAJECTORY),
+}
+"""Every parameter of the ``hexapod_bridge`` node (the two ``publish_*`` switches may change
+at run time)."""
+
 NODE_TABLES: Dict[str, Mapping[str, Spec]] = {'leg_node': LEG_NODE_SPECS,
-                                              'recorder': RECORDER_SPECS}
+                                              'recorder': RECORDER_SPECS,
+                                              'hexapod_bridge': BRIDGE_SPECS,
+                                              'hexapod_sim': HEXAPOD_SIM_SPECS}
 """The parameter table of each kind of node, by executable name."""
 
 ROS_KEYS: FrozenSet[str] = frozenset({'use_sim_time'})
@@ -137,7 +164,9 @@ def _default_text(spec: Spec) -> str:
     if spec.kind == 'bool':
         return 'true' if spec.default else 'false'
     if spec.kind == 'str':
-        return f'`{spec.default}`' if spec.default else '(required)'
+        if spec.default:
+            return f'`{spec.default}`'
+        return '(required)' if spec.choices else "`''`"  # empty text is a value of its own
     return f'{spec.default:g}'
 
 

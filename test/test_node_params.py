@@ -32,20 +32,28 @@ import yaml
 
 from leg_controller.model import Params, SPECS
 from leg_controller.node_params import (
-    LEG_NODE_OWN_SPECS, LEG_NODE_SPECS, markdown_table, NODE_KEYS, read_only_names,
-    RECORDER_SPECS)
+    BRIDGE_SPECS, LEG_NODE_OWN_SPECS, LEG_NODE_SPECS, markdown_table, NODE_KEYS,
+    read_only_names, RECORDER_SPECS)
+from leg_controller.sim.settings import HEXAPOD_SIM_SPECS
 
 README = Path(__file__).resolve().parent.parent / 'README.md'
 
 
 def readme_parameters() -> list:
-    """Return the parameter names of the README's tables (leg node, then recorder)."""
-    return re.findall(r'^\| `([a-z_0-9]+)` \|', README.read_text(encoding='utf-8'), re.M)
+    """Return the parameter names of the README's parameter tables (not its other tables)."""
+    tables = re.findall(r'^\| parameter \| default \|.*\n((?:\|.*\n)+)',
+                        README.read_text(encoding='utf-8'), re.M)
+    return [name for rows in tables
+            for name in re.findall(r'^\| `([a-z_0-9]+)` \|', rows, re.M)]
 
 
 def non_default(name: str):
     """Return a valid value of node parameter ``name`` that differs from its default."""
-    spec = {**RECORDER_SPECS, **LEG_NODE_OWN_SPECS}[name]
+    spec = {**HEXAPOD_SIM_SPECS, **BRIDGE_SPECS, **RECORDER_SPECS, **LEG_NODE_OWN_SPECS}[name]
+    if spec.kind == 'bool':
+        return not spec.default
+    if name == 'description_file':
+        return str(README.parent / 'config' / 'hexapod.yaml')
     if spec.kind == 'strs':
         return ['a=1'] if name == 'custom_data' else ['legs/*/state']
     if spec.kind == 'str':
@@ -76,14 +84,17 @@ def assert_declared_with(node, specs, values: dict) -> None:
 
 def test_the_readme_tables_are_the_node_tables():
     text = README.read_text(encoding='utf-8')
-    for specs in (LEG_NODE_OWN_SPECS, RECORDER_SPECS):
+    tables = (LEG_NODE_OWN_SPECS, RECORDER_SPECS, BRIDGE_SPECS, HEXAPOD_SIM_SPECS)
+    for specs in tables:
         table = markdown_table(specs)
         assert table in text, 'README.md: replace the parameter table with:\n' + table
-    assert set(readme_parameters()) == set(LEG_NODE_OWN_SPECS) | set(RECORDER_SPECS)
+    assert set(readme_parameters()) == set().union(*tables)
 
 
 def test_node_keys_and_read_only_come_from_the_table():
-    assert set(LEG_NODE_OWN_SPECS) | set(RECORDER_SPECS) | {'use_sim_time'} == NODE_KEYS
+    own = set(LEG_NODE_OWN_SPECS) | set(RECORDER_SPECS) | set(BRIDGE_SPECS) \
+        | set(HEXAPOD_SIM_SPECS)
+    assert own - set(SPECS) | {'use_sim_time'} == NODE_KEYS
     assert 'max_tick_s' in NODE_KEYS  # once missing here, while the node accepted it
     fixed = read_only_names(LEG_NODE_SPECS)
     assert {'leg', 'mode', 'rate_hz', 'max_tick_s', 'dt_s', 'update_order'} <= fixed
@@ -111,6 +122,15 @@ def test_every_readme_parameter_loads_through_from_yaml_and_the_nodes(tmp_path, 
         assert recorder.bag_path == str(tmp_path / 'bag')
     finally:
         recorder.destroy_node()
+    from leg_controller.nodes.hexapod_bridge import HexapodBridgeNode
+    bridge = HexapodBridgeNode(cli_args=args, context=context)
+    try:
+        # One params file for the whole graph: the names the bridge shares with the leg
+        # node (mode, rate_hz, max_tick_s) carry one value for both, dt_s the model's.
+        assert_declared_with(bridge, BRIDGE_SPECS, values)
+        assert bridge.publish_trajectory is True and bridge.publish_group_commands is False
+    finally:
+        bridge.destroy_node()
 
 
 def test_from_yaml_still_rejects_an_unknown_key(tmp_path):

@@ -32,19 +32,17 @@ Foot targets, inverse kinematics, joint limits and the joint speed limit are com
 ``mode`` ``lockstep`` computes a command for each complete set of six states of one tick;
 ``realtime`` at ``rate_hz`` from the newest states (a leg silent for ``leg_timeout_s``
 keeps its last foot target). ``/diagnostics`` reports missing legs, clamped targets,
-speed-limited joints, ignored states and the command latency p50/p99.
+speed-limited joints, ignored states and the command latency p50/p99. Parameters:
+:data:`leg_controller.node_params.BRIDGE_SPECS`.
 """
 
-import math
 import sys
-from typing import Any, Dict, List, Optional, Sequence, Tuple
+from typing import Any, List, Optional, Sequence, Tuple
 
 from builtin_interfaces.msg import Duration as DurationMsg
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from rcl_interfaces.msg import (
-    FloatingPointRange, ParameterDescriptor, ParameterType, SetParametersResult)
+from rcl_interfaces.msg import SetParametersResult
 import rclpy
-from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -53,88 +51,17 @@ from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from coordinator_msgs.msg import LegState
 from leg_controller import topics
-from leg_controller.kinematics.bridge import BRIDGE_MODES, BridgeCore, BridgeTick
+from leg_controller.kinematics.bridge import BridgeCore, BridgeTick
 from leg_controller.kinematics.description import (
     default_description, DescriptionError, load_description)
-from leg_controller.model.params import ParameterError, Spec
+from leg_controller.model.params import ParameterError
 from leg_controller.model.topology import LEGS
+from leg_controller.node_params import BRIDGE_SPECS, check
 from leg_controller.nodes.conversions import msg_to_snapshot, stamp_to_s
+from leg_controller.nodes.parameters import declare_table
 from leg_controller.qos import COMMAND_QOS, DIAGNOSTICS_QOS, LEG_STATE_QOS
 
 NODE_NAME = 'hexapod_bridge'
-
-BRIDGE_SPECS: Dict[str, Spec] = {
-    'description_file': Spec('str', '', 'robot description YAML (config/hexapod.yaml format); '
-                             'empty: the built-in default hexapod'),
-    'mode': Spec('str', 'lockstep', 'lockstep (a command per complete tick of the six legs) '
-                 'or realtime (a timer at rate_hz)', choices=BRIDGE_MODES),
-    'rate_hz': Spec('float', 200.0, 'realtime command rate in Hz', 1.0, 5000.0),
-    'dt_s': Spec('float', 0.005, 'lockstep: control period (s) until two ticks give it from '
-                 'their stamps', 0.0, 1.0, low_open=True),
-    'leg_timeout_s': Spec('float', 0.25, 'a leg silent for longer is missing (s)', 0.001, 60.0),
-    'max_tick_s': Spec('float', 0.05, 'realtime: the joint speed limit integrates the time '
-                       'since the previous command, but at most this long (s)', 0.0001, 1.0),
-    'publish_group_commands': Spec('bool', True, 'publish std_msgs/Float64MultiArray on '
-                                   + topics.JOINT_GROUP_COMMANDS),
-    'publish_trajectory': Spec('bool', False, 'publish trajectory_msgs/JointTrajectory on '
-                               + topics.JOINT_TRAJECTORY),
-}
-"""Every parameter of the bridge: kind, default, description, allowed range."""
-
-BRIDGE_READ_ONLY = frozenset({'description_file', 'mode', 'rate_hz', 'dt_s', 'leg_timeout_s',
-                              'max_tick_s'})
-"""Parameters fixed at start; the two ``publish_*`` switches may change at run time."""
-
-_TYPES = {'float': ParameterType.PARAMETER_DOUBLE, 'bool': ParameterType.PARAMETER_BOOL,
-          'str': ParameterType.PARAMETER_STRING}
-
-
-def _allowed(spec: Spec) -> str:
-    if spec.kind == 'str' and not spec.choices:
-        return 'a path, or empty'
-    return spec.allowed()
-
-
-def check_bridge_value(name: str, value: Any) -> Any:
-    """Return ``value`` of bridge parameter ``name`` if allowed; raise ``ParameterError``."""
-    if name not in BRIDGE_SPECS:
-        raise ParameterError(f'unknown parameter {name!r}; known: {", ".join(BRIDGE_SPECS)}')
-    spec = BRIDGE_SPECS[name]
-
-    def bad(why: str) -> ParameterError:
-        return ParameterError(
-            f'parameter {name!r} = {value!r} is invalid: {why}; allowed: {_allowed(spec)}')
-
-    if spec.kind == 'bool':
-        if not isinstance(value, bool):
-            raise bad(f'expected true or false, got {type(value).__name__}')
-        return value
-    if spec.kind == 'str':
-        if not isinstance(value, str):
-            raise bad(f'expected a string, got {type(value).__name__}')
-        if spec.choices and value not in spec.choices:
-            raise bad('not an allowed choice')
-        return value
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise bad(f'expected a number, got {type(value).__name__}')
-    f = float(value)
-    if not math.isfinite(f):
-        raise bad('not finite')
-    if spec.low is not None and (f < spec.low or (spec.low_open and f == spec.low)):
-        raise bad('below the allowed range')
-    if spec.high is not None and (f > spec.high or (spec.high_open and f == spec.high)):
-        raise bad('above the allowed range')
-    return f
-
-
-def _descriptor(name: str, spec: Spec) -> ParameterDescriptor:
-    d = ParameterDescriptor(description=spec.description, type=_TYPES[spec.kind],
-                            read_only=name in BRIDGE_READ_ONLY,
-                            additional_constraints=f'allowed: {_allowed(spec)}')
-    if spec.kind == 'float' and spec.low is not None and spec.high is not None:
-        d.floating_point_range = [FloatingPointRange(
-            from_value=float(spec.low), to_value=float(spec.high), step=0.0)]
-    return d
 
 
 # ------------------------------------------------------------------ message conversions
@@ -186,7 +113,7 @@ class HexapodBridgeNode(Node):
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(NODE_NAME, **kwargs)
-        values = self._declare_table()
+        values = declare_table(self, BRIDGE_SPECS)
         path = values['description_file']
         self._description = load_description(path) if path else default_description()
         self._mode = values['mode']
@@ -223,32 +150,13 @@ class HexapodBridgeNode(Node):
             f'{"on" if self._publish_trajectory else "off"}')
 
     # ------------------------------------------------------------------ parameters
-    def _declare_table(self) -> Dict[str, Any]:
-        out: Dict[str, Any] = {}
-        for name, spec in BRIDGE_SPECS.items():
-            try:
-                value = self.declare_parameter(name, spec.default,
-                                               _descriptor(name, spec)).value
-            except InvalidParameterValueException as exc:
-                raise ParameterError(f'parameter {name!r}: {exc}; allowed: {_allowed(spec)}'
-                                     ) from None
-            except InvalidParameterTypeException as exc:
-                raise ParameterError(
-                    f'parameter {name!r} has the wrong type ({exc}); allowed: '
-                    f'{_allowed(spec)}' + (' (write e.g. 10.0, not 10)'
-                                           if spec.kind == 'float' else '')) from None
-            out[name] = check_bridge_value(name, value)
-        return out
-
     def _check_parameters(self, params: List[Parameter]) -> SetParametersResult:
+        """Validate a run-time change (rclpy has refused read-only ones already)."""
         for p in params:
             if p.name not in BRIDGE_SPECS:
                 continue
-            if p.name in BRIDGE_READ_ONLY:
-                return SetParametersResult(
-                    successful=False, reason=f'parameter {p.name!r} cannot change at run time')
             try:
-                check_bridge_value(p.name, p.value)
+                check(BRIDGE_SPECS, p.name, p.value)
             except ParameterError as exc:
                 return SetParametersResult(successful=False, reason=str(exc))
         return SetParametersResult(successful=True)
