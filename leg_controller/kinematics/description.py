@@ -45,7 +45,7 @@ import math
 from pathlib import Path
 from typing import Any, Dict, List, Mapping, Optional, Tuple, Union
 
-from leg_controller.model.params import ParameterError, Spec
+from leg_controller.model.params import check_value, ParameterError, Spec
 from leg_controller.model.topology import LEGS
 
 JOINTS: Tuple[str, ...] = ('coxa', 'femur', 'tibia')
@@ -330,16 +330,10 @@ def _bad(key: str, value: Any, why: str, allowed: str) -> DescriptionError:
 
 def _number(key: str, value: Any, spec: Spec) -> float:
     """Return ``value`` as a float checked against ``spec``; ``key`` names it in errors."""
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise _bad(key, value, f'expected a number, got {type(value).__name__}', spec.allowed())
-    f = float(value)
-    if not math.isfinite(f):
-        raise _bad(key, value, 'not finite', spec.allowed())
-    if spec.low is not None and (f < spec.low or (spec.low_open and f == spec.low)):
-        raise _bad(key, value, 'below the allowed range', spec.allowed())
-    if spec.high is not None and (f > spec.high or (spec.high_open and f == spec.high)):
-        raise _bad(key, value, 'above the allowed range', spec.allowed())
-    return f
+    try:
+        return float(check_value(key, spec, value))
+    except ParameterError as exc:
+        raise DescriptionError(str(exc)) from None
 
 
 def _vector(key: str, value: Any, length: int, low: float, high: float) -> Tuple[float, ...]:
