@@ -43,7 +43,7 @@ allowed range (:class:`DescriptionError`).
 from dataclasses import dataclass
 import math
 from pathlib import Path
-from typing import Any, Dict, List, Mapping, Optional, Tuple, Union
+from typing import Any, cast, Dict, List, Mapping, Optional, Tuple, Union
 
 from leg_controller.model.params import check_value, ParameterError, Spec
 from leg_controller.model.topology import LEGS
@@ -331,9 +331,10 @@ def _bad(key: str, value: Any, why: str, allowed: str) -> DescriptionError:
 def _number(key: str, value: Any, spec: Spec) -> float:
     """Return ``value`` as a float checked against ``spec``; ``key`` names it in errors."""
     try:
-        return float(check_value(key, spec, value))
+        checked = check_value(key, spec, value)
     except ParameterError as exc:
         raise DescriptionError(str(exc)) from None
+    return cast(float, checked)  # a 'float' Spec gives a float
 
 
 def _vector(key: str, value: Any, length: int, low: float, high: float) -> Tuple[float, ...]:
