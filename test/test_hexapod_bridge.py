@@ -358,3 +358,13 @@ def test_bad_parameters_exit_1_naming_them(tmp_path) -> None:
         assert 'Traceback' not in proc.stderr
         for w in words:
             assert w in proc.stderr, (w, proc.stderr)
+
+
+def test_check_changes_refuses_the_first_bad_value() -> None:
+    from leg_controller.node_params import LEG_NODE_SPECS
+    from leg_controller.nodes.parameters import check_changes
+    bad = check_changes(LEG_NODE_SPECS, [Parameter('m2_shift_mm', value=3.0),
+                                         Parameter('m1_shift_mm', value=-1.0)])
+    assert not bad.successful and "'m1_shift_mm' = -1.0" in bad.reason
+    assert check_changes(LEG_NODE_SPECS, [Parameter('m1_shift_mm', value=6.0),
+                                          Parameter('use_sim_time', value=True)]).successful

@@ -56,9 +56,9 @@ from leg_controller.kinematics.description import (
     default_description, DescriptionError, load_description)
 from leg_controller.model.params import ParameterError
 from leg_controller.model.topology import LEGS
-from leg_controller.node_params import BRIDGE_SPECS, check
+from leg_controller.node_params import BRIDGE_SPECS
 from leg_controller.nodes.conversions import msg_to_snapshot, stamp_to_s
-from leg_controller.nodes.parameters import declare_table
+from leg_controller.nodes.parameters import check_changes, declare_table
 from leg_controller.qos import COMMAND_QOS, DIAGNOSTICS_QOS, LEG_STATE_QOS
 
 NODE_NAME = 'hexapod_bridge'
@@ -152,14 +152,7 @@ class HexapodBridgeNode(Node):
     # ------------------------------------------------------------------ parameters
     def _check_parameters(self, params: List[Parameter]) -> SetParametersResult:
         """Validate a run-time change (rclpy has refused read-only ones already)."""
-        for p in params:
-            if p.name not in BRIDGE_SPECS:
-                continue
-            try:
-                check(BRIDGE_SPECS, p.name, p.value)
-            except ParameterError as exc:
-                return SetParametersResult(successful=False, reason=str(exc))
-        return SetParametersResult(successful=True)
+        return check_changes(BRIDGE_SPECS, params)
 
     def _apply_parameters(self, params: List[Parameter]) -> None:
         for p in params:

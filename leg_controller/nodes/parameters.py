@@ -21,10 +21,10 @@ Spec and returns them. rclpy then refuses a run-time change of a read-only param
 itself (``describe_parameters`` reports it as such), and enforces the ranges.
 """
 
-from typing import Any, Dict, Mapping, Optional
+from typing import Any, Dict, Iterable, Mapping, Optional
 
 from rcl_interfaces.msg import (
-    FloatingPointRange, IntegerRange, ParameterDescriptor, ParameterType)
+    FloatingPointRange, IntegerRange, ParameterDescriptor, ParameterType, SetParametersResult)
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -101,3 +101,20 @@ def declare_table(node: Node, specs: Mapping[str, Spec],
             value = ()
         out[name] = check_value(name, spec, value)
     return out
+
+
+def check_changes(specs: Mapping[str, Spec], params: Iterable[Parameter]) -> SetParametersResult:
+    """Return the on-set verdict for a run-time change: refused at the first bad value.
+
+    Names outside ``specs`` pass (rclpy's own, such as ``use_sim_time``); rclpy has refused
+    read-only ones already.
+    """
+    for p in params:
+        spec = specs.get(p.name)
+        if spec is None:
+            continue
+        try:
+            check_value(p.name, spec, p.value)
+        except ParameterError as exc:
+            return SetParametersResult(successful=False, reason=str(exc))
+    return SetParametersResult(successful=True)
