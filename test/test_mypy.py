@@ -21,7 +21,7 @@ from typing import List
 
 REPO = pathlib.Path(__file__).resolve().parent.parent
 TYPED_PACKAGES = ['leg_controller/model', 'leg_controller/node_params.py',
-                  'leg_controller/topics.py']
+                  'leg_controller/topics.py', 'leg_controller/kinematics', 'leg_controller/sim']
 
 
 def _mypy(paths: List[str]) -> 'subprocess.CompletedProcess[str]':

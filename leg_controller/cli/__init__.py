@@ -24,7 +24,8 @@ import importlib
 import sys
 from typing import List, Optional
 
-SUBCOMMAND_MODULES = ('run', 'analyze', 'plot', 'figure', 'sweep', 'recover', 'stats', 'fit')
+SUBCOMMAND_MODULES = ('run', 'analyze', 'plot', 'figure', 'sweep', 'recover', 'stats', 'fit',
+                      'render')
 """Modules of ``leg_controller.cli`` that provide subcommands, in help order."""
 
 
