@@ -24,7 +24,7 @@ import importlib
 import sys
 from typing import List, Optional
 
-SUBCOMMAND_MODULES = ('run', 'analyze', 'plot', 'figure', 'sweep', 'recover')
+SUBCOMMAND_MODULES = ('run', 'analyze', 'plot', 'figure', 'sweep', 'recover', 'experiment')
 """Modules of ``leg_controller.cli`` that provide subcommands, in help order."""
 
 

@@ -157,14 +157,49 @@ def stability_margin_mm(position_mm: npt.ArrayLike, phase: npt.ArrayLike,
     ph = np.asarray(phase)
     if ph.shape != pos.shape:
         raise ValueError(f'phase shape {ph.shape} differs from position shape {pos.shape}')
-    feet = foot_positions_mm(pos, geometry).reshape(-1, len(LEGS), 2)
-    stance = (ph == 0).reshape(-1, len(LEGS))
-    com = np.array([geometry.com_x_mm, 0.0])
-    out = np.empty(feet.shape[0], dtype=np.float64)
-    for start in range(0, feet.shape[0], _CHUNK_ROWS):
+    feet = foot_positions_mm(pos, geometry)
+    return feet_margin_mm(feet, ph == 0, (geometry.com_x_mm, 0.0))
+
+
+def feet_margin_mm(feet_mm: npt.ArrayLike, stance: npt.ArrayLike,
+                   com_mm: npt.ArrayLike) -> npt.NDArray[np.float64]:
+    """Return the signed static margin of given foot points, shape (...,), mm.
+
+    The same margin as :func:`stability_margin_mm` (see the module docstring) for feet
+    anywhere in a horizontal plane, e.g. measured feet of a walking body in the world frame.
+
+    Args:
+        feet_mm: foot points (x, y) in mm, leg order ``L1 .. R3``, shape (..., 6, 2).
+        stance: True where a foot supports the body, shape (..., 6).
+        com_mm: the centre of mass projected into the plane (x, y) in mm, shape (2,) for all
+            rows or (..., 2) per row.
+
+    Raises:
+        ValueError: the shapes do not agree.
+
+    """
+    feet = np.asarray(feet_mm, dtype=np.float64)
+    support = np.asarray(stance, dtype=bool)
+    com = np.asarray(com_mm, dtype=np.float64)
+    if feet.shape[-2:] != (len(LEGS), 2) or support.shape != feet.shape[:-1]:
+        raise ValueError(f'feet_mm must have shape (..., 6, 2) and stance (..., 6) alike, got '
+                         f'{feet.shape} and {support.shape}')
+    if com.shape != (2,) and com.shape != feet.shape[:-2] + (2,):
+        raise ValueError(f'com_mm must have shape (2,) or {feet.shape[:-2] + (2,)}, got '
+                         f'{com.shape}')
+    rows = feet.reshape(-1, len(LEGS), 2)
+    mask = support.reshape(-1, len(LEGS))
+    origin = np.zeros(2, dtype=np.float64)
+    if com.shape != (2,):
+        # One centre of mass per row: measure from it (the margin is translation-invariant).
+        rows = rows - com.reshape(-1, 1, 2)
+    else:
+        origin = com
+    out = np.empty(rows.shape[0], dtype=np.float64)
+    for start in range(0, rows.shape[0], _CHUNK_ROWS):
         stop = start + _CHUNK_ROWS
-        out[start:stop] = _margin_flat(feet[start:stop], stance[start:stop], com)
-    return out.reshape(pos.shape[:-1])
+        out[start:stop] = _margin_flat(rows[start:stop], mask[start:stop], origin)
+    return out.reshape(feet.shape[:-2])
 
 
 def support_polygon_mm(feet_mm: npt.ArrayLike,

@@ -1,0 +1,126 @@
+# Copyright 2026 The leg_controller Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""``hexapod experiment ablation``: what each mechanism buys the simulated body."""
+
+import argparse
+from pathlib import Path
+from typing import Any, List
+
+from leg_controller.analysis import cliutil
+
+QUICK = {'starts': 1, 'duration': 4.0, 'after': 1.0}
+"""What ``--quick`` sets (unless given explicitly): one start, 4 s walks, 1 s transient."""
+
+
+def _floats(text: str) -> List[float]:
+    try:
+        values = [float(v) for v in text.split(',') if v.strip()]
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f'{text!r} is not a comma-separated list of numbers (e.g. 0.3,0.5,1.0)') from None
+    if not values:
+        raise argparse.ArgumentTypeError('give at least one number')
+    return values
+
+
+def _names(text: str) -> List[str]:
+    return [v.strip() for v in text.split(',') if v.strip()]
+
+
+def register(subparsers: Any) -> None:
+    """Add the ``experiment`` subcommand and its ``ablation`` experiment."""
+    from leg_controller.sim.ablation import CONDITIONS, SPEED_RATIOS
+    parser = subparsers.add_parser(
+        'experiment', help='experiments on the simulated hexapod (ablation)',
+        description='Experiments that walk the MuJoCo hexapod open loop.')
+    experiments = parser.add_subparsers(dest='experiment', metavar='EXPERIMENT')
+    experiments.required = True
+    abl = experiments.add_parser(
+        'ablation', help='each mechanism switched off in turn, and a fixed tripod',
+        description='Walks the simulated body at several speeds with all mechanisms, with '
+                    'each mechanism switched off in turn and with a fixed tripod table; '
+                    'writes DIR/ablation.csv (one row per condition and speed), '
+                    'DIR/ablation.json (settings, summary and every run) and '
+                    'DIR/ablation.png, and prints the table. Conditions: '
+                    + '; '.join(f'{c.name}: {c.description}' for c in CONDITIONS) + '.')
+    abl.add_argument('--speeds', type=_floats,
+                     default=list(SPEED_RATIOS), metavar='R,R,...',
+                     help='vr/vp values (default 0.3,0.5,1.0)')
+    abl.add_argument('--conditions', type=_names, default=None, metavar='NAME,...',
+                     help='conditions to run (default all: '
+                          + ','.join(c.name for c in CONDITIONS) + ')')
+    abl.add_argument('--starts', type=int, default=None,
+                     help='random starts per condition and speed (default 5)')
+    abl.add_argument('--seed', type=int, default=0, help='seed of the random starts')
+    abl.add_argument('--duration', type=float, default=None, metavar='S',
+                     help='walking time per run (default 10 s)')
+    abl.add_argument('--after', type=float, default=None, metavar='S',
+                     help='measure from this time of each walk on (default 2 s)')
+    abl.add_argument('--settle', type=float, default=0.5, metavar='S',
+                     help='standing time before each walk (default 0.5 s)')
+    abl.add_argument('--params', default='default', metavar='PARAMS',
+                     help='model params YAML ("default" for the built-in defaults)')
+    abl.add_argument('--description', default=None, metavar='YAML',
+                     help='robot description (default: the built-in config/hexapod.yaml)')
+    abl.add_argument('--quick', action='store_true',
+                     help='small run: 1 start, 4 s walks, measured after 1 s (explicit '
+                          '--starts/--duration/--after win)')
+    abl.add_argument('-o', '--output-dir', default='ablation', metavar='DIR',
+                     help='output directory (default ./ablation)')
+    abl.add_argument('--csv', default=None, metavar='PATH', help='CSV path (default DIR/...)')
+    abl.add_argument('--json', default=None, metavar='PATH',
+                     help='JSON path (default DIR/ablation.json)')
+    abl.add_argument('--plot', default=None, metavar='PATH',
+                     help='plot path, .png or .svg (default DIR/ablation.png)')
+    abl.add_argument('--quiet', action='store_true', help='no progress bar')
+    abl.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run ``hexapod experiment ablation``."""
+    return cliutil.run_reporting_errors('experiment ablation', lambda: _ablation(args))
+
+
+def _pick(value: Any, quick: bool, key: str, default: Any) -> Any:
+    if value is not None:
+        return value
+    return QUICK[key] if quick else default
+
+
+def _ablation(args: argparse.Namespace) -> int:
+    from leg_controller.analysis.summary import load_params
+    from leg_controller.kinematics.description import default_description, load_description
+    from leg_controller.sim import ablation
+    starts = int(_pick(args.starts, args.quick, 'starts', 5))
+    duration = float(_pick(args.duration, args.quick, 'duration', 10.0))
+    after = float(_pick(args.after, args.quick, 'after', 2.0))
+    names = args.conditions or [c.name for c in ablation.CONDITIONS]
+    for name in names:
+        ablation.condition(name)          # unknown names fail before anything runs
+    params = load_params(args.params)
+    desc = (default_description() if args.description is None
+            else load_description(args.description))
+    result = ablation.run_ablation(
+        desc, params, speeds=args.speeds, conditions=names, starts=starts, seed=int(args.seed),
+        duration_s=duration, after_s=after, settle_s=float(args.settle),
+        progress=None if args.quiet else cliutil.progress_bar)
+    out_dir = Path(args.output_dir)
+    csv_path = ablation.write_csv(result.summary, args.csv or out_dir / 'ablation.csv')
+    json_path = ablation.write_json(result, args.json or out_dir / 'ablation.json')
+    png = ablation.plot_ablation(result, args.plot or out_dir / 'ablation.png')
+    print(ablation.format_table(result.summary))
+    print(f'{len(result.runs)} runs in {result.wall_s:.0f} s; wrote {csv_path}, {json_path} '
+          f'and {png}')
+    return 0
