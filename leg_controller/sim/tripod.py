@@ -40,9 +40,9 @@ from leg_controller.model.params import Params
 from leg_controller.model.topology import LEGS
 from leg_controller.model.trajectory import Trajectory
 
-GROUP_PHASE: npt.NDArray[np.float64] = np.array(
-    [0.0 if leg in TRIPOD_GROUPS[0] else 0.5 for leg in LEGS], dtype=np.float64)
-"""Phase of each leg's cycle (fraction, leg order L1 .. R3) at ``phase_offset`` 0."""
+SECOND_TRIPOD: npt.NDArray[np.bool_] = np.array(
+    [leg in TRIPOD_GROUPS[1] for leg in LEGS], dtype=np.bool_)
+"""Legs of the tripod that runs half a cycle after the first (leg order L1 .. R3)."""
 
 
 def tripod_duty_factor(params: Params) -> float:
@@ -83,7 +83,11 @@ def tripod_trajectory(params: Params, *, steps: int, phase_offset: float = 0.0) 
     duty = tripod_duty_factor(params)
     cycle = tripod_cycle_s(params)
     t = np.arange(int(steps) + 1, dtype=np.float64) * params.dt_s
-    phi = np.mod(t[:, np.newaxis] / cycle + phase_offset + GROUP_PHASE[np.newaxis, :], 1.0)
+    first = np.mod(t / cycle + phase_offset, 1.0)
+    # Half a cycle on, computed so that at duty 0.5 exactly one tripod swings in every tick
+    # (subtracting 0.5 from a number in [0.5, 1) is exact; adding it keeps it >= 0.5).
+    second = np.where(first >= 0.5, first - 0.5, first + 0.5)
+    phi = np.where(SECOND_TRIPOD[np.newaxis, :], second[:, np.newaxis], first[:, np.newaxis])
     swing = phi >= duty
     amp = params.amplitude_mm
     position = np.where(swing, params.pep_mm + amp * (phi - duty) / (1.0 - duty),
