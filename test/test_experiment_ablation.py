@@ -61,6 +61,9 @@ def test_table_has_every_condition(tiny) -> None:
     lines = text.splitlines()
     for name in ablation.CONDITION_NAMES:
         assert any(line.startswith(name + ' ') for line in lines), name
+    md = (out / 'ablation.md').read_text(encoding='utf-8').splitlines()
+    assert len(md) == 2 + len(ablation.CONDITION_NAMES)
+    assert [line.split('|')[2].strip() for line in md[2:]] == list(ablation.CONDITION_NAMES)
     png = out / 'ablation.png'
     assert png.read_bytes()[:8] == b'\x89PNG\r\n\x1a\n'
 
@@ -161,3 +164,23 @@ def test_bad_options_are_reported(tmp_path, capsys) -> None:
                  '-o', str(tmp_path)]) == 2
     assert 'after_s' in capsys.readouterr().err
     assert not (tmp_path / 'ablation.csv').exists()
+
+
+def test_planned_unstable_fraction() -> None:
+    desc = default_description()
+    # The tripod table at duty 0.5 always stands on one tripod around the body origin
+    # (its feet stay within 30 mm of x = +-0.12, 0 at y = +-0.16): never unstable as planned.
+    from leg_controller.sim.tripod import tripod_trajectory
+    params = Params(retraction_ratio=1.0)
+    traj = tripod_trajectory(params, steps=400)
+    assert ablation.planned_unstable_fraction(traj, desc, 0.0) == 0.0
+    # Lift the first tripod's L1 in the first 100 ticks too: two feet only, unstable there.
+    phase = traj.phase.copy()
+    phase[:100, 0] = 1
+    lifted = traj.__class__(traj.position, phase, traj.pep_threshold, traj.aep_threshold,
+                            traj.dt)
+    two_feet = np.count_nonzero(np.sum(phase[:100] == 0, axis=1) <= 2)
+    assert two_feet > 0
+    fraction = ablation.planned_unstable_fraction(lifted, desc, 0.0)
+    assert fraction == pytest.approx(two_feet / traj.ticks)
+    assert ablation.planned_unstable_fraction(lifted, desc, 100 * traj.dt) == 0.0

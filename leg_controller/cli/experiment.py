@@ -52,8 +52,8 @@ def register(subparsers: Any) -> None:
         description='Walks the simulated body at several speeds with all mechanisms, with '
                     'each mechanism switched off in turn and with a fixed tripod table; '
                     'writes DIR/ablation.csv (one row per condition and speed), '
-                    'DIR/ablation.json (settings, summary and every run) and '
-                    'DIR/ablation.png, and prints the table. Conditions: '
+                    'DIR/ablation.json (settings, summary and every run), DIR/ablation.md (the '
+                    'main columns) and DIR/ablation.png, and prints the table. Conditions: '
                     + '; '.join(f'{c.name}: {c.description}' for c in CONDITIONS) + '.')
     abl.add_argument('--speeds', type=_floats,
                      default=list(SPEED_RATIOS), metavar='R,R,...',
@@ -82,6 +82,8 @@ def register(subparsers: Any) -> None:
     abl.add_argument('--csv', default=None, metavar='PATH', help='CSV path (default DIR/...)')
     abl.add_argument('--json', default=None, metavar='PATH',
                      help='JSON path (default DIR/ablation.json)')
+    abl.add_argument('--markdown', default=None, metavar='PATH',
+                     help='Markdown table path (default DIR/ablation.md)')
     abl.add_argument('--plot', default=None, metavar='PATH',
                      help='plot path, .png or .svg (default DIR/ablation.png)')
     abl.add_argument('--quiet', action='store_true', help='no progress bar')
@@ -119,8 +121,9 @@ def _ablation(args: argparse.Namespace) -> int:
     out_dir = Path(args.output_dir)
     csv_path = ablation.write_csv(result.summary, args.csv or out_dir / 'ablation.csv')
     json_path = ablation.write_json(result, args.json or out_dir / 'ablation.json')
+    md_path = ablation.write_markdown(result.summary, args.markdown or out_dir / 'ablation.md')
     png = ablation.plot_ablation(result, args.plot or out_dir / 'ablation.png')
     print(ablation.format_table(result.summary))
-    print(f'{len(result.runs)} runs in {result.wall_s:.0f} s; wrote {csv_path}, {json_path} '
-          f'and {png}')
+    print(f'{len(result.runs)} runs in {result.wall_s:.0f} s; wrote {csv_path}, {json_path}, '
+          f'{md_path} and {png}')
     return 0

@@ -44,6 +44,7 @@ from leg_controller.kinematics.description import RobotDescription
 from leg_controller.model import metrics
 from leg_controller.model.params import Params
 from leg_controller.model.simulator import simulate
+from leg_controller.model.stability import feet_margin_mm
 from leg_controller.model.trajectory import Trajectory
 from leg_controller.sim.body_metrics import body_metrics, BodySeries, commanded_speed_mm_s
 from leg_controller.sim.tripod import tripod_trajectory
@@ -97,8 +98,8 @@ SPEED_RATIOS: Tuple[float, ...] = (0.3, 0.5, 1.0)
 RUN_KEYS: Tuple[str, ...] = (
     'speed_mm_s', 'commanded_speed_mm_s', 'speed_ratio', 'lateral_drift_mm', 'yaw_drift_deg',
     'height_mean_mm', 'height_std_mm', 'roll_rms_deg', 'pitch_rms_deg', 'slip_mean_mm_s',
-    'slip_p95_mm_s', 'fell', 'min_margin_mm', 'unstable_fraction', 'ipsi_overlaps',
-    'contra_overlaps')
+    'slip_p95_mm_s', 'fell', 'min_margin_mm', 'unstable_fraction',
+    'planned_unstable_fraction', 'ipsi_overlaps', 'contra_overlaps')
 """Per-run numbers that :func:`summarise` aggregates."""
 
 SUMMARY_COLUMNS: Tuple[Tuple[str, str, str], ...] = (
@@ -115,6 +116,7 @@ SUMMARY_COLUMNS: Tuple[Tuple[str, str, str], ...] = (
     ('falls', 'falls', 'd'),
     ('min_margin_mm', 'min marg mm', '.1f'),
     ('unstable_fraction', 'unstable', '.3f'),
+    ('planned_unstable_fraction', 'planned', '.3f'),
     ('ipsi_overlaps', 'ipsi ovl', '.2f'),
     ('contra_overlaps', 'contra ovl', '.2f'),
     ('height_std_mm', 'h std mm', '.2f'),
@@ -186,9 +188,29 @@ def run_numbers(trajectory: Trajectory, record: Any, description: RobotDescripti
     contra = metrics.overlap_counts(trajectory, min_ticks, after_s, metrics.CONTRA_PAIRS)
     out['ipsi_overlaps'] = int(sum(ipsi.values()))
     out['contra_overlaps'] = int(sum(contra.values()))
+    out['planned_unstable_fraction'] = planned_unstable_fraction(trajectory, description,
+                                                                 after_s)
     out['clamped_targets'] = int(record.clamped_targets)
     out['velocity_limited_joints'] = int(record.velocity_limited_joints)
     return out
+
+
+def planned_unstable_fraction(trajectory: Trajectory, description: RobotDescription,
+                              after_s: float) -> float:
+    """Return the fraction of ticks at ``>= after_s`` statically unstable as planned.
+
+    The feet are where the gait puts them (body frame, m: ``x = neutral_x + stride_scale
+    * position_mm / 1000``, ``y = neutral_y``, the foot trajectory's horizontal target),
+    the supporting feet are the legs in stance by the gait's phase and the centre of mass
+    is the body origin: the margin of a robot that tracks its targets perfectly, to set
+    against the measured one.
+    """
+    neutral = np.array([description.leg(leg).neutral_foot_m for leg in trajectory.legs])
+    feet = np.broadcast_to(neutral, trajectory.position.shape + (2,)).copy()
+    feet[..., 0] += description.stride_scale * 1e-3 * trajectory.position
+    k0 = int(math.ceil(after_s / trajectory.dt - 1e-9))
+    margin = feet_margin_mm(feet[k0:] * 1e3, trajectory.phase[k0:] == 0, (0.0, 0.0))
+    return float(np.count_nonzero(~(margin > 0.0))) / float(max(1, margin.size))
 
 
 @dataclass(frozen=True)
@@ -210,16 +232,18 @@ class AblationResult:
 
     def to_json(self) -> Dict[str, Any]:
         """Return a JSON-ready dict (non-finite numbers as null)."""
-        out: Dict[str, Any] = _jsonable({'settings': self.settings, 'summary': self.summary,
-                                         'runs': self.runs, 'wall_s': self.wall_s})
+        out: Dict[str, Any] = to_jsonable({'settings': self.settings,
+                                           'summary': self.summary, 'runs': self.runs,
+                                           'wall_s': self.wall_s})
         return out
 
 
-def _jsonable(obj: Any) -> Any:
+def to_jsonable(obj: Any) -> Any:
+    """Return ``obj`` with numpy scalars as Python ones and non-finite floats as None."""
     if isinstance(obj, dict):
-        return {str(k): _jsonable(v) for k, v in obj.items()}
+        return {str(k): to_jsonable(v) for k, v in obj.items()}
     if isinstance(obj, (list, tuple)):
-        return [_jsonable(v) for v in obj]
+        return [to_jsonable(v) for v in obj]
     if isinstance(obj, (bool, np.bool_)):
         return bool(obj)
     if isinstance(obj, (int, np.integer)):
@@ -346,6 +370,47 @@ def format_table(summary: Sequence[Mapping[str, Any]]) -> str:
     text = [' '.join(c.rjust(w) if j else c.ljust(w) for j, (c, w) in
                      enumerate(zip(r, widths))) for r in cells]
     return '\n'.join(text)
+
+
+MARKDOWN_COLUMNS: Tuple[Tuple[str, str, str], ...] = (
+    ('vr_vp', 'vr/vp', '.1f'),
+    ('condition', 'condition', 's'),
+    ('speed_ratio', 'speed / cmd', '.3f'),
+    ('abs_yaw_drift_deg', '\\|yaw\\| deg', '.1f'),
+    ('abs_lateral_drift_mm', '\\|drift\\| mm', '.0f'),
+    ('slip_mean_mm_s', 'slip mm/s', '.1f'),
+    ('falls', 'falls', 'd'),
+    ('min_margin_mm', 'min margin mm', '.0f'),
+    ('unstable_fraction', 'unstable', '.3f'),
+    ('planned_unstable_fraction', 'planned unstable', '.3f'),
+    ('ipsi_overlaps', 'ipsi overlaps', '.1f'),
+    ('height_std_mm', 'height std mm', '.2f'),
+)
+"""Columns of the Markdown table: key, header, format."""
+
+
+def format_markdown(summary: Sequence[Mapping[str, Any]]) -> str:
+    """Return the main columns of the summary as a Markdown table (``-inf`` as text)."""
+    lines = ['| ' + ' | '.join(head for _, head, _ in MARKDOWN_COLUMNS) + ' |',
+             '|' + '|'.join('---' if fmt == 's' else '---:' for _, _, fmt in MARKDOWN_COLUMNS)
+             + '|']
+    for row in summary:
+        cells = []
+        for key, _, fmt in MARKDOWN_COLUMNS:
+            value = row[key]
+            finite = fmt == 's' or not isinstance(value, float) or math.isfinite(value)
+            cells.append(format(value, fmt) if finite else str(value))
+        lines.append('| ' + ' | '.join(cells) + ' |')
+    return '\n'.join(lines)
+
+
+def write_markdown(summary: Sequence[Mapping[str, Any]], path: Union[str, Path]) -> Path:
+    """Write :func:`format_markdown` of the summary to ``path``."""
+    out = Path(path)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    with open(out, 'w', encoding='utf-8') as handle:
+        handle.write(format_markdown(summary) + '\n')
+    return out
 
 
 def summary_columns() -> List[str]:
