@@ -36,7 +36,7 @@ import time
 from typing import Any, Dict, List
 
 from leg_controller.kinematics.description import default_description
-from leg_controller.model import Params
+from leg_controller.model import metrics, Params
 from leg_controller.sim import ablation
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
@@ -81,7 +81,7 @@ def main(argv: List[str]) -> int:
     result = {'benchmark': 'ablation', 'size': key, 'python': platform.python_version(),
               'starts': size['starts'], 'duration_s': size['duration_s'],
               'after_s': size['after_s'], 'speeds': list(size['speeds']),
-              'summary': ablation.to_jsonable(measured['rows']), 'timing': measured['timing'],
+              'summary': metrics.jsonable(measured['rows']), 'timing': measured['timing'],
               'walks_per_condition': measured['walks_per_condition']}
     lines = [ablation.format_table(measured['rows']), '',
              f'{"condition":<14} {"s/walk":>8} {"ratio_to_tripod":>16}']

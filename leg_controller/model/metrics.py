@@ -507,17 +507,18 @@ class GaitMetrics:
 
     def to_dict(self) -> Dict[str, Any]:
         """Return a JSON-serialisable dict (non-finite floats become None)."""
-        out: Dict[str, Any] = _jsonable(asdict(self))
+        out: Dict[str, Any] = jsonable(asdict(self))
         return out
 
 
-def _jsonable(obj: Any) -> Any:
+def jsonable(obj: Any) -> Any:
+    """Return ``obj`` with numpy values as Python ones and non-finite floats as None."""
     if isinstance(obj, dict):
-        return {str(k): _jsonable(v) for k, v in obj.items()}
+        return {str(k): jsonable(v) for k, v in obj.items()}
     if isinstance(obj, (list, tuple)):
-        return [_jsonable(v) for v in obj]
+        return [jsonable(v) for v in obj]
     if isinstance(obj, np.ndarray):
-        return _jsonable(obj.tolist())
+        return jsonable(obj.tolist())
     if isinstance(obj, (bool, np.bool_)):
         return bool(obj)
     if isinstance(obj, (int, np.integer)):

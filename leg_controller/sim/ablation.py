@@ -232,25 +232,10 @@ class AblationResult:
 
     def to_json(self) -> Dict[str, Any]:
         """Return a JSON-ready dict (non-finite numbers as null)."""
-        out: Dict[str, Any] = to_jsonable({'settings': self.settings,
-                                           'summary': self.summary, 'runs': self.runs,
-                                           'wall_s': self.wall_s})
+        out: Dict[str, Any] = metrics.jsonable({
+            'settings': self.settings, 'summary': self.summary, 'runs': self.runs,
+            'wall_s': self.wall_s})
         return out
-
-
-def to_jsonable(obj: Any) -> Any:
-    """Return ``obj`` with numpy scalars as Python ones and non-finite floats as None."""
-    if isinstance(obj, dict):
-        return {str(k): to_jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [to_jsonable(v) for v in obj]
-    if isinstance(obj, (bool, np.bool_)):
-        return bool(obj)
-    if isinstance(obj, (int, np.integer)):
-        return int(obj)
-    if isinstance(obj, (float, np.floating)):
-        return float(obj) if math.isfinite(float(obj)) else None
-    return obj
 
 
 def run_ablation(description: RobotDescription, base: Params, *,
@@ -354,18 +339,20 @@ def summarise(runs: Sequence[Mapping[str, Any]]) -> List[Dict[str, Any]]:
     return rows
 
 
+def _cells(row: Mapping[str, Any], columns: Sequence[Tuple[str, str, str]]) -> List[str]:
+    """Return the row's values of ``columns`` formatted (a non-finite float as text)."""
+    out = []
+    for key, _, fmt in columns:
+        value = row[key]
+        finite = fmt == 's' or not isinstance(value, float) or math.isfinite(value)
+        out.append(format(value, fmt) if finite else str(value))
+    return out
+
+
 def format_table(summary: Sequence[Mapping[str, Any]]) -> str:
     """Return the summary as an aligned text table (columns :data:`SUMMARY_COLUMNS`)."""
     cells = [[head for _, head, _ in SUMMARY_COLUMNS]]
-    for row in summary:
-        line = []
-        for key, _, fmt in SUMMARY_COLUMNS:
-            value = row[key]
-            if fmt != 's' and isinstance(value, float) and not math.isfinite(value):
-                line.append(str(value))
-            else:
-                line.append(format(value, fmt))
-        cells.append(line)
+    cells += [_cells(row, SUMMARY_COLUMNS) for row in summary]
     widths = [max(len(r[j]) for r in cells) for j in range(len(SUMMARY_COLUMNS))]
     text = [' '.join(c.rjust(w) if j else c.ljust(w) for j, (c, w) in
                      enumerate(zip(r, widths))) for r in cells]
@@ -394,13 +381,7 @@ def format_markdown(summary: Sequence[Mapping[str, Any]]) -> str:
     lines = ['| ' + ' | '.join(head for _, head, _ in MARKDOWN_COLUMNS) + ' |',
              '|' + '|'.join('---' if fmt == 's' else '---:' for _, _, fmt in MARKDOWN_COLUMNS)
              + '|']
-    for row in summary:
-        cells = []
-        for key, _, fmt in MARKDOWN_COLUMNS:
-            value = row[key]
-            finite = fmt == 's' or not isinstance(value, float) or math.isfinite(value)
-            cells.append(format(value, fmt) if finite else str(value))
-        lines.append('| ' + ' | '.join(cells) + ' |')
+    lines += ['| ' + ' | '.join(_cells(row, MARKDOWN_COLUMNS)) + ' |' for row in summary]
     return '\n'.join(lines)
 
 
