@@ -16,11 +16,12 @@
 
 Runs :func:`leg_controller.sim.ablation.run_ablation` (every condition, the three speeds)
 at a reduced size and reports, per condition and speed, the summary numbers of the table
-(speed ratio, slip, falls, margins, unstable fractions, overlaps, drift) plus the wall
-time of one walk. The baseline of the timing is the fixed tripod condition of the same
-run (same walks through the same physics, no model): ``ratio_to_tripod`` is the wall time
-of a condition's walks over the tripod's, i.e. what the model and its start transients
-add. The full experiment (5 starts, 10 s walks) is ``hexapod experiment ablation``.
+(speed ratio, slip, falls, margins, unstable fractions, overlaps, drift) plus the CPU
+time (of the process: the walk is single-threaded) and wall time of one walk. The
+baseline of the timing is the fixed tripod condition of the same run (same walks through
+the same physics, no model): ``ratio_to_tripod`` is the CPU time of a condition's walks
+over the tripod's, i.e. what the model adds. The full experiment (5 starts, 10 s walks)
+is ``hexapod experiment ablation``.
 
 Usage: ``python bench/bench_ablation.py [--quick] [--smoke] [--out build/bench/ablation.json]``
 (default: 2 starts, 6 s walks measured after 2 s; ``--quick``: 1 start, 4 s after 1 s;
@@ -55,15 +56,19 @@ def _timed_runs(size: Dict[str, Any]) -> Dict[str, Any]:
     base = Params()
     rows: List[Dict[str, Any]] = []
     seconds: Dict[str, float] = {}
+    wall: Dict[str, float] = {}
     for name in ablation.CONDITION_NAMES:
-        t0 = time.perf_counter()
+        t0 = time.process_time()
+        w0 = time.perf_counter()
         result = ablation.run_ablation(desc, base, speeds=size['speeds'], conditions=[name],
                                        starts=size['starts'], seed=0,
                                        duration_s=size['duration_s'], after_s=size['after_s'])
-        seconds[name] = time.perf_counter() - t0
+        seconds[name] = time.process_time() - t0
+        wall[name] = time.perf_counter() - w0
         rows.extend(result.summary)
     walks = len(size['speeds']) * size['starts']
-    timing = {name: {'wall_s_per_walk': s / walks, 'ratio_to_tripod': s / seconds['tripod']}
+    timing = {name: {'cpu_s_per_walk': s / walks, 'wall_s_per_walk': wall[name] / walks,
+                     'ratio_to_tripod': s / seconds['tripod']}
               for name, s in seconds.items()}
     return {'rows': rows, 'timing': timing, 'walks_per_condition': walks}
 
@@ -84,9 +89,10 @@ def main(argv: List[str]) -> int:
               'summary': metrics.jsonable(measured['rows']), 'timing': measured['timing'],
               'walks_per_condition': measured['walks_per_condition']}
     lines = [ablation.format_table(measured['rows']), '',
-             f'{"condition":<14} {"s/walk":>8} {"ratio_to_tripod":>16}']
+             f'{"condition":<14} {"cpu s/walk":>10} {"wall s/walk":>11} {"ratio_to_tripod":>16}']
     for name, t in measured['timing'].items():
-        lines.append(f'{name:<14} {t["wall_s_per_walk"]:8.2f} {t["ratio_to_tripod"]:16.2f}')
+        lines.append(f'{name:<14} {t["cpu_s_per_walk"]:10.2f} {t["wall_s_per_walk"]:11.2f} '
+                     f'{t["ratio_to_tripod"]:16.2f}')
     emit(result, '\n'.join(lines), args.out)
     return 0
 

@@ -34,6 +34,7 @@ def test_bench_ablation_smoke_writes_the_expected_json(tmp_path) -> None:
     assert [r['condition'] for r in data['summary']] == list(CONDITION_NAMES)
     assert data['timing']['tripod']['ratio_to_tripod'] == 1.0
     for name in CONDITION_NAMES:
+        assert data['timing'][name]['cpu_s_per_walk'] > 0
         assert data['timing'][name]['wall_s_per_walk'] > 0
     for row in data['summary']:
         assert row['starts'] == 1 and row['vr_vp'] == 0.5
