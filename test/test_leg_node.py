@@ -16,7 +16,6 @@
 
 import subprocess
 import sys
-import time
 
 import pytest
 import rclpy
@@ -24,8 +23,10 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 
 from coordinator_msgs.msg import LegState
+from leg_controller.bringup import spin_for, spin_until
 from leg_controller.model import ParameterError
 from leg_controller.nodes.leg_node import leg_from_arguments, LegControllerNode
+from leg_controller.topics import CLOCK, CMD_VEL, state_topic
 
 
 def make_node(context, leg='L2', **overrides):
@@ -63,7 +64,7 @@ def test_bad_runtime_change_is_refused_and_old_value_kept(context):
         assert node.controller.params.pep_mm == -10.0
         # read-only at run time
         res = node.set_parameters([Parameter('leg', value='R1')])[0]
-        assert not res.successful and 'cannot change at run time' in res.reason
+        assert not res.successful and 'read-only' in res.reason
         # a good change is applied to the controller
         assert node.set_parameters([Parameter('m2_shift_mm', value=3.0)])[0].successful
         assert node.controller.params.m2_shift_mm == 3.0
@@ -102,13 +103,6 @@ def test_leg_from_arguments():
     assert leg_from_arguments(['--ros-args', '-p', 'mode:=realtime']) is None
 
 
-def spin_until(executor, condition, timeout_s=10.0):
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline and not condition():
-        executor.spin_once(timeout_sec=0.02)
-    return condition()
-
-
 def test_cmd_vel_sets_speed_with_limits_and_bad_messages_do_not_crash(context):
     from geometry_msgs.msg import Twist
 
@@ -119,8 +113,8 @@ def test_cmd_vel_sets_speed_with_limits_and_bad_messages_do_not_crash(context):
     ex.add_node(node)
     ex.add_node(peer)
     try:
-        cmd = peer.create_publisher(Twist, '/cmd_vel', COMMAND_QOS)
-        fake = peer.create_publisher(LegState, '/legs/L2/state', LEG_STATE_QOS)
+        cmd = peer.create_publisher(Twist, CMD_VEL, COMMAND_QOS)
+        fake = peer.create_publisher(LegState, state_topic('L2'), LEG_STATE_QOS)
         assert spin_until(ex, lambda: cmd.get_subscription_count() > 0
                           and fake.get_subscription_count() > 0)
         t = Twist()
@@ -133,6 +127,13 @@ def test_cmd_vel_sets_speed_with_limits_and_bad_messages_do_not_crash(context):
         t.linear.x, t.angular.z = 5.0, 0.0  # far too fast: limited to vr/vp = 1
         cmd.publish(t)
         assert spin_until(ex, lambda: node.controller.state.retraction_velocity_mm_s == 100.0)
+        # the limits change at run time (applied after validation) ...
+        assert node.set_parameters([Parameter('max_speed_ratio', value=0.6)])[0].successful
+        cmd.publish(t)
+        assert spin_until(ex, lambda: node.controller.state.retraction_velocity_mm_s == 60.0)
+        # ... but never so that the lower exceeds the upper
+        res = node.set_parameters([Parameter('min_speed_ratio', value=0.7)])[0]
+        assert not res.successful and 'max_speed_ratio' in res.reason
         t.linear.x = float('nan')  # ignored, node keeps the last good speed
         cmd.publish(t)
         bad = LegState()
@@ -140,7 +141,7 @@ def test_cmd_vel_sets_speed_with_limits_and_bad_messages_do_not_crash(context):
         bad.phase = 7  # not STANCE or SWING
         fake.publish(bad)
         assert spin_until(ex, lambda: node._bad_messages >= 2)
-        assert node.controller.state.retraction_velocity_mm_s == 100.0
+        assert node.controller.state.retraction_velocity_mm_s == 60.0
         tick = node.controller.state.tick
         assert spin_until(ex, lambda: node.controller.state.tick > tick + 5)  # still ticking
     finally:
@@ -159,13 +160,11 @@ def test_realtime_ticks_follow_the_ros_clock_with_use_sim_time(context):
     ex.add_node(node)
     ex.add_node(peer)
     try:
-        clock = peer.create_publisher(Clock, '/clock', QoSProfile(
+        clock = peer.create_publisher(Clock, CLOCK, QoSProfile(
             depth=10, reliability=ReliabilityPolicy.RELIABLE))
         assert spin_until(ex, lambda: clock.get_subscription_count() > 0)
         start = node.controller.state.tick
-        wall_end = time.monotonic() + 0.5
-        while time.monotonic() < wall_end:  # wall time passes, simulated time does not
-            ex.spin_once(timeout_sec=0.02)
+        spin_for(ex, 0.5)  # wall time passes, simulated time does not
         assert node.controller.state.tick == start
         sim_ns = 1_000_000_000
         for _ in range(50):  # 50 steps of 10 ms simulated time: about 50 ticks at 100 Hz
@@ -176,7 +175,13 @@ def test_realtime_ticks_follow_the_ros_clock_with_use_sim_time(context):
             for _ in range(5):
                 ex.spin_once(timeout_sec=0.01)
         ticks = node.controller.state.tick - start
-        assert 30 <= ticks <= 60, ticks
+        # Simulated time advanced 50 periods of the 100 Hz timer (and jumped once from 0 to
+        # the first clock message): a timer on the ROS clock fires at most once per period
+        # crossed, so at most 51 ticks; a timer on wall time would tick at 100 Hz of the
+        # loop's wall time (up to 2.5 s) instead. At least 30: clock messages that arrive
+        # together (a loaded machine) let several periods pass in one wake-up, which the
+        # timer fires for only once.
+        assert 30 <= ticks <= 51, ticks
     finally:
         ex.shutdown()
         node.destroy_node()
