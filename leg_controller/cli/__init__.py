@@ -25,7 +25,7 @@ import sys
 from typing import List, Optional
 
 SUBCOMMAND_MODULES = ('run', 'analyze', 'plot', 'figure', 'sweep', 'recover', 'stats', 'fit',
-                      'render')
+                      'render', 'experiment')
 """Modules of ``leg_controller.cli`` that provide subcommands, in help order."""
 
 
