@@ -185,10 +185,10 @@ def _fit(args: argparse.Namespace) -> int:
         'wall_s': result.wall_s, 'history': result.history,
         'settings': vars(settings),
     }
-    from leg_controller.model.metrics import _jsonable
+    from leg_controller.model.metrics import jsonable
     report_path = Path(args.report) if args.report else out.with_suffix('.json')
     with open(report_path, 'w', encoding='utf-8') as handle:
-        json.dump(_jsonable(report), handle, indent=1, allow_nan=False)
+        json.dump(jsonable(report), handle, indent=1, allow_nan=False)
         handle.write('\n')
     print(f'distance {result.default_distance:.4g} (default) -> '
           f'{result.fitted_distance:.4g} (fitted) after {result.generations} generations, '

@@ -128,7 +128,7 @@ def _model_comparison(args: argparse.Namespace, target: Any) -> Any:
     """Return the statistics, distance terms and distance of a model run against target."""
     from leg_controller.analysis.summary import InputError, load_params
     from leg_controller.model import fit, gaitstats
-    from leg_controller.model.metrics import _jsonable
+    from leg_controller.model.metrics import jsonable
     params_path = str(args.model)
     if args.starts < 1 or not args.duration > args.settle >= 0.0:
         raise InputError('--starts must be >= 1 and --duration > --settle >= 0')
@@ -144,9 +144,9 @@ def _model_comparison(args: argparse.Namespace, target: Any) -> Any:
     terms = gaitstats.distance_terms(sub, values)
     sds = {k: (st.summary[k][1] if st is not None else float('nan'))
            for k in ('period_s', 'swing_s', 'stance_s', 'ipsi_phase', 'contra_phase')}
-    return _jsonable({'params': params_path, 'statistics': values, 'sd': sds,
-                      'terms': {k: float(v) for k, v in terms.items()},
-                      'distance': float(gaitstats.distance(sub, values))})
+    return jsonable({'params': params_path, 'statistics': values, 'sd': sds,
+                     'terms': {k: float(v) for k, v in terms.items()},
+                     'distance': float(gaitstats.distance(sub, values))})
 
 
 def load_statistics_source(path: Union[str, Path], *, trials: Optional[str] = None,

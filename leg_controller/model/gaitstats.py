@@ -285,7 +285,7 @@ class GaitStatistics:
                'legs_in_swing_ticks': self.legs_in_swing_ticks,
                'per_leg': self.per_leg, 'per_pair': self.per_pair,
                'recordings': self.recordings}
-        out: Dict[str, Any] = metrics._jsonable(doc)
+        out: Dict[str, Any] = metrics.jsonable(doc)
         return out
 
 

@@ -14,7 +14,7 @@
 
 """The vectorised reference simulator: all six legs of N independent runs at once."""
 
-from typing import Any, List, Optional, Sequence, Union
+from typing import Any, List, Literal, Optional, overload, Sequence, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -144,11 +144,27 @@ def _as_starts(params: Any, initial_positions: Optional[npt.ArrayLike],
     return x0, swing0, batched
 
 
+@overload
 def simulate(params: Union[Params, Sequence[Params]], *, steps: int,
              initial_positions: Optional[npt.ArrayLike] = None,
              initial_phases: Optional[npt.ArrayLike] = None,
              batch: Optional[int] = None, seed: Optional[int] = None,
-             summary: bool = False) -> Any:
+             summary: Literal[False] = False) -> Trajectory: ...
+
+
+@overload
+def simulate(params: Union[Params, Sequence[Params]], *, steps: int,
+             initial_positions: Optional[npt.ArrayLike] = None,
+             initial_phases: Optional[npt.ArrayLike] = None,
+             batch: Optional[int] = None, seed: Optional[int] = None,
+             summary: Literal[True]) -> FootfallBatch: ...
+
+
+def simulate(params: Union[Params, Sequence[Params]], *, steps: int,
+             initial_positions: Optional[npt.ArrayLike] = None,
+             initial_phases: Optional[npt.ArrayLike] = None,
+             batch: Optional[int] = None, seed: Optional[int] = None,
+             summary: bool = False) -> Union[Trajectory, FootfallBatch]:
     """Run the model for ``steps`` ticks from given (or random) starts.
 
     Args:
