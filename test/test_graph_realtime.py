@@ -23,7 +23,7 @@ neighbour's absence or return there at once), so that it adds as little load as 
 to a 2-core machine.
 """
 
-import os
+import pathlib
 import signal
 import subprocess
 import sys
@@ -63,24 +63,36 @@ bound still tells coordinated from uncoordinated walking by a factor of 7.
 """
 
 
-TRANSPORT_ENV = {'FASTDDS_BUILTIN_TRANSPORTS': 'UDPv4'}
-"""The graph of this test talks over UDP on localhost, not Fast DDS's shared memory.
+class Legs:
+    """The leg processes of the test, each with its own log file (stdout and stderr).
 
-This test SIGKILLs a leg. With the shared-memory transport, in about 1 of 15 such kills
-(measured on this project's 2-core VM) a neighbour process stalled for ~1 s right at the
-kill and the death was reported late; with UDPv4 none of 12. A process killed while it
-holds shared-memory state of its peers can hold them up; UDP shares nothing between
-processes. README "Known limits".
-"""
+    The legs run with ``leg_node``'s defaults (the product's), including its transport
+    (UDP only, leg_controller/nodes/transport.py); the observer keeps rmw's choice.
+    """
 
+    def __init__(self, log_dir: pathlib.Path) -> None:
+        self.log_dir = log_dir
+        self.procs: Dict[str, subprocess.Popen] = {}
+        self.logs: Dict[str, List[pathlib.Path]] = {leg: [] for leg in LEGS}
 
-def start_leg(leg: str) -> subprocess.Popen:
-    return subprocess.Popen(
-        [sys.executable, '-m', 'leg_controller.nodes.leg_node', '--ros-args',
-         '-p', f'leg:={leg}', '-p', 'mode:=realtime', '-p', f'rate_hz:={RATE_HZ}',
-         '-p', f'neighbour_timeout_s:={TIMEOUT_S}'],
-        env=dict(os.environ, **TRANSPORT_ENV),
-        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    def start(self, leg: str) -> None:
+        path = self.log_dir / f'{leg}_{len(self.logs[leg])}.log'
+        self.logs[leg].append(path)
+        with open(path, 'w') as log:  # the child keeps its own descriptor
+            self.procs[leg] = subprocess.Popen(
+                [sys.executable, '-m', 'leg_controller.nodes.leg_node', '--ros-args',
+                 '-p', f'leg:={leg}', '-p', 'mode:=realtime', '-p', f'rate_hz:={RATE_HZ}',
+                 '-p', f'neighbour_timeout_s:={TIMEOUT_S}'],
+                stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
+
+    def tail(self, *legs: str, lines: int = 8) -> str:
+        """Return the last lines of the logs of ``legs`` (for an assertion message)."""
+        out = []
+        for leg in legs:
+            for path in self.logs[leg]:
+                text = path.read_text(errors='replace').splitlines()[-lines:]
+                out.append(f'--- {path.name}:\n' + '\n'.join(text))
+        return '\n'.join(out)
 
 
 def stamp_s(msg) -> float:  # noqa: ANN001
@@ -149,16 +161,15 @@ def overlaps(phases: np.ndarray, a: str, b: str, min_samples: int = 3) -> int:
 
 
 @pytest.fixture
-def graph(monkeypatch):
-    for key, value in TRANSPORT_ENV.items():  # the observer's participant too
-        monkeypatch.setenv(key, value)
+def graph(tmp_path):
     ctx = rclpy.context.Context()
     rclpy.init(context=ctx)
     node = rclpy.create_node('realtime_test_observer', context=ctx)
     ex = SingleThreadedExecutor(context=ctx)
     ex.add_node(node)
-    procs: Dict[str, subprocess.Popen] = {}
-    yield node, ex, procs
+    legs = Legs(tmp_path)
+    yield node, ex, legs
+    procs = legs.procs
     for p in procs.values():
         if p.poll() is None:
             p.send_signal(signal.SIGINT)
@@ -186,10 +197,11 @@ def spin_until(ex, condition, timeout_s: float) -> bool:  # noqa: ANN001
 
 
 def test_realtime_walk_kill_and_rejoin(graph):
-    node, ex, procs = graph
+    node, ex, legs = graph
+    procs = legs.procs
     col = Collector(node)
     for leg in LEGS:
-        procs[leg] = start_leg(leg)
+        legs.start(leg)
     assert spin_until(ex, lambda: all(col.states[leg] for leg in LEGS), 60.0), \
         f'legs heard: {[leg for leg in LEGS if col.states[leg]]}'
     t0 = now_s()
@@ -209,14 +221,16 @@ def test_realtime_walk_kill_and_rejoin(graph):
     role_of_l2 = {'L1': 'caudal', 'L3': 'rostral', 'R2': 'contra'}
     for leg, role in role_of_l2.items():
         absent_at = [t for (t, f) in col.presence[leg] if t > last_l2 and not f[role]]
-        assert absent_at, f'{leg} never reported L2 absent'
+        assert absent_at, f'{leg} never reported L2 absent\n{legs.tail(leg)}'
         # reported within the timeout (plus scheduling slack of a loaded 2-core machine)
-        assert absent_at[0] - last_l2 <= TIMEOUT_S + 0.3, absent_at[0] - last_l2
-        assert len(col.swing_onsets(leg, t_kill + 0.5)) >= 2, f'{leg} stopped walking'
+        assert absent_at[0] - last_l2 <= TIMEOUT_S + 0.3, \
+            f'{leg}: {absent_at[0] - last_l2:.3f} s\n{legs.tail(leg)}'
+        assert len(col.swing_onsets(leg, t_kill + 0.5)) >= 2, \
+            f'{leg} stopped walking\n{legs.tail(leg)}'
 
     # --- restart L2: it rejoins, neighbours see it, coordination returns within 3 steps
     n_before = len(col.states['L2'])
-    procs['L2'] = start_leg('L2')
+    legs.start('L2')
     assert spin_until(ex, lambda: len(col.states['L2']) > n_before, 60.0)
     t_back = col.states['L2'][n_before][0]
     # Rejoined = every neighbour reports L2 present again and L2 reports them all present
@@ -239,13 +253,15 @@ def test_realtime_walk_kill_and_rejoin(graph):
         rejoined['L2 hears them'] = hears
         return True
 
-    assert spin_until(ex, all_rejoined, 15.0), f'L2 not seen again by all: {rejoined}'
+    assert spin_until(ex, all_rejoined, 15.0), \
+        f'L2 not seen again by all: {rejoined}\n{legs.tail(*role_of_l2, "L2")}'
     t_rejoin = max(rejoined.values())
     spin_for(ex, 4.0)
     for leg, role in role_of_l2.items():
         later = [f[role] for (t, f) in col.presence[leg] if t >= rejoined[leg]]
         # connected at the end, and (a momentary stall of the fresh process aside) all along
-        assert later[-1] and sum(later) >= 0.8 * len(later), f'{leg} about L2: {later}'
+        assert later[-1] and sum(later) >= 0.8 * len(later), \
+            f'{leg} about L2: {later}\n{legs.tail(leg, "L2")}'
     onsets = col.swing_onsets('L2', t_rejoin)
     assert len(onsets) >= 5, 'L2 does not step after it rejoined'
     after = col.phases_on_grid(onsets[2], now_s() - 0.3, 1.0 / RATE_HZ)

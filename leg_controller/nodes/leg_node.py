@@ -63,6 +63,7 @@ from leg_controller.model.topology import LEGS, neighbours
 from leg_controller.nodes.conversions import (
     influence_to_msg, msg_to_snapshot, snapshot_to_msg, stamp_from_ns, stamp_to_s)
 from leg_controller.nodes.polling import PolledCallbackGroup, take_pending
+from leg_controller.nodes.transport import TRANSPORTS, use_transport
 from leg_controller.qos import COMMAND_QOS, DIAGNOSTICS_QOS, INFLUENCE_QOS, LEG_STATE_QOS
 
 MODES = ('lockstep', 'realtime')
@@ -456,11 +457,16 @@ def make_executor(kind: str, context: Any = None) -> Executor:
 
 
 def parse_node_arguments(argv: Sequence[str]) -> argparse.Namespace:
-    """Parse the non-ROS arguments of ``leg_node`` (``--executor``)."""
+    """Parse the non-ROS arguments of ``leg_node`` (``--executor``, ``--transport``)."""
     parser = argparse.ArgumentParser(prog='leg_node', description='One leg of the hexapod.')
     parser.add_argument('--executor', choices=EXECUTORS, default='auto',
                         help='rclpy executor (default auto: events in lockstep, single in '
                              'realtime)')
+    parser.add_argument('--transport', choices=TRANSPORTS, default='udp',
+                        help='udp (default): Fast DDS over UDPv4 only, also on one host, so '
+                             'that a killed neighbour cannot block this leg; rmw: whatever '
+                             'rmw chooses (shared memory on one host). See '
+                             'leg_controller/nodes/transport.py')
     return parser.parse_args(remove_ros_args(list(argv))[1:])
 
 
@@ -471,6 +477,7 @@ def main(args: Optional[List[str]] = None) -> int:
     # SIGINT and SIGTERM end the spin loop between callbacks (a KeyboardInterrupt raised
     # inside a callback of the C++ EventsExecutor would be reported as a callback failure).
     stop = []
+    use_transport(options.transport)
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, lambda *_: stop.append(True))
