@@ -509,20 +509,38 @@ def measure_realtime(rate_hz: float, window_s: float, domain: int, work: Path,
                     + [int(t[-1]) for t in (m.state_ticks, m.influence_ticks) if t.size])
         rec_s = counts.get(f'/legs/{leg}/state', 0)
         rec_i = counts.get(f'/legs/{leg}/influence', 0)
-        published = (final + 1) + final
+        # a leg that joined its neighbours' numbering skipped ticks it never published
+        # (leg_node reports how many on /diagnostics; joins happen at start-up)
+        skipped = int(diag.get(leg, {}).get('ticks_skipped_by_joins', 0) or 0)
+        published = (final + 1) + final - 2 * skipped
         before = gaps = at_end = 0
         gap_phase = {'before_window': 0, 'in_window': 0, 'after_window': 0}
         # states carry ticks 0..final, influences 1..final
-        for ticks, count, lowest, pub in ((m.state_ticks, rec_s, 0, m.state_publish_ns),
-                                          (m.influence_ticks, rec_i, 1,
-                                           m.influence_publish_ns)):
+        heartbeats = 0
+        for ticks, recorded, lowest, pub in ((m.state_ticks, rec_s, 0, m.state_publish_ns),
+                                             (m.influence_ticks, rec_i, 1,
+                                              m.influence_publish_ns)):
+            # a leg that waits for a neighbour repeats its state now and then (same tick):
+            # a heartbeat, not a tick; losses are counted over distinct ticks
+            ticks, first = np.unique(ticks, return_index=True)
+            pub = pub[first]
+            count = recorded - (m.state_ticks.size if lowest == 0 else
+                                m.influence_ticks.size) + ticks.size
+            heartbeats += (m.state_ticks.size if lowest == 0 else m.influence_ticks.size) \
+                - ticks.size
             for k, v in gaps_by_phase(ticks, pub, t0_ns, t1_ns).items():
                 gap_phase[k] += v
             if ticks.size == 0:
                 at_end += final - lowest + 1
                 continue
-            before += int(ticks[0]) - lowest
-            gaps += int(ticks[-1]) - int(ticks[0]) + 1 - count
+            kind_before = int(ticks[0]) - lowest
+            kind_gaps = int(ticks[-1]) - int(ticks[0]) + 1 - count
+            not_published = min(skipped, kind_gaps)  # the join's jump inside the bag
+            kind_gaps -= not_published
+            gap_phase['before_window'] -= not_published
+            kind_before -= min(skipped - not_published, kind_before)  # ... or before it
+            before += kind_before
+            gaps += kind_gaps
             at_end += final - int(ticks[-1])
         lost_after = gaps + at_end
         in_window = (m.state_publish_ns >= t0_ns) & (m.state_publish_ns <= t1_ns)
@@ -540,7 +558,8 @@ def measure_realtime(rate_hz: float, window_s: float, domain: int, work: Path,
             'diagnostics_level': d.get('_level'),
             'diagnostics_age_at_window_end_s': rounded(
                 (t1_ns - d['_received_ns']) * 1e-9, 2) if d else None,
-            'final_tick': final, 'published': published,
+            'final_tick': final, 'published': published, 'ticks_skipped_by_joins': skipped,
+            'heartbeats_recorded': heartbeats,
             'recorded': rec_s + rec_i,
             'missed_before_recorder_subscribed': before,
             'lost_after_recorder_subscribed': lost_after,

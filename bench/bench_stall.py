@@ -15,14 +15,16 @@
 """How the reference model answers a stalled leg: overlapping ipsilateral swings afterwards.
 
 On the 2-core VM this project is measured on, every process stalls for 20-150 ms about once
-a second, and a realtime leg does not make up the ticks it lost (``max_tick_s``): it falls
-behind its neighbours by the stall. This benchmark asks whether the model itself, without
-any communication delay, keeps adjacent ipsilateral legs from swinging together after
-such a perturbation. Six :class:`~leg_controller.model.controller.LegController` objects
-(the per-leg code of the nodes) are stepped in lockstep, each fed its neighbours' states of
-the previous tick (this equals :func:`leg_controller.model.simulate`); at a random tick
-between 4 s and 6 s one random leg stops for ``F`` ticks (its neighbours keep using its
-frozen state) and then goes on where it stopped. Counted: overlap episodes of adjacent
+a second; a realtime leg that simply went on after such a stall would be shifted against
+its neighbours by the stall (the realtime pacing of ``model.scheduling.realtime_steps``
+exists to prevent exactly that: it bounds the shift to two ticks). This benchmark asks
+whether the model itself, without any communication delay, keeps adjacent ipsilateral legs
+from swinging together after such a shift. Six
+:class:`~leg_controller.model.controller.LegController` objects (the per-leg code of the
+nodes) are stepped in lockstep, each fed its neighbours' states of the previous tick (this
+equals :func:`leg_controller.model.simulate`); at a random tick between 4 s and 6 s one
+random leg stops for ``F`` ticks (its neighbours keep using its frozen state) and then
+goes on where it stopped. Counted: overlap episodes of adjacent
 ipsilateral pairs (at least 3 ticks with both in swing) from the freeze to 7 s after it.
 
 Usage: ``python bench/bench_stall.py [--quick] [--smoke] [--seed S] [--out FILE]``. JSON on

@@ -28,7 +28,25 @@ LEG_STATE_QOS = QoSProfile(
     reliability=ReliabilityPolicy.RELIABLE,
     durability=DurabilityPolicy.VOLATILE,
 )
-"""``/legs/<ID>/state``: reliable and deep in both modes (lockstep nodes wait for every tick)."""
+"""``/legs/<ID>/state``: the publisher in both modes, and lockstep subscribers.
+
+Reliable and deep: a lockstep node waits for every tick, and in both modes the recorder
+(:data:`RECORDER_QOS`) must lose none."""
+
+REALTIME_NEIGHBOUR_QOS = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST,
+    depth=1,
+    reliability=ReliabilityPolicy.BEST_EFFORT,
+    durability=DurabilityPolicy.VOLATILE,
+)
+"""What a realtime leg subscribes to its neighbours' states with: only the newest matters.
+
+Depth 1: a tick takes one state per neighbour, the newest that arrived. Best effort: the
+writer never repairs what this reader missed, so after a freeze of either side (SIGSTOP, a
+stalled process) no backlog of old states is resent, and none is queued in front of the
+newest (a reliable reader hands samples over in order only, so a repair delays the newest
+behind it). A lost state is replaced by the next one a tick later. The same writer still
+serves the reliable, deep recorder: QoS is per reader."""
 
 INFLUENCE_QOS = LEG_STATE_QOS
 """``/legs/<ID>/influence``: same as the state so the recorder never drops a diagnostic."""

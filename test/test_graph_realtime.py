@@ -14,8 +14,8 @@
 
 """Multi-process graph in realtime: walking, a killed leg, and its return.
 
-Six ``leg_node`` processes at 200 Hz: after the first 3 s adjacent ipsilateral legs (almost)
-never swing together (see ``MAX_OVERLAPS``); a leg killed with SIGKILL is reported absent by its
+Six ``leg_node`` processes at 200 Hz: after the first 3 s adjacent ipsilateral legs never
+swing together (see ``MAX_OVERLAPS``); a leg killed with SIGKILL is reported absent by its
 neighbours within ``neighbour_timeout_s`` (their Influence messages say so) while they
 keep walking; the restarted leg rejoins and coordination returns within 3 of its steps.
 The observer listens to the six state topics and to ``/diagnostics`` only (legs report a
@@ -38,28 +38,23 @@ from rclpy.executors import SingleThreadedExecutor
 
 from coordinator_msgs.msg import LegState
 from leg_controller.model import LEGS
+from leg_controller.model.params import Params
 from leg_controller.qos import DIAGNOSTICS_QOS, LEG_STATE_QOS
 
 RATE_HZ = 200.0
 TIMEOUT_S = 0.25
 IPSI = (('L1', 'L2'), ('L2', 'L3'), ('R1', 'R2'), ('R2', 'R3'))
-MAX_OVERLAPS = 4
+MAX_OVERLAPS = 0
 """Overlapping ipsilateral swings allowed in the 7 s after the first 3 s, all four pairs.
 
-The issue asks for none, and the reference simulator makes none at this speed; the graph
-makes none in most runs. This 2-core VM stalls all processes for 20-150 ms about once a
-second (measured with a bare 5 ms sleep loop), and such a stall can still let two
-neighbours swing together. Two measures keep that rare: each tick takes its neighbours'
-newest states itself (nodes/polling.py) instead of running first with the states of the last
-wake-up, and a tick is never longer than 5 ms (``max_tick_s``), so that a leg does not jump
-ahead over a stall without hearing its neighbours. Measured with them: no overlap in 21 of
-24 runs of this test and in 16 of 16 runs of the walk alone; the worst runs had 2 (walk) and
-4 (after the restart); before them 0-3 in most runs. The rest is the model's own answer to
-a stall, not a communication fault: in bench/bench_stall.py the reference model, with no
-delay at all, overlaps after one leg freezes for 100 ms in 1 of 24 draws, for 150 ms in 6
-and for 200 ms in 10 (and never after 50 ms or less); test/test_bench_stall.py keeps one such
-case. Uncoordinated legs make 27 per 7 s (reference simulator, all coupling off), so the
-bound still tells coordinated from uncoordinated walking by a factor of 7.
+None, as the issue asks and as the reference simulator makes at this speed. This 2-core VM
+stalls all processes for 20-150 ms about once a second (a bare 5 ms sleep loop shows it),
+and the model itself answers a 100-200 ms shift of one leg against the others with
+overlapping swings (bench/bench_stall.py). Realtime legs therefore pace themselves
+(model.scheduling.realtime_steps): nominal ticks, never more than 2 ahead of a present
+neighbour, catching up after a stall; and each tick takes its neighbours' newest states
+itself (nodes/polling.py). Run counts (and the machine load they were measured at) are in
+README "Known limits"; bench/loop_realtime_test.py repeats this test.
 """
 
 
@@ -268,3 +263,61 @@ def test_realtime_walk_kill_and_rejoin(graph):
     counts = {f'{a}-{b}': overlaps(after, a, b) for a, b in IPSI}
     assert sum(counts.values()) <= MAX_OVERLAPS, f'after the 3rd step of L2: {counts}'
     assert t_rejoin - t_back < 10.0
+
+
+def stance_ticks(col: Collector, leg: str, after: float) -> List[int]:
+    """Return the length in ticks (model time) of every complete stance after ``after``."""
+    data = [(t, k, ph) for t, k, ph in col.states[leg] if t >= after]
+    lengths, down = [], None
+    for (_t0, _k0, ph0), (_t, k, ph) in zip(data[:-1], data[1:]):
+        if ph0 == 1 and ph == 0:
+            down = k
+        elif ph0 == 0 and ph == 1 and down is not None:
+            lengths.append(k - down)
+            down = None
+    return lengths
+
+
+def test_realtime_freeze_and_resume(graph):
+    """SIGSTOP a leg for 0.5 s and for 2 s: afterwards nobody live is taken for absent.
+
+    A frozen leg hears nothing while it is stopped; when it resumes, its neighbours' states
+    of the freeze are not queued for it (best-effort depth-1 subscriptions, qos.py) and its
+    own stall does not count as their silence (model.scheduling.NeighbourWatch). Its
+    neighbours find it absent while it is stopped (it is) and present again after it.
+    No leg makes a stance shorter than ``min_stroke_mm / vr`` (the model's lift-off cap).
+    """
+    node, ex, legs = graph
+    procs = legs.procs
+    col = Collector(node)
+    for leg in LEGS:
+        legs.start(leg)
+    assert spin_until(ex, lambda: all(col.states[leg] for leg in LEGS), 60.0), \
+        f'legs heard: {[leg for leg in LEGS if col.states[leg]]}'
+    t0 = now_s()
+    spin_for(ex, 5.0)
+    role_of_l2 = {'L1': 'caudal', 'L3': 'rostral', 'R2': 'contra'}
+    for freeze_s in (0.5, 2.0):
+        procs['L2'].send_signal(signal.SIGSTOP)
+        spin_for(ex, freeze_s)
+        procs['L2'].send_signal(signal.SIGCONT)
+        t_cont = now_s()
+        spin_for(ex, 3.0)
+        for leg in LEGS:
+            for t, flags in col.presence[leg]:
+                if t <= t_cont:
+                    continue
+                live = {r: ok for r, ok in flags.items()
+                        if not (leg in role_of_l2 and r == role_of_l2[leg])}
+                assert all(live.values()), \
+                    f'after a {freeze_s} s freeze of L2, {leg} reported {flags} at ' \
+                    f'{t - t_cont:.3f} s\n{legs.tail(leg, "L2")}'
+        for leg, role in role_of_l2.items():
+            back = [t - t_cont for t, f in col.presence[leg] if t > t_cont and f[role]]
+            assert back and back[0] < 1.0, f'{leg} did not hear L2 again: {back[:1]}'
+    vr_mm_s = {leg: Params().retraction_velocity_mm_s(leg) for leg in LEGS}
+    for leg in LEGS:
+        shortest = min(stance_ticks(col, leg, t0 + 3.0), default=None)
+        assert shortest is not None, f'{leg} made no complete stance'
+        minimum = Params().min_stroke_mm / vr_mm_s[leg] * RATE_HZ
+        assert shortest >= minimum - 1, f'{leg}: a stance of {shortest} ticks < {minimum:.1f}'

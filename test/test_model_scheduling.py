@@ -18,7 +18,8 @@ import pytest
 
 from leg_controller.model import LegController, ParameterError, Params
 from leg_controller.model.command import retraction_from_twist
-from leg_controller.model.scheduling import LockstepInbox, NeighbourWatch, realtime_tick_s
+from leg_controller.model.scheduling import (
+    LockstepInbox, NeighbourWatch, realtime_steps, TickClock)
 
 
 def snap(leg, tick, x=0.0):
@@ -47,23 +48,53 @@ def test_inbox_releases_a_tick_only_when_every_neighbour_sent_it():
         box.offer('rostral', snap('L1', 2), 1)
 
 
+def ticks(w, t0, t1, dt=0.01):
+    """Update ``w`` at every tick from ``t0`` to ``t1`` (inclusive); return the changes."""
+    changes = []
+    for k in range(int(round((t1 - t0) / dt)) + 1):
+        changes += w.update(t0 + k * dt)
+    return changes
+
+
 def test_watch_marks_silent_neighbours_absent_and_back():
     w = NeighbourWatch({'rostral': 'L1', 'contra': 'R2'}, timeout_s=0.1)
     assert w.update(0.0) == []
     assert w.states() == {'rostral': None, 'contra': None}
     w.heard('rostral', snap('L1', 3), 1.0)
     w.heard('contra', snap('R2', 3), 1.0)
-    assert sorted(w.update(1.05)) == [('contra', True), ('rostral', True)]
+    assert sorted(w.update(1.0)) == [('contra', True), ('rostral', True)]
     assert w.states()['rostral'].tick == 3
-    w.heard('contra', snap('R2', 4), 1.15)
-    assert w.update(1.2) == [('rostral', False)]   # silent for 0.2 s > 0.1 s
+    assert ticks(w, 1.01, 1.08) == []
+    w.heard('contra', snap('R2', 4), 1.08)
+    assert ticks(w, 1.09, 1.15) == [('rostral', False)]  # silent for > 0.1 s
     assert w.states()['rostral'] is None and w.absent() == ['rostral']
-    assert w.age_s('rostral', 1.2) == pytest.approx(0.2)
-    w.heard('rostral', snap('L1', 0), 1.3)         # a restarted leg rejoins
-    w.heard('contra', snap('R2', 5), 1.25)
-    assert w.update(1.3) == [('rostral', True)]
+    assert w.age_s('rostral', 1.15) == pytest.approx(0.15)
+    w.heard('rostral', snap('L1', 0), 1.16)               # a restarted leg rejoins
+    w.heard('contra', snap('R2', 5), 1.16)
+    assert w.update(1.16) == [('rostral', True)]
     with pytest.raises(ValueError, match='timeout'):
         NeighbourWatch({}, 0.0)
+    with pytest.raises(ValueError, match='deaf_after_s'):
+        NeighbourWatch({}, 0.1, deaf_after_s=0.2)
+
+
+def test_watch_does_not_count_its_own_stall_as_silence():
+    """A leg frozen for 2 s (SIGSTOP) keeps its live neighbours when it resumes."""
+    w = NeighbourWatch({'rostral': 'L1', 'caudal': 'L3'}, timeout_s=0.25)
+    w.heard('rostral', snap('L1', 0), 0.0)
+    w.heard('caudal', snap('L3', 0), 0.0)
+    assert len(ticks(w, 0.0, 0.2, 0.005)) == 2           # both present, silent 0.2 s
+    assert w.update(2.2) == []                             # resumed after a 2 s freeze
+    assert w.absent() == []
+    w.heard('rostral', snap('L1', 440), 2.21)              # L1 is heard again, L3 not
+    changes = ticks(w, 2.205, 2.3, 0.005)
+    # L3 had been silent 0.2 s before the freeze: absent after 0.05 s more of listening
+    assert changes == [('caudal', False)] and w.absent() == ['caudal']
+    # without the freeze, the same silence is absent at once (a gap of normal ticks)
+    v = NeighbourWatch({'rostral': 'L1'}, timeout_s=0.25)
+    v.heard('rostral', snap('L1', 0), 0.0)
+    ticks(v, 0.0, 0.2, 0.005)
+    assert ticks(v, 0.205, 0.26, 0.005) == [('rostral', False)]
 
 
 def test_watch_reports_the_age_of_used_states():
@@ -91,20 +122,6 @@ def test_watch_ages_count_from_when_the_sender_computed_the_state():
     assert w.update(1.1) == [] and w.absent() == []
 
 
-def test_realtime_tick_is_the_elapsed_time_limited():
-    assert realtime_tick_s(1.0, None, 0.005, 0.02) == 0.005        # first tick: nominal
-    assert realtime_tick_s(1.012, 1.0, 0.005, 0.02) == pytest.approx(0.012)  # late timer
-    assert realtime_tick_s(2.0, 1.0, 0.005, 0.02) == pytest.approx(0.02)     # stall: capped
-    assert realtime_tick_s(0.9, 1.0, 0.005, 0.02) == 0.0            # clock went backwards
-    # limit = nominal: a late tick is nominal, an early one (timer realigned) is shorter
-    assert realtime_tick_s(1.2, 1.0, 0.005, 0.005) == 0.005
-    assert realtime_tick_s(1.003, 1.0, 0.005, 0.005) == pytest.approx(0.003)
-    # 1000 Hz that only manages a tick every 3.5 ms still keeps pace with the clock
-    assert realtime_tick_s(1.0035, 1.0, 0.001, 0.005) == pytest.approx(0.0035)
-    # a limit below the nominal tick never shortens a nominal tick
-    assert realtime_tick_s(1.01, 1.0, 0.01, 0.005) == pytest.approx(0.01)
-
-
 def test_twist_mapping_speed_turning_and_limits():
     p = Params()
     cmd = retraction_from_twist(p, 'L1', 0.04, 0.0)
@@ -123,3 +140,53 @@ def test_twist_mapping_speed_turning_and_limits():
         retraction_from_twist(p, 'L1', float('inf'), 0.0)
     with pytest.raises(ValueError, match='unknown leg'):
         retraction_from_twist(p, 'M1', 0.01, 0.0)
+
+
+def pace(own, due, neighbours, lead=2, steps=4, join=50):
+    return realtime_steps(own, due, neighbours, max_lead=lead, max_steps=steps,
+                          join_after=join)
+
+
+def test_realtime_pacing_waits_for_slow_neighbours_and_catches_up():
+    assert pace(10, 1, [10, 9]).steps == 1                     # in step: one tick
+    assert pace(10, 1, []).steps == 1                          # alone: the clock decides
+    assert pace(10, 0, [10]).steps == 0                        # not due yet
+    p = pace(12, 1, [10, 11])                                  # 2 ahead of the slowest
+    assert p.steps == 0 and p.waiting_for == (0,)
+    assert pace(11, 1, [10, 11]).steps == 1                    # may be up to 2 ahead
+    assert pace(10, 9, [12, 13]).steps == 4                    # behind the clock: catch up,
+    assert pace(10, 9, [10, 13]).steps == 2                    # but never > 2 ahead
+    assert pace(10, 9, [10, 13], steps=1).steps == 1           # at most max_steps
+    assert pace(10, 1, [40], join=50).steps == 1               # 30 behind: not a joiner
+    # a neighbour far behind (a restarted leg at tick 0) is not waited for ...
+    p = pace(3000, 1, [0, 2999])
+    assert p.steps == 1 and p.join_tick is None and p.waiting_for == ()
+    # ... and the restarted leg joins the slowest of its neighbours, then paces normally
+    p = pace(3, 5, [3000, 3004])
+    assert p.join_tick == 3000 and p.steps == 1
+    with pytest.raises(ValueError, match='max_lead'):
+        pace(0, 1, [], lead=0)
+
+
+def test_join_tick_moves_only_the_counter():
+    c = LegController('L2', Params(), 3.0)
+    c.join_tick(500)
+    assert c.state.tick == 500 and c.state.position_mm == 3.0 and not c.state.swing
+    assert c.step({}).state.tick == 501
+    with pytest.raises(ValueError, match='back'):
+        c.join_tick(10)
+
+
+def test_tick_clock_counts_nominal_ticks_and_forgets_old_debt():
+    c = TickClock(0.005, max_debt=10)
+    assert c.due(0, 100.0) == 0                                # first call starts the count
+    assert c.due(0, 100.0051) == 1
+    assert c.due(1, 100.0101) == 1
+    assert c.due(2, 100.031) == 4                              # a late callback owes 4
+    assert c.due(2, 101.0) == 10                               # after a long pause: at most 10
+    assert c.due(12, 101.0) == 0                               # ... and the rest is forgiven
+    assert c.due(12, 100.5) == 0                               # clock went back: nothing owed
+    c.start(500, 200.0)                                        # joined at tick 500
+    assert c.due(500, 200.0149) == 2
+    with pytest.raises(ValueError, match='dt_s'):
+        TickClock(0.0, 10)

@@ -113,6 +113,7 @@ def test_realtime_leg_reads_neighbour_states_at_its_tick(context):
         assert not influences[-1].caudal_present  # L2 not heard from yet
         state = LegState()
         state.leg = 'L2'
+        state.tick = influences[-1].tick  # level with L1, so that L1 does not wait for it
         state.phase = LegState.SWING  # a swinging caudal leg inhibits L1 (mechanism 1)
         state.position = -5.0
         state.retraction_velocity = 20.0

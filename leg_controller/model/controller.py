@@ -158,6 +158,17 @@ class LegController:
         self._check_speed(vr)
         self._state = replace(self._state, retraction_velocity_mm_s=vr)
 
+    def join_tick(self, tick: int) -> None:
+        """Move the tick counter forward to ``tick`` without moving the leg (realtime join).
+
+        A realtime leg that (re)starts while its neighbours are walking takes over their
+        tick numbering (see :func:`leg_controller.model.scheduling.realtime_steps`); its
+        position and phase stay as they are.
+        """
+        if tick < self._state.tick:
+            raise ValueError(f'{self.leg}: cannot move tick {self._state.tick} back to {tick}')
+        self._state = replace(self._state, tick=int(tick))
+
     def _senders(self, role: str, snap: Optional[LegSnapshot]) -> Senders:
         p = self._params
         if snap is None:

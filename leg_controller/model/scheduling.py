@@ -20,32 +20,110 @@ No rclpy here, so the rules a leg node follows are unit-tested without a ROS gra
   the states of tick k-1 of all its neighbours; states arrive in any order and early.
 - :class:`NeighbourWatch`: in ``realtime`` mode a neighbour not heard from for
   ``timeout_s`` is absent (its influences neutral) until it is heard from again.
+- :func:`realtime_steps` and :class:`TickClock`: in ``realtime`` mode, how many ticks a
+  leg computes at a timer callback (due by the clock, but never more than a few ahead of a
+  present neighbour; a leg far behind joins its neighbours' tick numbering).
 """
 
 from collections import deque
 from dataclasses import dataclass
-from typing import Deque, Dict, List, Mapping, Optional, Tuple
+from typing import Deque, Dict, List, Mapping, Optional, Sequence, Tuple
 
 from leg_controller.model.controller import LegSnapshot
 
 
-def realtime_tick_s(now_s: float, last_tick_s: Optional[float], nominal_s: float,
-                    max_tick_s: float) -> float:
-    """Return the length of a realtime tick: the time that really elapsed, limited.
+class TickClock:
+    """Which tick the clock says a realtime leg should have reached.
 
-    A late timer callback moves the leg by the wall (or ROS) time that passed, but by at
-    most ``max(max_tick_s, nominal_s)``; a clock that went backwards gives 0; the first
-    tick (``last_tick_s`` None) is nominal. The limit bounds how far a leg moves between
-    two looks at its neighbours: after a stall it resumes where it stopped instead of
-    jumping ahead unheard. Measured on a 2-core VM whose processes all stall for 20-150 ms
-    about once a second, at 200 Hz: with ticks of up to 20 ms, 2 of 4 runs of 10 s had
-    overlapping ipsilateral swings; with up to 5 ms (the leg node's default), none of 16
-    (and 3 of 24 runs of test/test_graph_realtime.py). The walk then runs slower than the
-    clock while a process cannot keep its rate.
+    Counts nominal ticks of ``dt_s`` from a start (tick, time). A leg that fell behind
+    (it waited for a neighbour, or its process stalled) may owe at most ``max_debt`` ticks:
+    beyond that the clock's count is moved forward, so that after a long pause the graph
+    does not race to catch up with all of it. A clock that goes backwards owes nothing.
     """
-    if last_tick_s is None:
-        return nominal_s
-    return min(max(now_s - last_tick_s, 0.0), max(max_tick_s, nominal_s))
+
+    def __init__(self, dt_s: float, max_debt: int) -> None:
+        if not dt_s > 0.0:
+            raise ValueError(f'dt_s = {dt_s!r} must be > 0')
+        if max_debt < 1:
+            raise ValueError(f'max_debt = {max_debt} must be at least 1')
+        self._dt = float(dt_s)
+        self._max_debt = int(max_debt)
+        self._tick0: Optional[int] = None
+        self._t0 = 0.0
+
+    def start(self, tick: int, now_s: float) -> None:
+        """Count from ``tick`` at ``now_s`` (at the first tick, and when a leg joins)."""
+        self._tick0, self._t0 = int(tick), float(now_s)
+
+    def due(self, own_tick: int, now_s: float) -> int:
+        """Return how many ticks ``own_tick`` is behind the clock at ``now_s`` (>= 0)."""
+        tick0 = self._tick0
+        if tick0 is None:
+            tick0, self._t0 = int(own_tick), float(now_s)
+        behind = tick0 + int((now_s - self._t0) / self._dt + 1e-9) - own_tick
+        if behind > self._max_debt:
+            tick0 -= behind - self._max_debt
+            behind = self._max_debt
+        self._tick0 = tick0
+        return max(0, behind)
+
+
+@dataclass(frozen=True)
+class Pacing:
+    """What a realtime leg does at one timer callback (:func:`realtime_steps`).
+
+    Attributes:
+        join_tick: the tick to move the counter to first (a leg far behind all its present
+            neighbours joins their numbering), or ``None``.
+        steps: how many model ticks to compute now (0 = wait).
+        waiting_for: indices (into the ``neighbour_ticks`` given) of the neighbours that
+            hold this leg back.
+
+    """
+
+    join_tick: Optional[int]
+    steps: int
+    waiting_for: Tuple[int, ...]
+
+
+def realtime_steps(own_tick: int, due_ticks: int, neighbour_ticks: Sequence[int], *,
+                   max_lead: int, max_steps: int, join_after: int) -> Pacing:
+    """Return how a realtime leg paces itself against the clock and its neighbours.
+
+    Realtime ticks are all one nominal ``dt`` long, so a tick number is a model time that
+    every leg shares. A leg computes the ticks the clock says are due (``due_ticks``, at
+    most ``max_steps`` per callback), but never gets more than ``max_lead`` ticks ahead of
+    a present neighbour (the latest tick heard from it): it waits for a neighbour that is
+    slower or stalled, and the neighbour, when it goes on, catches up. So a stall of one
+    process shifts no leg against its neighbours by more than ``max_lead`` ticks; the
+    graph as a whole goes at the pace of its slowest leg (``bench/bench_stall.py``: the
+    model itself overlaps after a 100-200 ms shift of one leg, never after 50 ms or less).
+
+    A neighbour more than ``join_after`` ticks behind is not waited for (it is joining: a
+    restarted leg begins at tick 0); a leg more than ``join_after`` behind every present
+    neighbour joins them at the slowest one's tick. ``neighbour_ticks`` are those of the
+    present neighbours only (absent ones, silent for longer than the timeout, never hold
+    a leg back).
+    """
+    for name, value in (('max_lead', max_lead), ('max_steps', max_steps),
+                        ('join_after', join_after)):
+        if value < 1:
+            raise ValueError(f'{name} = {value} must be at least 1')
+    join: Optional[int] = None
+    if neighbour_ticks and min(neighbour_ticks) > own_tick + join_after:
+        join = min(neighbour_ticks)
+        own_tick = join
+        due_ticks = min(due_ticks, 1)
+    allowed = max_steps
+    waiting: List[int] = []
+    for i, tick in enumerate(neighbour_ticks):
+        if own_tick - tick > join_after:
+            continue  # joining: not waited for
+        room = tick + max_lead - own_tick
+        if room < 1:
+            waiting.append(i)
+        allowed = min(allowed, room)
+    return Pacing(join, max(0, min(due_ticks, allowed)), tuple(waiting))
 
 
 class LockstepInbox:
@@ -110,18 +188,35 @@ class _Seen:
 class NeighbourWatch:
     """Latest states of a realtime leg's neighbours, and who counts as absent.
 
+    Silence is counted only while this leg listens: when two :meth:`update` calls are more
+    than ``deaf_after_s`` apart, this leg itself was stalled (stopped with SIGSTOP, starved
+    of CPU), heard nothing in between for that reason, and that time does not count toward
+    its neighbours' silence. Otherwise a leg that resumes after a freeze longer than
+    ``timeout_s`` would take every live neighbour for absent before it had a chance to hear
+    from it. A neighbour that died meanwhile is found ``timeout_s`` of listening later.
+
     Args:
         roles: ``{role: neighbour leg}``.
-        timeout_s: a neighbour not heard from for longer than this is absent.
+        timeout_s: a neighbour not heard from for longer than this (while listening) is
+            absent.
+        age_window: how many ages of used states :meth:`age_percentiles_ms` looks at.
+        deaf_after_s: a gap between updates longer than this is a stall of this leg;
+            default ``timeout_s / 5``.
 
     """
 
     def __init__(self, roles: Mapping[str, str], timeout_s: float,
-                 age_window: int = 2000) -> None:
+                 age_window: int = 2000, deaf_after_s: Optional[float] = None) -> None:
         if not timeout_s > 0.0:
             raise ValueError(f'neighbour timeout {timeout_s!r} s must be > 0')
+        deaf = timeout_s / 5.0 if deaf_after_s is None else float(deaf_after_s)
+        if not 0.0 < deaf <= timeout_s:
+            raise ValueError(f'deaf_after_s = {deaf_after_s!r} s must be > 0 and at most the '
+                             f'timeout {timeout_s!r} s')
         self._roles = dict(roles)
         self._timeout = float(timeout_s)
+        self._deaf_after = deaf
+        self._last_update_s: Optional[float] = None
         self._seen = {role: _Seen() for role in self._roles}
         self._ages: Deque[float] = deque(maxlen=age_window)
 
@@ -144,7 +239,17 @@ class NeighbourWatch:
         seen.snapshot = snapshot
 
     def update(self, now_s: float) -> List[Tuple[str, bool]]:
-        """Re-evaluate presence at ``now_s``; return ``[(role, now_present)]`` that changed."""
+        """Re-evaluate presence at ``now_s``; return ``[(role, now_present)]`` that changed.
+
+        Call it at every tick, after :meth:`heard` for what arrived since the last one.
+        """
+        last = self._last_update_s
+        self._last_update_s = now_s
+        if last is not None and now_s - last > self._deaf_after:
+            deaf = now_s - last  # this leg did not listen: nobody's silence
+            for seen in self._seen.values():
+                if seen.last_s is not None and seen.last_s < last:
+                    seen.last_s += deaf
         changes = []
         for role, seen in self._seen.items():
             present = seen.last_s is not None and now_s - seen.last_s <= self._timeout

@@ -25,15 +25,19 @@ Modes (parameter ``mode``):
 - ``lockstep``: no clock. Tick k is computed as soon as the neighbours' states of tick k-1
   are in; a graph of six lockstep nodes equals :func:`leg_controller.model.simulate`
   (``synchronous`` order) bit for bit. Header stamps are simulated time ``tick * dt_s``.
-- ``realtime``: a timer at ``rate_hz`` on the node's clock (``use_sim_time`` works), each
-  tick with the latest neighbour states; ``dt_s`` is ``1 / rate_hz``. A neighbour not heard
-  from for ``neighbour_timeout_s`` is absent (neutral) and reported on ``/diagnostics``.
+- ``realtime``: a timer at ``rate_hz`` on the node's clock (``use_sim_time`` works); each
+  tick (``dt_s = 1 / rate_hz``) uses the latest neighbour states, taken at the tick. A leg
+  computes the ticks due by the clock but stays at most ``max_lead_ticks`` ahead of every
+  present neighbour (:func:`leg_controller.model.scheduling.realtime_steps`). A neighbour
+  not heard from for ``neighbour_timeout_s`` is absent (neutral) and reported on
+  ``/diagnostics``.
 
 Walking speed: ``geometry_msgs/Twist`` on ``/cmd_vel`` (see
 :mod:`leg_controller.model.command` for the mapping and limits).
 """
 
 import argparse
+import math
 import signal
 import sys
 from typing import Any, Dict, List, Optional, Sequence
@@ -58,17 +62,19 @@ from leg_controller.model.command import MAX_RATIO, MIN_RATIO, retraction_from_t
 from leg_controller.model.controller import LegController, LegSnapshot, StepResult
 from leg_controller.model.params import (
     DEFAULT_INITIAL_POSITIONS_MM, ParameterError, Params, SPECS)
-from leg_controller.model.scheduling import LockstepInbox, NeighbourWatch, realtime_tick_s
+from leg_controller.model.scheduling import (
+    LockstepInbox, NeighbourWatch, realtime_steps, TickClock)
 from leg_controller.model.topology import LEGS, neighbours
 from leg_controller.nodes.conversions import (
     influence_to_msg, msg_to_snapshot, snapshot_to_msg, stamp_from_ns, stamp_to_s)
 from leg_controller.nodes.polling import PolledCallbackGroup, take_pending
 from leg_controller.nodes.transport import TRANSPORTS, use_transport
-from leg_controller.qos import COMMAND_QOS, DIAGNOSTICS_QOS, INFLUENCE_QOS, LEG_STATE_QOS
+from leg_controller.qos import (
+    COMMAND_QOS, DIAGNOSTICS_QOS, INFLUENCE_QOS, LEG_STATE_QOS, REALTIME_NEIGHBOUR_QOS)
 
 MODES = ('lockstep', 'realtime')
-READ_ONLY = ('leg', 'mode', 'rate_hz', 'max_tick_s', 'initial_position',
-             'initial_phase', 'dt_s', 'update_order')
+READ_ONLY = ('leg', 'mode', 'rate_hz', 'max_lead_ticks', 'max_steps_per_tick',
+             'join_after_s', 'initial_position', 'initial_phase', 'dt_s', 'update_order')
 
 
 def state_topic(leg: str) -> str:
@@ -123,7 +129,10 @@ class LegControllerNode(Node):
         self._speed_clamped = False
         self._started = False
         self._stopped = False
-        self._last_tick_s: Optional[float] = None
+        self._joins = 0
+        self._last_publish_s = 0.0
+        self._ticks_skipped = 0
+        self._waiting_for: List[str] = []
 
         self._state_pub = self.create_publisher(LegState, state_topic(leg), LEG_STATE_QOS)
         self._influence_pub = self.create_publisher(Influence, influence_topic(leg),
@@ -132,15 +141,22 @@ class LegControllerNode(Node):
                                                DIAGNOSTICS_QOS)
         # Realtime ticks take the neighbours' states themselves (see nodes/polling.py);
         # lockstep ticks are driven by their arrival.
-        group = PolledCallbackGroup() if self._mode == 'realtime' else None
+        realtime = self._mode == 'realtime'
+        group = PolledCallbackGroup() if realtime else None
+        neighbour_qos = REALTIME_NEIGHBOUR_QOS if realtime else LEG_STATE_QOS
         self._subs = {
             role: self.create_subscription(LegState, state_topic(n),
                                            lambda msg, role=role: self._on_neighbour(role, msg),
-                                           LEG_STATE_QOS, callback_group=group)
+                                           neighbour_qos, callback_group=group)
             for role, n in self._roles.items()}
         self._cmd_sub = self.create_subscription(Twist, '/cmd_vel', self._on_cmd_vel,
                                                  COMMAND_QOS)
         self._inbox = LockstepInbox(self._roles)
+        # realtime pacing: a neighbour more than join_after_s of ticks behind is joining (not
+        # waited for); at most that many ticks are caught up after a pause
+        self._join_after = max(1, int(math.ceil(self._join_after_s * self._rate_hz)))
+        self._tick_clock = TickClock(1.0 / self._rate_hz, self._join_after)
+        self._heartbeat_s = self._neighbour_timeout_s / 5.0
         self._watch = NeighbourWatch(self._roles, self._neighbour_timeout_s)
         if self._mode == 'lockstep':
             self._tick_timer = None
@@ -188,9 +204,17 @@ class LegControllerNode(Node):
         self._mode = str(mode)
         self._rate_hz = float(self._declare('rate_hz', 200.0, _descriptor(
             'realtime tick rate in Hz', 1.0, 5000.0)))
-        self._max_tick_s = float(self._declare('max_tick_s', 0.005, _descriptor(
-            'realtime: a late tick integrates the time that passed, but at most this long (s; '
-            'never less than 1 / rate_hz)', 0.0001, 1.0)))
+        self._max_lead = int(self._declare('max_lead_ticks', 2, _descriptor(
+            'realtime: never more than this many ticks ahead of a present neighbour (waits '
+            'for slower ones)', 1, 100000, integer=True)))
+        self._max_steps = int(self._declare('max_steps_per_tick', 100, _descriptor(
+            'realtime: most ticks computed in one timer callback when behind the clock (a '
+            'leg that was stalled or absent catches up with its neighbours)', 1, 100000,
+            integer=True)))
+        self._join_after_s = float(self._declare('join_after_s', 2.0, _descriptor(
+            'realtime: a neighbour more than this much model time behind is joining (not '
+            'waited for); a leg this far behind all its neighbours jumps to their tick (s)',
+            0.01, 3600.0)))
         self._neighbour_timeout_s = float(self._declare('neighbour_timeout_s', 0.25, _descriptor(
             'realtime: a neighbour silent for longer is absent (s)', 0.001, 60.0)))
         i = LEGS.index(self._leg)
@@ -279,7 +303,8 @@ class LegControllerNode(Node):
     def _publish(self, snapshot: LegSnapshot, result: Optional[StepResult]) -> None:
         stamp = self._stamp(snapshot.tick)
         self._state_pub.publish(snapshot_to_msg(snapshot, stamp))
-        if result is not None:
+        # Nobody to deliver to (volatile durability): skip building and sending it.
+        if result is not None and self._influence_pub.get_subscription_count() > 0:
             self._influence_pub.publish(influence_to_msg(result, self._roles, stamp))
 
     def _on_neighbour(self, role: str, msg: LegState) -> None:
@@ -341,24 +366,43 @@ class LegControllerNode(Node):
                 self._on_neighbour(role, msg)
         if not self._started:
             self._started = True
-            self._last_tick_s = self._now_s()
+            self._tick_clock.start(self._controller.state.tick, self._now_s())
             self._publish(self._controller.state, None)
+            self._last_publish_s = self._now_s()
             return
-        changes = self._watch.update(self._now_s())
+        now = self._now_s()
+        changes = self._watch.update(now)
         for role, present in changes:
             leg = self._roles[role]
             if present:
                 self.get_logger().info(f'{role} neighbour {leg} is back')
-            elif self._watch.age_s(role, self._now_s()) is not None:
+            elif self._watch.age_s(role, now) is not None:
                 self.get_logger().warning(
                     f'{role} neighbour {leg} not heard from for more than '
                     f'{self._watch.timeout_s:.3f} s: treated as absent (neutral)')
-        now = self._now_s()
-        dt = realtime_tick_s(now, self._last_tick_s, 1.0 / self._rate_hz,
-                             self._max_tick_s)
-        self._last_tick_s = now
-        result = self._controller.step(self._watch.states(now), dt_s=dt)
-        self._publish(result.state, result)
+        states = self._watch.states(now)
+        present = [(role, snap) for role, snap in states.items() if snap is not None]
+        own = self._controller.state.tick
+        pacing = realtime_steps(own, self._tick_clock.due(own, now),
+                                [snap.tick for _, snap in present], max_lead=self._max_lead,
+                                max_steps=self._max_steps, join_after=self._join_after)
+        if pacing.join_tick is not None:
+            self._joins += 1
+            self._ticks_skipped += pacing.join_tick - own
+            self.get_logger().info(f'joining the neighbours at tick {pacing.join_tick} '
+                                   f'(was at {own})')
+            self._controller.join_tick(pacing.join_tick)
+            self._tick_clock.start(pacing.join_tick, now)
+        self._waiting_for = [self._roles[present[i][0]] for i in pacing.waiting_for]
+        for _ in range(pacing.steps):
+            result = self._controller.step(states)
+            self._publish(result.state, result)
+            self._last_publish_s = now
+        if pacing.steps == 0 and now - self._last_publish_s >= self._heartbeat_s:
+            # waiting for a neighbour: say "still at this tick", so that this leg's own
+            # neighbours do not take it for absent while it waits
+            self._publish(self._controller.state, None)
+            self._last_publish_s = now
         if changes:
             self._publish_diagnostics()  # a change is reported at once, not within 1 s
 
@@ -396,6 +440,10 @@ class LegControllerNode(Node):
                   ('retraction_velocity_mm_s', f'{s.retraction_velocity_mm_s:.3f}'),
                   ('speed_limited', str(self._speed_clamped).lower()),
                   ('bad_messages', str(self._bad_messages))]
+        if self._mode == 'realtime':
+            values += [('waiting_for', ' '.join(self._waiting_for)),
+                       ('joins', str(self._joins)),
+                       ('ticks_skipped_by_joins', str(self._ticks_skipped))]
         if self._mode == 'realtime':
             p50, p99 = self._watch.age_percentiles_ms(50.0, 99.0)
             values += [('neighbour_age_p50_ms', f'{p50:.3f}'),
