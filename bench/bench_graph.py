@@ -34,7 +34,10 @@ Measured in one run on one machine, each measurement in its own ROS domain:
    neighbour states they used (their last ``/diagnostics`` report in the window), and the
    messages the recorder lost: legs stopped first (SIGINT), the recorder drained and
    stopped with SIGINT, then the ``metadata.yaml`` counts compared with what the legs
-   published (``tick + 1`` states and ``tick`` influences per leg).
+   published (``tick + 1`` states and ``tick`` influences per leg). In the same window a
+   bare rclpy timer node (``bench/timer_peer.py``: wakes at ``rate_hz``, publishes one
+   message) is the CPU baseline: ``leg_cpu_over_bare_timer`` (% of a core) and
+   ``leg_cpu_per_tick_over_bare_timer`` (CPU per tick reached).
 4. ``micro``: what one message and one leg tick cost in Python (serialization, the node's
    conversions and model step, one publish-to-callback hop inside one process).
 
@@ -400,6 +403,9 @@ def measure_realtime(rate_hz: float, window_s: float, domain: int, work: Path,
     import yaml
 
     from diagnostic_msgs.msg import DiagnosticArray  # noqa: I100 - a ROS message package
+    from std_msgs.msg import UInt64
+    from timer_peer import TIMER_QOS, TIMER_TOPIC
+
     from leg_controller.bringup import leg_arguments, recorder_arguments, RunOptions
     from leg_controller.model.params import Params
     from leg_controller.nodes.monitor import Monitor
@@ -422,6 +428,9 @@ def measure_realtime(rate_hz: float, window_s: float, domain: int, work: Path,
     diag_node = rclpy.create_node('bench_graph_diagnostics')
     on_diag, leg_diag = _leg_diagnostics()
     diag_node.create_subscription(DiagnosticArray, '/diagnostics', on_diag, DIAGNOSTICS_QOS)
+    bare_tick = {'n': 0}
+    diag_node.create_subscription(UInt64, TIMER_TOPIC,
+                                  lambda m: bare_tick.__setitem__('n', int(m.data)), TIMER_QOS)
     executor.add_node(monitor)
     executor.add_node(diag_node)
     entry: Dict[str, Any] = {'rate_hz': rate_hz, 'domain_id': domain,
@@ -441,6 +450,10 @@ def measure_realtime(rate_hz: float, window_s: float, domain: int, work: Path,
         for leg in LEGS:
             start(f'leg_{leg}', ['leg_controller.nodes.leg_node']
                   + leg_arguments(leg, opts, params, 2))
+        with open(work / 'bare_timer.log', 'w') as stream:
+            procs['bare_timer'] = subprocess.Popen(
+                [sys.executable, str(BENCH_DIR / 'timer_peer.py'), repr(rate_hz)], env=env,
+                stdout=stream, stderr=subprocess.STDOUT, start_new_session=True)
         if not spin_until(executor, monitor.all_connected, CONNECT_TIMEOUT_S):
             raise RuntimeError(f'legs heard from: {sorted(monitor.heard())} only')
         leg_topics = [f'/legs/{g}/{k}' for g in LEGS for k in ('state', 'influence')]
@@ -455,8 +468,10 @@ def measure_realtime(rate_hz: float, window_s: float, domain: int, work: Path,
             raise RuntimeError(f'{dead} exited early: ' + tail(logs[dead[0]]))
         cpu0 = {n: process_cpu_s(p) for n, p in pids.items()}
         wait0 = {n: process_runqueue_wait_s(p) for n, p in pids.items()}
+        bare0 = bare_tick['n']
         t0_ns = time.time_ns()
         spin_until(executor, lambda: False, window_s)
+        bare1 = bare_tick['n']
         cpu1 = {n: process_cpu_s(p) for n, p in pids.items()}
         wait1 = {n: process_runqueue_wait_s(p) for n, p in pids.items()}
         t1_ns = time.time_ns()
@@ -473,6 +488,8 @@ def measure_realtime(rate_hz: float, window_s: float, domain: int, work: Path,
             n: rounded(100.0 * (wait1[n] - wait0[n]) / wall_s) for n in pids
             if wait0[n] is not None and wait1[n] is not None}
         diag = {leg: dict(v) for leg, v in leg_diag.items()}
+        entry['bare_timer_ticks_per_s'] = rounded((bare1 - bare0) / wall_s)
+        stop_process(procs.pop('bare_timer'))
         # legs first; the recorder gets what the monitor got, then stops
         for leg in LEGS:
             procs[f'leg_{leg}'].send_signal(signal.SIGINT)
@@ -577,6 +594,14 @@ def measure_realtime(rate_hz: float, window_s: float, domain: int, work: Path,
         totals['lost_at_end'] += at_end
         totals['monitor_received'] += legs[leg]['monitor_received']
     leg_cpu = [v['cpu_percent_of_core'] for v in legs.values()]
+    bare_cpu = entry['cpu_percent_of_core'].get('bare_timer')
+    bare_rate = entry.get('bare_timer_ticks_per_s')
+    leg_rate = median([v['ticks_per_s'] for v in legs.values()])
+    if bare_cpu and bare_rate and leg_rate:
+        entry['bare_timer_cpu_percent_of_core'] = bare_cpu
+        entry['leg_cpu_over_bare_timer'] = rounded(median(leg_cpu) / bare_cpu, 2)
+        entry['leg_cpu_per_tick_over_bare_timer'] = rounded(
+            (median(leg_cpu) / leg_rate) / (bare_cpu / bare_rate), 2)
     entry.update({
         'legs': legs,
         'leg_cpu_percent_of_core_median': rounded(median(leg_cpu)),
@@ -755,6 +780,11 @@ def targets(result: Dict[str, Any]) -> List[Dict[str, Any]]:
             out.append({'name': f'realtime {key}: ipsilateral overlaps after 3 s (with the '
                                 'recorder and monitor)', 'target': '== 0', 'value': overlaps,
                         'met': None if overlaps is None else overlaps == 0})
+            cpu = entry.get('leg_cpu_percent_of_core_median')
+            out.append({'name': f'realtime {key}: leg CPU, % of a core (median; the bare '
+                                f'timer node: {entry.get("bare_timer_cpu_percent_of_core")})',
+                        'target': '<= 8', 'value': cpu,
+                        'met': None if cpu is None else cpu <= 8.0})
     return out
 
 
@@ -791,7 +821,11 @@ def human_table(result: Dict[str, Any]) -> str:
                      f'{entry["neighbour_age_p50_ms_median"]} ms p99 '
                      f'{entry["neighbour_age_p99_ms_max"]} ms  lost {entry["messages_lost"]}'
                      f'/{entry["messages_published"]}  ipsi overlaps '
-                     f'{entry.get("ipsilateral_overlaps_after_3s", {}).get("total")}')
+                     f'{entry.get("ipsilateral_overlaps_after_3s", {}).get("total")}  bare '
+                     f'timer {entry.get("bare_timer_cpu_percent_of_core")}% at '
+                     f'{entry.get("bare_timer_ticks_per_s")}/s: leg/bare '
+                     f'x{entry.get("leg_cpu_over_bare_timer")} (per tick '
+                     f'x{entry.get("leg_cpu_per_tick_over_bare_timer")})')
     for t in result['targets']:
         verdict = 'not measured' if t['met'] is None else ('MET' if t['met'] else 'MISSED')
         lines.append(f'  target {t["name"]}: {t["target"]} -> {t["value"]} {verdict}')
