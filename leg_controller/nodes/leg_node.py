@@ -362,7 +362,8 @@ class LegControllerNode(Node):
     def _on_tick(self) -> None:
         """Realtime: one model tick with the latest neighbour states."""
         for role, sub in self._subs.items():
-            for msg, _info in take_pending(sub):
+            # the history holds the newest state only: one take, not a second empty one
+            for msg, _info in take_pending(sub, REALTIME_NEIGHBOUR_QOS.depth):
                 self._on_neighbour(role, msg)
         if not self._started:
             self._started = True
