@@ -90,6 +90,13 @@ def test_watch_does_not_count_its_own_stall_as_silence():
     changes = ticks(w, 2.205, 2.3, 0.005)
     # L3 had been silent 0.2 s before the freeze: absent after 0.05 s more of listening
     assert changes == [('caudal', False)] and w.absent() == ['caudal']
+    # stopped right after hearing a neighbour, before the tick's update: still present
+    u = NeighbourWatch({'rostral': 'L1'}, timeout_s=0.25)
+    ticks(u, 0.0, 0.1, 0.005)
+    u.heard('rostral', snap('L1', 20), 0.101)
+    assert u.update(2.1) == [('rostral', True)] and u.absent() == []
+    assert ticks(u, 2.105, 2.3, 0.005) == []
+    assert ticks(u, 2.305, 2.4, 0.005) == [('rostral', False)]
     # without the freeze, the same silence is absent at once (a gap of normal ticks)
     v = NeighbourWatch({'rostral': 'L1'}, timeout_s=0.25)
     v.heard('rostral', snap('L1', 0), 0.0)

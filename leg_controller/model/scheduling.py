@@ -246,10 +246,12 @@ class NeighbourWatch:
         last = self._last_update_s
         self._last_update_s = now_s
         if last is not None and now_s - last > self._deaf_after:
-            deaf = now_s - last  # this leg did not listen: nobody's silence
+            # This leg did not listen for that long: nobody's silence. Also what it heard
+            # just before it stopped (after the last update) counts as heard now.
+            deaf = now_s - last
             for seen in self._seen.values():
-                if seen.last_s is not None and seen.last_s < last:
-                    seen.last_s += deaf
+                if seen.last_s is not None:
+                    seen.last_s = min(now_s, seen.last_s + deaf)
         changes = []
         for role, seen in self._seen.items():
             present = seen.last_s is not None and now_s - seen.last_s <= self._timeout
