@@ -142,6 +142,14 @@ class Collector:
             out[ok, i] = data[idx[ok], 2].astype(np.uint8)
         return out
 
+    def ticks_per_s(self, t0: float, t1: float) -> Dict[str, float]:
+        """Return the ticks each leg advanced per second of its stamps in ``[t0, t1]``."""
+        out = {}
+        for leg, data in self.states.items():
+            inside = [k for t, k, _ph in data if t0 <= t <= t1]
+            out[leg] = round((max(inside) - min(inside)) / (t1 - t0), 1) if inside else 0.0
+        return out
+
     def swing_onsets(self, leg: str, after: float) -> List[float]:
         data = self.states[leg]
         return [t for (t, _k, ph), (_t0, _k0, ph0) in zip(data[1:], data[:-1])
@@ -201,11 +209,16 @@ def test_realtime_walk_kill_and_rejoin(graph):
         f'legs heard: {[leg for leg in LEGS if col.states[leg]]}'
     t0 = now_s()
     spin_for(ex, 10.0)
-    walk = col.phases_on_grid(t0 + 3.0, now_s() - 0.3, 1.0 / RATE_HZ)
+    t_end = now_s() - 0.3
+    walk = col.phases_on_grid(t0 + 3.0, t_end, 1.0 / RATE_HZ)
     counts = {f'{a}-{b}': overlaps(walk, a, b) for a, b in IPSI}
+    rates = col.ticks_per_s(t0 + 3.0, t_end)
     assert sum(counts.values()) <= MAX_OVERLAPS, f'ipsilateral overlaps: {counts}'
+    # the legs keep the clock: every tick is 1 / RATE_HZ of model time
+    assert min(rates.values()) >= 0.99 * RATE_HZ, f'ticks/s reached: {rates}'
     for leg in LEGS:
-        assert len(col.swing_onsets(leg, t0 + 3.0)) >= 8, f'{leg} is not stepping'
+        assert len(col.swing_onsets(leg, t0 + 3.0)) >= 8, \
+            f'{leg} is not stepping (ticks/s: {rates})'
 
     # --- kill L2: its neighbours L1 (caudal), L3 (rostral), R2 (contra) report it absent
     procs['L2'].send_signal(signal.SIGKILL)
@@ -258,7 +271,8 @@ def test_realtime_walk_kill_and_rejoin(graph):
         assert later[-1] and sum(later) >= 0.8 * len(later), \
             f'{leg} about L2: {later}\n{legs.tail(leg, "L2")}'
     onsets = col.swing_onsets('L2', t_rejoin)
-    assert len(onsets) >= 5, 'L2 does not step after it rejoined'
+    assert len(onsets) >= 5, \
+        f'L2 does not step after it rejoined (ticks/s: {col.ticks_per_s(t_rejoin, now_s())})'
     after = col.phases_on_grid(onsets[2], now_s() - 0.3, 1.0 / RATE_HZ)
     counts = {f'{a}-{b}': overlaps(after, a, b) for a, b in IPSI}
     assert sum(counts.values()) <= MAX_OVERLAPS, f'after the 3rd step of L2: {counts}'
