@@ -28,7 +28,7 @@ LEG_STATE_QOS = QoSProfile(
     reliability=ReliabilityPolicy.RELIABLE,
     durability=DurabilityPolicy.VOLATILE,
 )
-"""``/legs/<ID>/state``: the publisher in both modes, and lockstep subscribers.
+"""``legs/<ID>/state``: the publisher in both modes, and lockstep subscribers.
 
 Reliable and deep: a lockstep node waits for every tick, and in both modes the recorder
 (:data:`RECORDER_QOS`) must lose none."""
@@ -49,7 +49,7 @@ behind it). A lost state is replaced by the next one a tick later. The same writ
 serves the reliable, deep recorder: QoS is per reader."""
 
 INFLUENCE_QOS = LEG_STATE_QOS
-"""``/legs/<ID>/influence``: same as the state so the recorder never drops a diagnostic."""
+"""``legs/<ID>/influence``: same as the state so the recorder never drops a diagnostic."""
 
 COMMAND_QOS = QoSProfile(
     history=HistoryPolicy.KEEP_LAST,
@@ -57,7 +57,7 @@ COMMAND_QOS = QoSProfile(
     reliability=ReliabilityPolicy.RELIABLE,
     durability=DurabilityPolicy.VOLATILE,
 )
-"""``/cmd_vel`` and other commands: the newest value wins."""
+"""``cmd_vel`` and other commands: the newest value wins."""
 
 DIAGNOSTICS_QOS = QoSProfile(
     history=HistoryPolicy.KEEP_LAST,

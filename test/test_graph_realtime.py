@@ -23,23 +23,21 @@ neighbour's absence or return there at once), so that it adds as little load as 
 to a 2-core machine.
 """
 
-import pathlib
+import os
 import signal
-import subprocess
-import sys
 import time
 from typing import Dict, List, Tuple
 
 from diagnostic_msgs.msg import DiagnosticArray
 import numpy as np
 import pytest
-import rclpy
-from rclpy.executors import SingleThreadedExecutor
 
 from coordinator_msgs.msg import LegState
+from leg_controller.bringup import Graph
 from leg_controller.model import LEGS
 from leg_controller.model.params import Params
 from leg_controller.qos import DIAGNOSTICS_QOS, LEG_STATE_QOS
+from leg_controller.topics import DIAGNOSTICS, state_topic
 
 RATE_HZ = 200.0
 TIMEOUT_S = 0.25
@@ -58,36 +56,18 @@ README "Known limits"; bench/loop_realtime_test.py repeats this test.
 """
 
 
-class Legs:
-    """The leg processes of the test, each with its own log file (stdout and stderr).
+def start_leg(graph: Graph, leg: str) -> None:
+    """Start ``leg`` with ``leg_node``'s defaults (the product's, transport included).
 
-    The legs run with ``leg_node``'s defaults (the product's), including its transport
-    (UDP only, leg_controller/nodes/transport.py); the observer keeps rmw's choice.
+    Its output goes to its own log file (``Graph(log_dir=...)``), quoted by :func:`logs`.
     """
+    graph.start_node('leg_node', f'leg_{leg}', {
+        'leg': leg, 'mode': 'realtime', 'rate_hz': RATE_HZ, 'neighbour_timeout_s': TIMEOUT_S})
 
-    def __init__(self, log_dir: pathlib.Path) -> None:
-        self.log_dir = log_dir
-        self.procs: Dict[str, subprocess.Popen] = {}
-        self.logs: Dict[str, List[pathlib.Path]] = {leg: [] for leg in LEGS}
 
-    def start(self, leg: str) -> None:
-        path = self.log_dir / f'{leg}_{len(self.logs[leg])}.log'
-        self.logs[leg].append(path)
-        with open(path, 'w') as log:  # the child keeps its own descriptor
-            self.procs[leg] = subprocess.Popen(
-                [sys.executable, '-m', 'leg_controller.nodes.leg_node', '--ros-args',
-                 '-p', f'leg:={leg}', '-p', 'mode:=realtime', '-p', f'rate_hz:={RATE_HZ}',
-                 '-p', f'neighbour_timeout_s:={TIMEOUT_S}'],
-                stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
-
-    def tail(self, *legs: str, lines: int = 8) -> str:
-        """Return the last lines of the logs of ``legs`` (for an assertion message)."""
-        out = []
-        for leg in legs:
-            for path in self.logs[leg]:
-                text = path.read_text(errors='replace').splitlines()[-lines:]
-                out.append(f'--- {path.name}:\n' + '\n'.join(text))
-        return '\n'.join(out)
+def logs(graph: Graph, *legs: str) -> str:
+    """Return the last lines of the logs of ``legs`` (for an assertion message)."""
+    return '\n'.join(f'--- leg_{leg}.log:\n{graph.tail(f"leg_{leg}", 8)}' for leg in legs)
 
 
 def stamp_s(msg) -> float:  # noqa: ANN001
@@ -112,9 +92,9 @@ class Collector:
         self.presence: Dict[str, List[Tuple[float, Dict[str, bool]]]] = {
             leg: [] for leg in LEGS}
         self._subs = [node.create_subscription(
-            LegState, f'/legs/{leg}/state', self._on_state, LEG_STATE_QOS) for leg in LEGS]
+            LegState, state_topic(leg), self._on_state, LEG_STATE_QOS) for leg in LEGS]
         self._subs.append(node.create_subscription(
-            DiagnosticArray, '/diagnostics', self._on_diagnostics, DIAGNOSTICS_QOS))
+            DiagnosticArray, DIAGNOSTICS, self._on_diagnostics, DIAGNOSTICS_QOS))
 
     def _on_state(self, msg: LegState) -> None:
         self.states[msg.leg].append((stamp_s(msg), int(msg.tick), int(msg.phase)))
@@ -165,50 +145,18 @@ def overlaps(phases: np.ndarray, a: str, b: str, min_samples: int = 3) -> int:
 
 @pytest.fixture
 def graph(tmp_path):
-    ctx = rclpy.context.Context()
-    rclpy.init(context=ctx)
-    node = rclpy.create_node('realtime_test_observer', context=ctx)
-    ex = SingleThreadedExecutor(context=ctx)
-    ex.add_node(node)
-    legs = Legs(tmp_path)
-    yield node, ex, legs
-    procs = legs.procs
-    for p in procs.values():
-        if p.poll() is None:
-            p.send_signal(signal.SIGINT)
-    for p in procs.values():
-        try:
-            p.wait(timeout=10)
-        except subprocess.TimeoutExpired:
-            p.kill()
-    ex.shutdown()
-    node.destroy_node()
-    rclpy.try_shutdown(context=ctx)
-
-
-def spin_for(ex, seconds: float) -> None:  # noqa: ANN001
-    end = time.monotonic() + seconds
-    while time.monotonic() < end:
-        ex.spin_once(timeout_sec=0.01)
-
-
-def spin_until(ex, condition, timeout_s: float) -> bool:  # noqa: ANN001
-    end = time.monotonic() + timeout_s
-    while time.monotonic() < end and not condition():
-        ex.spin_once(timeout_sec=0.01)
-    return condition()
+    with Graph(log_dir=tmp_path) as g:
+        yield g
 
 
 def test_realtime_walk_kill_and_rejoin(graph):
-    node, ex, legs = graph
-    procs = legs.procs
-    col = Collector(node)
+    col = Collector(graph.create_node('realtime_test_observer'))
     for leg in LEGS:
-        legs.start(leg)
-    assert spin_until(ex, lambda: all(col.states[leg] for leg in LEGS), 60.0), \
+        start_leg(graph, leg)
+    assert graph.spin_until(lambda: all(col.states[leg] for leg in LEGS), 60.0), \
         f'legs heard: {[leg for leg in LEGS if col.states[leg]]}'
     t0 = now_s()
-    spin_for(ex, 10.0)
+    graph.spin_for(10.0)
     t_end = now_s() - 0.3
     walk = col.phases_on_grid(t0 + 3.0, t_end, 1.0 / RATE_HZ)
     counts = {f'{a}-{b}': overlaps(walk, a, b) for a, b in IPSI}
@@ -221,25 +169,24 @@ def test_realtime_walk_kill_and_rejoin(graph):
             f'{leg} is not stepping (ticks/s: {rates})'
 
     # --- kill L2: its neighbours L1 (caudal), L3 (rostral), R2 (contra) report it absent
-    procs['L2'].send_signal(signal.SIGKILL)
-    procs['L2'].wait(timeout=10)
+    graph.kill('leg_L2', signal.SIGKILL)
     t_kill = now_s()
-    spin_for(ex, 2.0)
+    graph.spin_for(2.0)
     last_l2 = col.states['L2'][-1][0]
     role_of_l2 = {'L1': 'caudal', 'L3': 'rostral', 'R2': 'contra'}
     for leg, role in role_of_l2.items():
         absent_at = [t for (t, f) in col.presence[leg] if t > last_l2 and not f[role]]
-        assert absent_at, f'{leg} never reported L2 absent\n{legs.tail(leg)}'
+        assert absent_at, f'{leg} never reported L2 absent\n{logs(graph, leg)}'
         # reported within the timeout (plus scheduling slack of a loaded 2-core machine)
         assert absent_at[0] - last_l2 <= TIMEOUT_S + 0.3, \
-            f'{leg}: {absent_at[0] - last_l2:.3f} s\n{legs.tail(leg)}'
+            f'{leg}: {absent_at[0] - last_l2:.3f} s\n{logs(graph, leg)}'
         assert len(col.swing_onsets(leg, t_kill + 0.5)) >= 2, \
-            f'{leg} stopped walking\n{legs.tail(leg)}'
+            f'{leg} stopped walking\n{logs(graph, leg)}'
 
     # --- restart L2: it rejoins, neighbours see it, coordination returns within 3 steps
     n_before = len(col.states['L2'])
-    legs.start('L2')
-    assert spin_until(ex, lambda: len(col.states['L2']) > n_before, 60.0)
+    graph.restart('leg_L2')
+    assert graph.spin_until(lambda: len(col.states['L2']) > n_before, 60.0)
     t_back = col.states['L2'][n_before][0]
     # Rejoined = every neighbour reports L2 present again and L2 reports them all present
     # (discovering the new process takes 0 to ~2.5 s on localhost), and it stays so.
@@ -261,15 +208,15 @@ def test_realtime_walk_kill_and_rejoin(graph):
         rejoined['L2 hears them'] = hears
         return True
 
-    assert spin_until(ex, all_rejoined, 15.0), \
-        f'L2 not seen again by all: {rejoined}\n{legs.tail(*role_of_l2, "L2")}'
+    assert graph.spin_until(all_rejoined, 15.0), \
+        f'L2 not seen again by all: {rejoined}\n{logs(graph, *role_of_l2, "L2")}'
     t_rejoin = max(rejoined.values())
-    spin_for(ex, 4.0)
+    graph.spin_for(4.0)
     for leg, role in role_of_l2.items():
         later = [f[role] for (t, f) in col.presence[leg] if t >= rejoined[leg]]
         # connected at the end, and (a momentary stall of the fresh process aside) all along
         assert later[-1] and sum(later) >= 0.8 * len(later), \
-            f'{leg} about L2: {later}\n{legs.tail(leg, "L2")}'
+            f'{leg} about L2: {later}\n{logs(graph, leg, "L2")}'
     onsets = col.swing_onsets('L2', t_rejoin)
     assert len(onsets) >= 5, \
         f'L2 does not step after it rejoined (ticks/s: {col.ticks_per_s(t_rejoin, now_s())})'
@@ -301,22 +248,21 @@ def test_realtime_freeze_and_resume(graph):
     neighbours find it absent while it is stopped (it is) and present again after it.
     No leg makes a stance shorter than ``min_stroke_mm / vr`` (the model's lift-off cap).
     """
-    node, ex, legs = graph
-    procs = legs.procs
-    col = Collector(node)
+    col = Collector(graph.create_node('realtime_test_observer'))
     for leg in LEGS:
-        legs.start(leg)
-    assert spin_until(ex, lambda: all(col.states[leg] for leg in LEGS), 60.0), \
+        start_leg(graph, leg)
+    assert graph.spin_until(lambda: all(col.states[leg] for leg in LEGS), 60.0), \
         f'legs heard: {[leg for leg in LEGS if col.states[leg]]}'
     t0 = now_s()
-    spin_for(ex, 5.0)
+    graph.spin_for(5.0)
+    l2_pid = graph.pids()['leg_L2']
     role_of_l2 = {'L1': 'caudal', 'L3': 'rostral', 'R2': 'contra'}
     for freeze_s in (0.5, 2.0):
-        procs['L2'].send_signal(signal.SIGSTOP)
-        spin_for(ex, freeze_s)
-        procs['L2'].send_signal(signal.SIGCONT)
+        os.kill(l2_pid, signal.SIGSTOP)
+        graph.spin_for(freeze_s)
+        os.kill(l2_pid, signal.SIGCONT)
         t_cont = now_s()
-        spin_for(ex, 3.0)
+        graph.spin_for(3.0)
         for leg in LEGS:
             for t, flags in col.presence[leg]:
                 if t <= t_cont:
@@ -325,7 +271,7 @@ def test_realtime_freeze_and_resume(graph):
                         if not (leg in role_of_l2 and r == role_of_l2[leg])}
                 assert all(live.values()), \
                     f'after a {freeze_s} s freeze of L2, {leg} reported {flags} at ' \
-                    f'{t - t_cont:.3f} s\n{legs.tail(leg, "L2")}'
+                    f'{t - t_cont:.3f} s\n{logs(graph, leg, "L2")}'
         for leg, role in role_of_l2.items():
             back = [t - t_cont for t, f in col.presence[leg] if t > t_cont and f[role]]
             assert back and back[0] < 1.0, f'{leg} did not hear L2 again: {back[:1]}'

@@ -96,8 +96,8 @@ def realtime_steps(own_tick: int, due_ticks: int, neighbour_ticks: Sequence[int]
     a present neighbour (the latest tick heard from it): it waits for a neighbour that is
     slower or stalled, and the neighbour, when it goes on, catches up. So a stall of one
     process shifts no leg against its neighbours by more than ``max_lead`` ticks; the
-    graph as a whole goes at the pace of its slowest leg (``bench/bench_stall.py``: the
-    model itself overlaps after a 100-200 ms shift of one leg, never after 50 ms or less).
+    graph as a whole goes at the pace of its slowest leg (``bench/bench_stall.py`` measures
+    how the model itself answers a shift of one leg against its neighbours).
 
     A neighbour more than ``join_after`` ticks behind is not waited for (it is joining: a
     restarted leg begins at tick 0); a leg more than ``join_after`` behind every present
