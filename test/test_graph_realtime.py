@@ -149,12 +149,18 @@ def graph(tmp_path):
         yield g
 
 
-def test_realtime_walk_kill_and_rejoin(graph):
+def start_walking(graph: Graph) -> Collector:
+    """Start the observer and the six legs; return the observer once it hears them all."""
     col = Collector(graph.create_node('realtime_test_observer'))
     for leg in LEGS:
         start_leg(graph, leg)
     assert graph.spin_until(lambda: all(col.states[leg] for leg in LEGS), 60.0), \
         f'legs heard: {[leg for leg in LEGS if col.states[leg]]}'
+    return col
+
+
+def test_realtime_walk_kill_and_rejoin(graph):
+    col = start_walking(graph)
     t0 = now_s()
     graph.spin_for(10.0)
     t_end = now_s() - 0.3
@@ -248,11 +254,7 @@ def test_realtime_freeze_and_resume(graph):
     neighbours find it absent while it is stopped (it is) and present again after it.
     No leg makes a stance shorter than ``min_stroke_mm / vr`` (the model's lift-off cap).
     """
-    col = Collector(graph.create_node('realtime_test_observer'))
-    for leg in LEGS:
-        start_leg(graph, leg)
-    assert graph.spin_until(lambda: all(col.states[leg] for leg in LEGS), 60.0), \
-        f'legs heard: {[leg for leg in LEGS if col.states[leg]]}'
+    col = start_walking(graph)
     t0 = now_s()
     graph.spin_for(5.0)
     l2_pid = graph.pids()['leg_L2']
