@@ -41,7 +41,8 @@ from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, TextI
 import numpy as np
 
 from leg_controller.model.metrics import classify_swing_counts
-from leg_controller.model.params import DEFAULT_INITIAL_POSITIONS_MM, Params, read_params_file
+from leg_controller.model.params import (
+    DEFAULT_INITIAL_POSITIONS_MM, Params, read_params_file, SPECS)
 from leg_controller.model.topology import LEGS
 from leg_controller.topics import normalise_namespace
 
@@ -416,6 +417,12 @@ class Graph:
                 child.process.send_signal(signal.SIGINT)
         return {c.name: stop_process(c.process, signalled=True) for c in children}
 
+    def _drainable(self) -> bool:
+        """Return True if a node of rank :data:`DRAIN_RANK` or above is still there."""
+        return any(rank >= DRAIN_RANK for rank in self._node_ranks.values()) or any(
+            c.rank >= DRAIN_RANK and c.process.poll() is None
+            for c in self._children.values())
+
     def stop(self, drain: Optional[Callable[[], bool]] = None,
              drain_timeout_s: float = DRAIN_TIMEOUT_S) -> Dict[str, int]:
         """Stop every child by rising rank; return the exit codes.
@@ -430,8 +437,9 @@ class Graph:
         drained = drain is None
         for rank in ranks:
             if not drained and rank >= DRAIN_RANK:
-                self.spin_until(drain, drain_timeout_s, 'waiting for the recorder to '
-                                'store every message', check=False)
+                if self._drainable():  # a recorder that died stores nothing more
+                    self.spin_until(drain, drain_timeout_s, 'waiting for the recorder to '
+                                    'store every message', check=False)
                 drained = True
             for name, node_rank in self._node_ranks.items():
                 if node_rank == rank and hasattr(self._nodes[name], 'stop'):
@@ -527,6 +535,13 @@ def run_graph(opts: RunOptions, *, stream: TextIO = sys.stderr,
     process's, with ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`` unless set).
     """
     params = Params.from_yaml(opts.params_file) if opts.params_file else Params()
+    if opts.params_file:  # every leg's own section too, before anything starts
+        from leg_controller.node_params import check, LEG_NODE_SPECS
+        for leg in LEGS:
+            Params.from_yaml(opts.params_file, f'leg_{leg}')
+            for name, value in read_params_file(opts.params_file, f'leg_{leg}').items():
+                if name in LEG_NODE_SPECS and name not in SPECS:  # the model's: just checked
+                    check(LEG_NODE_SPECS, name, value)
     opts = complete_options(opts, params)
     child_env = dict(os.environ if env is None else env)
     child_env.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
@@ -535,7 +550,11 @@ def run_graph(opts: RunOptions, *, stream: TextIO = sys.stderr,
         out_dir = Path(opts.out_dir) if opts.out_dir else default_out_dir()
         if out_dir.exists():
             raise RunError(f'output {str(out_dir)!r} exists already; choose another --out')
-        out_dir.parent.mkdir(parents=True, exist_ok=True)
+        try:  # here, so that a path that cannot be written fails before anything starts
+            out_dir.mkdir(parents=True)
+        except OSError as exc:
+            raise RunError(f'cannot create the bag directory {str(out_dir)!r}: '
+                           f'{exc.strerror or exc}') from None
 
     from leg_controller.nodes.leg_node import resolve_executor
 

@@ -27,6 +27,7 @@ Pure Python, no rclpy.
 from typing import AbstractSet, Any, Dict, FrozenSet, Iterable, Mapping, Optional
 
 from leg_controller.model.command import MAX_RATIO, MIN_RATIO
+from leg_controller.model.controller import MAX_TICK, POSITION_LIMIT_MM
 from leg_controller.model.params import (
     check_value, DEFAULT_INITIAL_POSITIONS_MM, ParameterError, ParamValue, Spec, SPECS)
 from leg_controller.model.topology import LEGS
@@ -55,11 +56,11 @@ LEG_NODE_OWN_SPECS: Dict[str, Spec] = {
     'initial_position': Spec('float', None, 'position at tick 0 in mm (leg frame); default '
                              'per leg L1..R3: ' + ', '.join(
                                  f'{v:g}' for v in DEFAULT_INITIAL_POSITIONS_MM),
-                             -1000.0, 1000.0, read_only=True),
+                             -POSITION_LIMIT_MM, POSITION_LIMIT_MM, read_only=True),
     'initial_phase': Spec('int', 0, 'phase at tick 0: 0 stance, 1 swing', 0, 1,
                           read_only=True),
     'max_ticks': Spec('int', 0, 'lockstep: stop computing after this tick (0 = never)',
-                      0, 2**62, read_only=True),
+                      0, MAX_TICK, read_only=True),
     'start_subscribers': Spec('int', 0, 'lockstep: also wait for this many subscribers of the '
                               'state topic beyond the neighbours before tick 0 (e.g. recorder '
                               'and monitor)', 0, 100, read_only=True),

@@ -139,6 +139,9 @@ class Bag:
             except McapError as exc:
                 raise BagError(f'{self.mcap_path}: cannot read messages ({exc}); the file may '
                                f'be damaged, try `hexapod recover {self.path}`') from None
+            except Exception as exc:  # noqa: B902 - zstd, index and CDR errors of bad bytes
+                raise BagError(f'{self.mcap_path}: the file is damaged: cannot read messages '
+                               f'({type(exc).__name__}: {exc})') from None
 
     def leg_namespaces(self) -> List[str]:
         """Return, sorted, every namespace with a leg topic (``''`` is the root namespace)."""
@@ -490,6 +493,9 @@ def trajectory_from_bag(path: Union[PathLike, Bag], *, align: str = 'auto',
         raise BagError(f'dt_s must be > 0 s, got {dt_s}')
     bag = path if isinstance(path, Bag) else read_bag(path)
     states = leg_states_from_bag(bag, namespace=namespace)
+    empty = [leg for leg in LEGS if states[leg]['stamp_ns'].size == 0]
+    if empty:
+        raise BagError(f'{bag.path}: no states of leg(s) {", ".join(empty)} in the bag')
     if align == 'auto':
         mode = bag.custom_data.get('mode', '')
         if mode == 'lockstep':

@@ -32,6 +32,20 @@ from leg_controller.model.coordination import coordinate, Influences, receiver_c
 from leg_controller.model.params import ParameterError, Params
 from leg_controller.model.topology import leg_index, neighbours, ROLES, segment
 
+POSITION_LIMIT_MM = 1000.0
+"""Largest magnitude of a leg position (mm) that a received state may carry.
+
+A leg starts within it (the leg node's ``initial_position`` range) and the oscillator keeps
+it there: a stance leg lifts off at ``pep_limit_mm`` at the latest, a swing leg touches
+down past its AEP target, which is at most ``target_fixed_mm`` (MODEL.md). A state beyond
+it is not a leg's: it would move a receiver's AEP target (targeting follows the sender's
+position) arbitrarily far.
+"""
+
+MAX_TICK = 2 ** 62
+"""Largest tick a received state may carry: no run gets there (at 5 kHz it takes 29 million
+years), and a tick beyond it could not be counted on from (``LegState.tick`` is uint64)."""
+
 
 @dataclass(frozen=True)
 class LegSnapshot:
@@ -68,6 +82,8 @@ class LegSnapshot:
     def validate(self) -> None:
         """Raise ``ValueError`` naming the field when a received state is unusable."""
         leg_index(self.leg)
+        if not 0 <= self.tick <= MAX_TICK:
+            raise ValueError(f'state of {self.leg}: tick = {self.tick} is beyond {MAX_TICK}')
         for name in ('position_mm', 'retracted_mm', 'retraction_velocity_mm_s',
                      'protraction_velocity_mm_s'):
             v = getattr(self, name)
@@ -79,6 +95,9 @@ class LegSnapshot:
                              f'{self.protraction_velocity_mm_s!r}')
         if self.retracted_mm < 0.0:
             raise ValueError(f'state of {self.leg}: retracted_mm = {self.retracted_mm!r} < 0')
+        if abs(self.position_mm) > POSITION_LIMIT_MM:
+            raise ValueError(f'state of {self.leg}: position_mm = {self.position_mm!r} is '
+                             f'beyond +-{POSITION_LIMIT_MM} mm')
 
 
 @dataclass(frozen=True)

@@ -347,10 +347,16 @@ def read_params_file(path: Union[str, Path], node: Optional[str] = None) -> Dict
         text = p.read_text(encoding='utf-8')
     except OSError as exc:
         raise ParameterError(f'cannot read params file {str(p)!r}: {exc.strerror}') from None
+    except UnicodeDecodeError as exc:
+        raise ParameterError(f'params file {str(p)!r} is not valid YAML: not UTF-8 text '
+                             f'(byte {exc.start})') from None
     try:
         doc = yaml.safe_load(text)
     except yaml.YAMLError as exc:
-        raise ParameterError(f'params file {str(p)!r} is not valid YAML: {exc}') from None
+        mark = getattr(exc, 'problem_mark', None)
+        where = f' (line {mark.line + 1}, column {mark.column + 1})' if mark else ''
+        what = getattr(exc, 'problem', None) or str(exc).splitlines()[0]
+        raise ParameterError(f'params file {str(p)!r} is not valid YAML: {what}{where}') from None
     if not isinstance(doc, dict):
         raise ParameterError(
             f'params file {str(p)!r} must map node names to {{ros__parameters: ...}}')
