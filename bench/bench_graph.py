@@ -34,7 +34,10 @@ Measured in one run on one machine, each measurement in its own ROS domain:
    neighbour states they used (their last ``/diagnostics`` report in the window), and the
    messages the recorder lost: legs stopped first (SIGINT), the recorder drained and
    stopped with SIGINT, then the ``metadata.yaml`` counts compared with what the legs
-   published (``tick + 1`` states and ``tick`` influences per leg).
+   published (``tick + 1`` states and ``tick`` influences per leg). In the same window a
+   bare rclpy timer node (``bench/timer_peer.py``: wakes at ``rate_hz``, publishes one
+   message) is the CPU baseline: ``leg_cpu_over_bare_timer`` (% of a core) and
+   ``leg_cpu_per_tick_over_bare_timer`` (CPU per tick reached).
 4. ``micro``: what one message and one leg tick cost in Python (serialization, the node's
    conversions and model step, one publish-to-callback hop inside one process).
 
@@ -334,6 +337,9 @@ def measure_realtime(rate_hz: float, window_s: float, domain: int, work: Path,
     import yaml
 
     from diagnostic_msgs.msg import DiagnosticArray  # noqa: I100 - a ROS message package
+    from std_msgs.msg import UInt64
+    from timer_peer import TIMER_QOS, TIMER_TOPIC
+
     from leg_controller.qos import DIAGNOSTICS_QOS
     from leg_controller.topics import DIAGNOSTICS, influence_topic, resolve, state_topic
 
@@ -348,12 +354,17 @@ def measure_realtime(rate_hz: float, window_s: float, domain: int, work: Path,
     with Graph(domain_id=domain, log_dir=work) as graph:
         monitor = graph.add_monitor()
         on_diag, leg_diag = _leg_diagnostics()
-        graph.create_node('bench_graph_diagnostics').create_subscription(
-            DiagnosticArray, DIAGNOSTICS, on_diag, DIAGNOSTICS_QOS)
+        probe = graph.create_node('bench_graph_diagnostics')
+        probe.create_subscription(DiagnosticArray, DIAGNOSTICS, on_diag, DIAGNOSTICS_QOS)
+        bare_tick = {'n': 0}
+        probe.create_subscription(UInt64, TIMER_TOPIC,
+                                  lambda m: bare_tick.__setitem__('n', int(m.data)), TIMER_QOS)
         graph.start_recorder(bag_dir, custom)
         if not graph.spin_until(monitor.recorder_ready, 30.0):
             raise RuntimeError('the recorder did not report: ' + graph.tail('recorder'))
         graph.start_legs(opts)
+        graph.start('bare_timer', [sys.executable, str(BENCH_DIR / 'timer_peer.py'),
+                                   repr(rate_hz)])
         if not graph.spin_until(monitor.all_connected, CONNECT_TIMEOUT_S):
             raise RuntimeError(f'legs heard from: {sorted(monitor.heard())} only')
         leg_topics = [monitor.topic(g, k) for g in LEGS for k in ('state', 'influence')]
@@ -365,8 +376,10 @@ def measure_realtime(rate_hz: float, window_s: float, domain: int, work: Path,
         pids['bench_process'] = os.getpid()
         cpu0 = {n: process_cpu_s(p) for n, p in pids.items()}
         wait0 = {n: process_runqueue_wait_s(p) for n, p in pids.items()}
+        bare0 = bare_tick['n']
         t0_ns = time.time_ns()
         graph.spin_for(window_s)
+        bare1 = bare_tick['n']
         cpu1 = {n: process_cpu_s(p) for n, p in pids.items()}
         wait1 = {n: process_runqueue_wait_s(p) for n, p in pids.items()}
         t1_ns = time.time_ns()
@@ -383,6 +396,8 @@ def measure_realtime(rate_hz: float, window_s: float, domain: int, work: Path,
             n: rounded(100.0 * (wait1[n] - wait0[n]) / wall_s) for n in pids
             if wait0[n] is not None and wait1[n] is not None}
         diag = {leg: dict(v) for leg, v in leg_diag.items()}
+        entry['bare_timer_ticks_per_s'] = rounded((bare1 - bare0) / wall_s)
+        graph.stop_children(['bare_timer'])
         # legs first; the recorder gets what the monitor got, then stops
         codes = graph.stop_children([f'leg_{leg}' for leg in LEGS])
         entry['leg_exit_codes'] = {leg: codes[f'leg_{leg}'] for leg in LEGS}
@@ -410,20 +425,38 @@ def measure_realtime(rate_hz: float, window_s: float, domain: int, work: Path,
                     + [int(t[-1]) for t in (m.state_ticks, m.influence_ticks) if t.size])
         rec_s = counts.get(resolve(state_topic(leg)), 0)
         rec_i = counts.get(resolve(influence_topic(leg)), 0)
-        published = (final + 1) + final
+        # a leg that joined its neighbours' numbering skipped ticks it never published
+        # (leg_node reports how many on /diagnostics; joins happen at start-up)
+        skipped = int(diag.get(leg, {}).get('ticks_skipped_by_joins', 0) or 0)
+        published = (final + 1) + final - 2 * skipped
         before = gaps = at_end = 0
         gap_phase = {'before_window': 0, 'in_window': 0, 'after_window': 0}
         # states carry ticks 0..final, influences 1..final
-        for ticks, count, lowest, pub in ((m.state_ticks, rec_s, 0, m.state_publish_ns),
-                                          (m.influence_ticks, rec_i, 1,
-                                           m.influence_publish_ns)):
+        heartbeats = 0
+        for ticks, recorded, lowest, pub in ((m.state_ticks, rec_s, 0, m.state_publish_ns),
+                                             (m.influence_ticks, rec_i, 1,
+                                              m.influence_publish_ns)):
+            # a leg that waits for a neighbour repeats its state now and then (same tick):
+            # a heartbeat, not a tick; losses are counted over distinct ticks
+            ticks, first = np.unique(ticks, return_index=True)
+            pub = pub[first]
+            count = recorded - (m.state_ticks.size if lowest == 0 else
+                                m.influence_ticks.size) + ticks.size
+            heartbeats += (m.state_ticks.size if lowest == 0 else m.influence_ticks.size) \
+                - ticks.size
             for k, v in gaps_by_phase(ticks, pub, t0_ns, t1_ns).items():
                 gap_phase[k] += v
             if ticks.size == 0:
                 at_end += final - lowest + 1
                 continue
-            before += int(ticks[0]) - lowest
-            gaps += int(ticks[-1]) - int(ticks[0]) + 1 - count
+            kind_before = int(ticks[0]) - lowest
+            kind_gaps = int(ticks[-1]) - int(ticks[0]) + 1 - count
+            not_published = min(skipped, kind_gaps)  # the join's jump inside the bag
+            kind_gaps -= not_published
+            gap_phase['before_window'] -= not_published
+            kind_before -= min(skipped - not_published, kind_before)  # ... or before it
+            before += kind_before
+            gaps += kind_gaps
             at_end += final - int(ticks[-1])
         lost_after = gaps + at_end
         in_window = (m.state_publish_ns >= t0_ns) & (m.state_publish_ns <= t1_ns)
@@ -441,7 +474,8 @@ def measure_realtime(rate_hz: float, window_s: float, domain: int, work: Path,
             'diagnostics_level': d.get('_level'),
             'diagnostics_age_at_window_end_s': rounded(
                 (t1_ns - d['_received_ns']) * 1e-9, 2) if d else None,
-            'final_tick': final, 'published': published,
+            'final_tick': final, 'published': published, 'ticks_skipped_by_joins': skipped,
+            'heartbeats_recorded': heartbeats,
             'recorded': rec_s + rec_i,
             'missed_before_recorder_subscribed': before,
             'lost_after_recorder_subscribed': lost_after,
@@ -459,6 +493,14 @@ def measure_realtime(rate_hz: float, window_s: float, domain: int, work: Path,
         totals['lost_at_end'] += at_end
         totals['monitor_received'] += legs[leg]['monitor_received']
     leg_cpu = [v['cpu_percent_of_core'] for v in legs.values()]
+    bare_cpu = entry['cpu_percent_of_core'].get('bare_timer')
+    bare_rate = entry.get('bare_timer_ticks_per_s')
+    leg_rate = median([v['ticks_per_s'] for v in legs.values()])
+    if bare_cpu and bare_rate and leg_rate:
+        entry['bare_timer_cpu_percent_of_core'] = bare_cpu
+        entry['leg_cpu_over_bare_timer'] = rounded(median(leg_cpu) / bare_cpu, 2)
+        entry['leg_cpu_per_tick_over_bare_timer'] = rounded(
+            (median(leg_cpu) / leg_rate) / (bare_cpu / bare_rate), 2)
     entry.update({
         'legs': legs,
         'leg_cpu_percent_of_core_median': rounded(median(leg_cpu)),
@@ -627,6 +669,11 @@ def targets(result: Dict[str, Any]) -> List[Dict[str, Any]]:
             out.append({'name': f'realtime {key}: ipsilateral overlaps after 3 s (with the '
                                 'recorder and monitor)', 'target': '== 0', 'value': overlaps,
                         'met': None if overlaps is None else overlaps == 0})
+            cpu = entry.get('leg_cpu_percent_of_core_median')
+            out.append({'name': f'realtime {key}: leg CPU, % of a core (median; the bare '
+                                f'timer node: {entry.get("bare_timer_cpu_percent_of_core")})',
+                        'target': '<= 8', 'value': cpu,
+                        'met': None if cpu is None else cpu <= 8.0})
     return out
 
 
@@ -663,7 +710,11 @@ def human_table(result: Dict[str, Any]) -> str:
                      f'{entry["neighbour_age_p50_ms_median"]} ms p99 '
                      f'{entry["neighbour_age_p99_ms_max"]} ms  lost {entry["messages_lost"]}'
                      f'/{entry["messages_published"]}  ipsi overlaps '
-                     f'{entry.get("ipsilateral_overlaps_after_3s", {}).get("total")}')
+                     f'{entry.get("ipsilateral_overlaps_after_3s", {}).get("total")}  bare '
+                     f'timer {entry.get("bare_timer_cpu_percent_of_core")}% at '
+                     f'{entry.get("bare_timer_ticks_per_s")}/s: leg/bare '
+                     f'x{entry.get("leg_cpu_over_bare_timer")} (per tick '
+                     f'x{entry.get("leg_cpu_per_tick_over_bare_timer")})')
     for t in result['targets']:
         verdict = 'not measured' if t['met'] is None else ('MET' if t['met'] else 'MISSED')
         lines.append(f'  target {t["name"]}: {t["target"]} -> {t["value"]} {verdict}')

@@ -44,9 +44,16 @@ LEG_NODE_OWN_SPECS: Dict[str, Spec] = {
     'mode': Spec('str', 'lockstep', 'lockstep (deterministic, no clock) or realtime (timer at '
                  'rate_hz)', choices=MODES, read_only=True),
     'rate_hz': Spec('float', 200.0, 'realtime tick rate in Hz', 1.0, 5000.0, read_only=True),
-    'max_tick_s': Spec('float', 0.005, 'realtime: a late tick integrates the time that '
-                       'passed, but at most this long (s; never less than 1 / rate_hz)',
-                       0.0001, 1.0, read_only=True),
+    'max_lead_ticks': Spec('int', 2, 'realtime: never more than this many ticks ahead of a '
+                           'present neighbour (waits for slower ones)', 1, 100000,
+                           read_only=True),
+    'max_steps_per_tick': Spec('int', 100, 'realtime: most ticks computed in one timer '
+                               'callback when behind the clock (a leg that was stalled or '
+                               'absent catches up with its neighbours)', 1, 100000,
+                               read_only=True),
+    'join_after_s': Spec('float', 2.0, 'realtime: a neighbour more than this much model time '
+                         'behind is joining (not waited for); a leg this far behind all its '
+                         'neighbours jumps to their tick (s)', 0.01, 3600.0, read_only=True),
     'neighbour_timeout_s': Spec('float', 0.25, 'realtime: a neighbour silent for longer is '
                                 'absent (s)', 0.001, 60.0, read_only=True),
     'initial_position': Spec('float', None, 'position at tick 0 in mm (leg frame); default '

@@ -14,8 +14,8 @@
 
 """Multi-process graph in realtime: walking, a killed leg, and its return.
 
-Six ``leg_node`` processes at 200 Hz: after the first 3 s adjacent ipsilateral legs (almost)
-never swing together (see ``MAX_OVERLAPS``); a leg killed with SIGKILL is reported absent by its
+Six ``leg_node`` processes at 200 Hz: after the first 3 s adjacent ipsilateral legs never
+swing together (see ``MAX_OVERLAPS``); a leg killed with SIGKILL is reported absent by its
 neighbours within ``neighbour_timeout_s`` (their Influence messages say so) while they
 keep walking; the restarted leg rejoins and coordination returns within 3 of its steps.
 The observer listens to the six state topics and to ``/diagnostics`` only (legs report a
@@ -23,6 +23,7 @@ neighbour's absence or return there at once), so that it adds as little load as 
 to a 2-core machine.
 """
 
+import os
 import signal
 import time
 from typing import Dict, List, Tuple
@@ -34,46 +35,39 @@ import pytest
 from coordinator_msgs.msg import LegState
 from leg_controller.bringup import Graph
 from leg_controller.model import LEGS
+from leg_controller.model.params import Params
 from leg_controller.qos import DIAGNOSTICS_QOS, LEG_STATE_QOS
 from leg_controller.topics import DIAGNOSTICS, state_topic
 
 RATE_HZ = 200.0
 TIMEOUT_S = 0.25
 IPSI = (('L1', 'L2'), ('L2', 'L3'), ('R1', 'R2'), ('R2', 'R3'))
-MAX_OVERLAPS = 4
+MAX_OVERLAPS = 0
 """Overlapping ipsilateral swings allowed in the 7 s after the first 3 s, all four pairs.
 
-The aim is none, and the reference simulator makes none at this speed; the graph
-makes none in most runs. This 2-core VM stalls all processes for 20-150 ms about once a
-second (measured with a bare 5 ms sleep loop), and such a stall can still let two
-neighbours swing together. Two measures keep that rare: each tick takes its neighbours'
-newest states itself (nodes/polling.py) instead of running first with the states of the last
-wake-up, and a tick is never longer than 5 ms (``max_tick_s``), so that a leg does not jump
-ahead over a stall without hearing its neighbours. Measured with them: no overlap in 21 of
-24 runs of this test and in 16 of 16 runs of the walk alone; the worst runs had 2 (walk) and
-4 (after the restart); before them 0-3 in most runs. The rest is the model's own answer to
-a stall, not a communication fault: in bench/bench_stall.py the reference model, with no
-delay at all, overlaps after one leg freezes for 100 ms in 1 of 24 draws, for 150 ms in 6
-and for 200 ms in 10 (and never after 50 ms or less); test/test_bench_stall.py keeps one such
-case. Uncoordinated legs make 27 per 7 s (reference simulator, all coupling off), so the
-bound still tells coordinated from uncoordinated walking by a factor of 7.
-"""
-
-
-TRANSPORT_ENV = {'FASTDDS_BUILTIN_TRANSPORTS': 'UDPv4'}
-"""The graph of this test talks over UDP on localhost, not Fast DDS's shared memory.
-
-This test SIGKILLs a leg. With the shared-memory transport, in about 1 of 15 such kills
-(measured on this project's 2-core VM) a neighbour process stalled for ~1 s right at the
-kill and the death was reported late; with UDPv4 none of 12. A process killed while it
-holds shared-memory state of its peers can hold them up; UDP shares nothing between
-processes. README "Known limits".
+None, as the issue asks and as the reference simulator makes at this speed. This 2-core VM
+stalls all processes for 20-150 ms about once a second (a bare 5 ms sleep loop shows it),
+and the model itself answers a 100-200 ms shift of one leg against the others with
+overlapping swings (bench/bench_stall.py). Realtime legs therefore pace themselves
+(model.scheduling.realtime_steps): nominal ticks, never more than 2 ahead of a present
+neighbour, catching up after a stall; and each tick takes its neighbours' newest states
+itself (nodes/polling.py). Run counts (and the machine load they were measured at) are in
+README "Known limits"; bench/loop_realtime_test.py repeats this test.
 """
 
 
 def start_leg(graph: Graph, leg: str) -> None:
+    """Start ``leg`` with ``leg_node``'s defaults (the product's, transport included).
+
+    Its output goes to its own log file (``Graph(log_dir=...)``), quoted by :func:`logs`.
+    """
     graph.start_node('leg_node', f'leg_{leg}', {
         'leg': leg, 'mode': 'realtime', 'rate_hz': RATE_HZ, 'neighbour_timeout_s': TIMEOUT_S})
+
+
+def logs(graph: Graph, *legs: str) -> str:
+    """Return the last lines of the logs of ``legs`` (for an assertion message)."""
+    return '\n'.join(f'--- leg_{leg}.log:\n{graph.tail(f"leg_{leg}", 8)}' for leg in legs)
 
 
 def stamp_s(msg) -> float:  # noqa: ANN001
@@ -128,6 +122,14 @@ class Collector:
             out[ok, i] = data[idx[ok], 2].astype(np.uint8)
         return out
 
+    def ticks_per_s(self, t0: float, t1: float) -> Dict[str, float]:
+        """Return the ticks each leg advanced per second of its stamps in ``[t0, t1]``."""
+        out = {}
+        for leg, data in self.states.items():
+            inside = [k for t, k, _ph in data if t0 <= t <= t1]
+            out[leg] = round((max(inside) - min(inside)) / (t1 - t0), 1) if inside else 0.0
+        return out
+
     def swing_onsets(self, leg: str, after: float) -> List[float]:
         data = self.states[leg]
         return [t for (t, _k, ph), (_t0, _k0, ph0) in zip(data[1:], data[:-1])
@@ -142,26 +144,35 @@ def overlaps(phases: np.ndarray, a: str, b: str, min_samples: int = 3) -> int:
 
 
 @pytest.fixture
-def graph(monkeypatch, tmp_path):
-    for key, value in TRANSPORT_ENV.items():  # the observer's participant and the legs
-        monkeypatch.setenv(key, value)
+def graph(tmp_path):
     with Graph(log_dir=tmp_path) as g:
         yield g
 
 
-def test_realtime_walk_kill_and_rejoin(graph):
+def start_walking(graph: Graph) -> Collector:
+    """Start the observer and the six legs; return the observer once it hears them all."""
     col = Collector(graph.create_node('realtime_test_observer'))
     for leg in LEGS:
         start_leg(graph, leg)
     assert graph.spin_until(lambda: all(col.states[leg] for leg in LEGS), 60.0), \
         f'legs heard: {[leg for leg in LEGS if col.states[leg]]}'
+    return col
+
+
+def test_realtime_walk_kill_and_rejoin(graph):
+    col = start_walking(graph)
     t0 = now_s()
     graph.spin_for(10.0)
-    walk = col.phases_on_grid(t0 + 3.0, now_s() - 0.3, 1.0 / RATE_HZ)
+    t_end = now_s() - 0.3
+    walk = col.phases_on_grid(t0 + 3.0, t_end, 1.0 / RATE_HZ)
     counts = {f'{a}-{b}': overlaps(walk, a, b) for a, b in IPSI}
+    rates = col.ticks_per_s(t0 + 3.0, t_end)
     assert sum(counts.values()) <= MAX_OVERLAPS, f'ipsilateral overlaps: {counts}'
+    # the legs keep the clock: every tick is 1 / RATE_HZ of model time
+    assert min(rates.values()) >= 0.99 * RATE_HZ, f'ticks/s reached: {rates}'
     for leg in LEGS:
-        assert len(col.swing_onsets(leg, t0 + 3.0)) >= 8, f'{leg} is not stepping'
+        assert len(col.swing_onsets(leg, t0 + 3.0)) >= 8, \
+            f'{leg} is not stepping (ticks/s: {rates})'
 
     # --- kill L2: its neighbours L1 (caudal), L3 (rostral), R2 (contra) report it absent
     graph.kill('leg_L2', signal.SIGKILL)
@@ -171,10 +182,12 @@ def test_realtime_walk_kill_and_rejoin(graph):
     role_of_l2 = {'L1': 'caudal', 'L3': 'rostral', 'R2': 'contra'}
     for leg, role in role_of_l2.items():
         absent_at = [t for (t, f) in col.presence[leg] if t > last_l2 and not f[role]]
-        assert absent_at, f'{leg} never reported L2 absent'
+        assert absent_at, f'{leg} never reported L2 absent\n{logs(graph, leg)}'
         # reported within the timeout (plus scheduling slack of a loaded 2-core machine)
-        assert absent_at[0] - last_l2 <= TIMEOUT_S + 0.3, absent_at[0] - last_l2
-        assert len(col.swing_onsets(leg, t_kill + 0.5)) >= 2, f'{leg} stopped walking'
+        assert absent_at[0] - last_l2 <= TIMEOUT_S + 0.3, \
+            f'{leg}: {absent_at[0] - last_l2:.3f} s\n{logs(graph, leg)}'
+        assert len(col.swing_onsets(leg, t_kill + 0.5)) >= 2, \
+            f'{leg} stopped walking\n{logs(graph, leg)}'
 
     # --- restart L2: it rejoins, neighbours see it, coordination returns within 3 steps
     n_before = len(col.states['L2'])
@@ -201,16 +214,72 @@ def test_realtime_walk_kill_and_rejoin(graph):
         rejoined['L2 hears them'] = hears
         return True
 
-    assert graph.spin_until(all_rejoined, 15.0), f'L2 not seen again by all: {rejoined}'
+    assert graph.spin_until(all_rejoined, 15.0), \
+        f'L2 not seen again by all: {rejoined}\n{logs(graph, *role_of_l2, "L2")}'
     t_rejoin = max(rejoined.values())
     graph.spin_for(4.0)
     for leg, role in role_of_l2.items():
         later = [f[role] for (t, f) in col.presence[leg] if t >= rejoined[leg]]
         # connected at the end, and (a momentary stall of the fresh process aside) all along
-        assert later[-1] and sum(later) >= 0.8 * len(later), f'{leg} about L2: {later}'
+        assert later[-1] and sum(later) >= 0.8 * len(later), \
+            f'{leg} about L2: {later}\n{logs(graph, leg, "L2")}'
     onsets = col.swing_onsets('L2', t_rejoin)
-    assert len(onsets) >= 5, 'L2 does not step after it rejoined'
+    assert len(onsets) >= 5, \
+        f'L2 does not step after it rejoined (ticks/s: {col.ticks_per_s(t_rejoin, now_s())})'
     after = col.phases_on_grid(onsets[2], now_s() - 0.3, 1.0 / RATE_HZ)
     counts = {f'{a}-{b}': overlaps(after, a, b) for a, b in IPSI}
     assert sum(counts.values()) <= MAX_OVERLAPS, f'after the 3rd step of L2: {counts}'
     assert t_rejoin - t_back < 10.0
+
+
+def stance_ticks(col: Collector, leg: str, after: float) -> List[int]:
+    """Return the length in ticks (model time) of every complete stance after ``after``."""
+    data = [(t, k, ph) for t, k, ph in col.states[leg] if t >= after]
+    lengths, down = [], None
+    for (_t0, _k0, ph0), (_t, k, ph) in zip(data[:-1], data[1:]):
+        if ph0 == 1 and ph == 0:
+            down = k
+        elif ph0 == 0 and ph == 1 and down is not None:
+            lengths.append(k - down)
+            down = None
+    return lengths
+
+
+def test_realtime_freeze_and_resume(graph):
+    """SIGSTOP a leg for 0.5 s and for 2 s: afterwards nobody live is taken for absent.
+
+    A frozen leg hears nothing while it is stopped; when it resumes, its neighbours' states
+    of the freeze are not queued for it (best-effort depth-1 subscriptions, qos.py) and its
+    own stall does not count as their silence (model.scheduling.NeighbourWatch). Its
+    neighbours find it absent while it is stopped (it is) and present again after it.
+    No leg makes a stance shorter than ``min_stroke_mm / vr`` (the model's lift-off cap).
+    """
+    col = start_walking(graph)
+    t0 = now_s()
+    graph.spin_for(5.0)
+    l2_pid = graph.pids()['leg_L2']
+    role_of_l2 = {'L1': 'caudal', 'L3': 'rostral', 'R2': 'contra'}
+    for freeze_s in (0.5, 2.0):
+        os.kill(l2_pid, signal.SIGSTOP)
+        graph.spin_for(freeze_s)
+        os.kill(l2_pid, signal.SIGCONT)
+        t_cont = now_s()
+        graph.spin_for(3.0)
+        for leg in LEGS:
+            for t, flags in col.presence[leg]:
+                if t <= t_cont:
+                    continue
+                live = {r: ok for r, ok in flags.items()
+                        if not (leg in role_of_l2 and r == role_of_l2[leg])}
+                assert all(live.values()), \
+                    f'after a {freeze_s} s freeze of L2, {leg} reported {flags} at ' \
+                    f'{t - t_cont:.3f} s\n{logs(graph, leg, "L2")}'
+        for leg, role in role_of_l2.items():
+            back = [t - t_cont for t, f in col.presence[leg] if t > t_cont and f[role]]
+            assert back and back[0] < 1.0, f'{leg} did not hear L2 again: {back[:1]}'
+    vr_mm_s = {leg: Params().retraction_velocity_mm_s(leg) for leg in LEGS}
+    for leg in LEGS:
+        shortest = min(stance_ticks(col, leg, t0 + 3.0), default=None)
+        assert shortest is not None, f'{leg} made no complete stance'
+        minimum = Params().min_stroke_mm / vr_mm_s[leg] * RATE_HZ
+        assert shortest >= minimum - 1, f'{leg}: a stance of {shortest} ticks < {minimum:.1f}'

@@ -282,8 +282,12 @@ class Rig:
                 if kind is None:
                     assert spin_until(self.ex, lambda: len(self.states) >= ticks + 2)
                     break
+                # 3 ticks: 3 timer periods too (a paced leg that catches up publishes many
+                # states in one callback, before it takes the next message)
+                until = time.monotonic() + 3.0 / self.node.get_parameter('rate_hz').value
                 if spin_until(self.ex, lambda: self.node.bad_messages > sum(before.values())
-                              or len(self.states) >= ticks + 3):
+                              or (len(self.states) >= ticks + 3
+                                  and time.monotonic() >= until)):
                     if self.node.bad_messages > sum(before.values()):
                         break
             now = self.node.rejected

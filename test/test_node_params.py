@@ -95,9 +95,9 @@ def test_node_keys_and_read_only_come_from_the_table():
     own = set(LEG_NODE_OWN_SPECS) | set(RECORDER_SPECS) | set(BRIDGE_SPECS) \
         | set(HEXAPOD_SIM_SPECS)
     assert own - set(SPECS) | {'use_sim_time'} == NODE_KEYS
-    assert 'max_tick_s' in NODE_KEYS  # once missing here, while the node accepted it
+    assert 'max_lead_ticks' in NODE_KEYS  # once missing here, while the node accepted it
     fixed = read_only_names(LEG_NODE_SPECS)
-    assert {'leg', 'mode', 'rate_hz', 'max_tick_s', 'dt_s', 'update_order'} <= fixed
+    assert {'leg', 'mode', 'rate_hz', 'max_lead_ticks', 'dt_s', 'update_order'} <= fixed
     assert 'm1_shift_mm' not in fixed and 'min_speed_ratio' not in fixed
 
 
@@ -174,7 +174,7 @@ def test_describe_parameters_serves_the_tables_descriptors(context):
 
 
 @pytest.mark.parametrize('name, value', [
-    ('mode', 'realtime'), ('rate_hz', 100.0), ('max_tick_s', 0.01), ('dt_s', 0.01),
+    ('mode', 'realtime'), ('rate_hz', 100.0), ('max_lead_ticks', 3), ('dt_s', 0.01),
     ('update_order', 'sequential'), ('initial_phase', 1), ('neighbour_timeout_s', 1.0)])
 def test_a_read_only_change_is_refused(context, name, value):
     from leg_controller.nodes.leg_node import LegControllerNode

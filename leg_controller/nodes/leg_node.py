@@ -27,16 +27,20 @@ Modes (parameter ``mode``):
 - ``lockstep``: no clock. Tick k is computed as soon as the neighbours' states of tick k-1
   are in; a graph of six lockstep nodes equals :func:`leg_controller.model.simulate`
   (``synchronous`` order) bit for bit. Header stamps are simulated time ``tick * dt_s``.
-- ``realtime``: a timer at ``rate_hz`` on the node's clock (``use_sim_time`` works), each
-  tick with the latest neighbour states; ``dt_s`` is ``1 / rate_hz``. A neighbour not heard
-  from for ``neighbour_timeout_s`` is absent (neutral) and reported on ``/diagnostics``
-  (absolute, as ROS tools expect; the status's ``hardware_id`` is the node's full name).
+- ``realtime``: a timer at ``rate_hz`` on the node's clock (``use_sim_time`` works); each
+  tick (``dt_s = 1 / rate_hz``) uses the latest neighbour states, taken at the tick. A leg
+  computes the ticks due by the clock but stays at most ``max_lead_ticks`` ahead of every
+  present neighbour (:func:`leg_controller.model.scheduling.realtime_steps`). A neighbour
+  not heard from for ``neighbour_timeout_s`` is absent (neutral) and reported on
+  ``/diagnostics`` (absolute, as ROS tools expect; the status's ``hardware_id`` is the
+  node's full name).
 
 Walking speed: ``geometry_msgs/Twist`` on ``cmd_vel`` (see
 :mod:`leg_controller.model.command` for the mapping and limits).
 """
 
 import argparse
+import math
 import re
 import signal
 import sys
@@ -58,14 +62,17 @@ from coordinator_msgs.msg import Influence, LegState
 from leg_controller.model.command import retraction_from_twist
 from leg_controller.model.controller import LegController, LegSnapshot, StepResult
 from leg_controller.model.params import check_value, ParameterError, Params, SPECS
-from leg_controller.model.scheduling import LockstepInbox, NeighbourWatch, realtime_tick_s
+from leg_controller.model.scheduling import (
+    LockstepInbox, NeighbourWatch, realtime_steps, TickClock)
 from leg_controller.model.topology import LEGS, neighbours
 from leg_controller.node_params import leg_node_defaults, LEG_NODE_SPECS, read_only_names
 from leg_controller.nodes.conversions import (
     influence_to_msg, msg_to_snapshot, snapshot_to_msg, stamp_from_ns, stamp_to_s)
 from leg_controller.nodes.parameters import declare_table
 from leg_controller.nodes.polling import PolledCallbackGroup, take_pending
-from leg_controller.qos import COMMAND_QOS, DIAGNOSTICS_QOS, INFLUENCE_QOS, LEG_STATE_QOS
+from leg_controller.nodes.transport import TRANSPORTS, use_transport
+from leg_controller.qos import (
+    COMMAND_QOS, DIAGNOSTICS_QOS, INFLUENCE_QOS, LEG_STATE_QOS, REALTIME_NEIGHBOUR_QOS)
 from leg_controller.topics import CMD_VEL, DIAGNOSTICS, influence_topic, state_topic
 
 READ_ONLY = read_only_names(LEG_NODE_SPECS)
@@ -113,7 +120,10 @@ class LegControllerNode(Node):
         self._speed_clamped = False
         self._started = False
         self._stopped = False
-        self._last_tick_s: Optional[float] = None
+        self._joins = 0
+        self._last_publish_s = 0.0
+        self._ticks_skipped = 0
+        self._waiting_for: List[str] = []
 
         self._state_pub = self.create_publisher(LegState, state_topic(leg), LEG_STATE_QOS)
         self._influence_pub = self.create_publisher(Influence, influence_topic(leg),
@@ -121,14 +131,21 @@ class LegControllerNode(Node):
         self._diag_pub = self.create_publisher(DiagnosticArray, DIAGNOSTICS, DIAGNOSTICS_QOS)
         # Realtime ticks take the neighbours' states themselves (see nodes/polling.py);
         # lockstep ticks are driven by their arrival.
-        group = PolledCallbackGroup() if self._mode == 'realtime' else None
+        realtime = self._mode == 'realtime'
+        group = PolledCallbackGroup() if realtime else None
+        neighbour_qos = REALTIME_NEIGHBOUR_QOS if realtime else LEG_STATE_QOS
         self._subs = {
             role: self.create_subscription(LegState, state_topic(n),
                                            lambda msg, role=role: self._on_neighbour(role, msg),
-                                           LEG_STATE_QOS, callback_group=group)
+                                           neighbour_qos, callback_group=group)
             for role, n in self._roles.items()}
         self._cmd_sub = self.create_subscription(Twist, CMD_VEL, self._on_cmd_vel, COMMAND_QOS)
         self._inbox = LockstepInbox(self._roles, max_ahead=1)
+        # realtime pacing: a neighbour more than join_after_s of ticks behind is joining (not
+        # waited for); at most that many ticks are caught up after a pause
+        self._join_after = max(1, int(math.ceil(self._join_after_s * self._rate_hz)))
+        self._tick_clock = TickClock(1.0 / self._rate_hz, self._join_after)
+        self._heartbeat_s = self._neighbour_timeout_s / 5.0
         self._watch = NeighbourWatch(self._roles, self._neighbour_timeout_s)
         if self._mode == 'lockstep':
             self._tick_timer = None
@@ -155,7 +172,9 @@ class LegControllerNode(Node):
         values = declare_table(self, rest, leg_node_defaults(self._leg))
         self._mode = str(values['mode'])
         self._rate_hz = float(values['rate_hz'])
-        self._max_tick_s = float(values['max_tick_s'])
+        self._max_lead = int(values['max_lead_ticks'])
+        self._max_steps = int(values['max_steps_per_tick'])
+        self._join_after_s = float(values['join_after_s'])
         self._neighbour_timeout_s = float(values['neighbour_timeout_s'])
         self._initial_position = float(values['initial_position'])
         self._initial_phase = int(values['initial_phase'])
@@ -269,7 +288,8 @@ class LegControllerNode(Node):
     def _publish(self, snapshot: LegSnapshot, result: Optional[StepResult]) -> None:
         stamp = self._stamp(snapshot.tick)
         self._state_pub.publish(snapshot_to_msg(snapshot, stamp))
-        if result is not None:
+        # Nobody to deliver to (volatile durability): skip building and sending it.
+        if result is not None and self._influence_pub.get_subscription_count() > 0:
             self._influence_pub.publish(influence_to_msg(result, self._roles, stamp))
 
     def _on_neighbour(self, role: str, msg: LegState) -> None:
@@ -332,28 +352,48 @@ class LegControllerNode(Node):
     def _on_tick(self) -> None:
         """Realtime: one model tick with the latest neighbour states."""
         for role, sub in self._subs.items():
-            for msg, _info in take_pending(sub):
+            # the history holds the newest state only: one take, not a second empty one
+            for msg, _info in take_pending(sub, REALTIME_NEIGHBOUR_QOS.depth):
                 self._on_neighbour(role, msg)
         if not self._started:
             self._started = True
-            self._last_tick_s = self._now_s()
+            self._tick_clock.start(self._controller.state.tick, self._now_s())
             self._publish(self._controller.state, None)
+            self._last_publish_s = self._now_s()
             return
-        changes = self._watch.update(self._now_s())
+        now = self._now_s()
+        changes = self._watch.update(now)
         for role, present in changes:
             leg = self._roles[role]
             if present:
                 self.get_logger().info(f'{role} neighbour {leg} is back')
-            elif self._watch.age_s(role, self._now_s()) is not None:
+            elif self._watch.age_s(role, now) is not None:
                 self.get_logger().warning(
                     f'{role} neighbour {leg} not heard from for more than '
                     f'{self._watch.timeout_s:.3f} s: treated as absent (neutral)')
-        now = self._now_s()
-        dt = realtime_tick_s(now, self._last_tick_s, 1.0 / self._rate_hz,
-                             self._max_tick_s)
-        self._last_tick_s = now
-        result = self._controller.step(self._watch.states(now), dt_s=dt)
-        self._publish(result.state, result)
+        states = self._watch.states(now)
+        present = [(role, snap) for role, snap in states.items() if snap is not None]
+        own = self._controller.state.tick
+        pacing = realtime_steps(own, self._tick_clock.due(own, now),
+                                [snap.tick for _, snap in present], max_lead=self._max_lead,
+                                max_steps=self._max_steps, join_after=self._join_after)
+        if pacing.join_tick is not None:
+            self._joins += 1
+            self._ticks_skipped += pacing.join_tick - own
+            self.get_logger().info(f'joining the neighbours at tick {pacing.join_tick} '
+                                   f'(was at {own})')
+            self._controller.join_tick(pacing.join_tick)
+            self._tick_clock.start(pacing.join_tick, now)
+        self._waiting_for = [self._roles[present[i][0]] for i in pacing.waiting_for]
+        for _ in range(pacing.steps):
+            result = self._controller.step(states)
+            self._publish(result.state, result)
+            self._last_publish_s = now
+        if pacing.steps == 0 and now - self._last_publish_s >= self._heartbeat_s:
+            # waiting for a neighbour: say "still at this tick", so that this leg's own
+            # neighbours do not take it for absent while it waits
+            self._publish(self._controller.state, None)
+            self._last_publish_s = now
         if changes:
             self._publish_diagnostics()  # a change is reported at once, not within 1 s
 
@@ -391,6 +431,10 @@ class LegControllerNode(Node):
                   ('speed_limited', str(self._speed_clamped).lower()),
                   ('bad_messages', str(self.bad_messages))]
         values += [(f'rejected_{kind}', str(n)) for kind, n in self._rejected.items()]
+        if self._mode == 'realtime':
+            values += [('waiting_for', ' '.join(self._waiting_for)),
+                       ('joins', str(self._joins)),
+                       ('ticks_skipped_by_joins', str(self._ticks_skipped))]
         if self._mode == 'realtime':
             p50, p99 = self._watch.age_percentiles_ms(50.0, 99.0)
             values += [('neighbour_age_p50_ms', f'{p50:.3f}'),
@@ -450,11 +494,16 @@ def make_executor(kind: str, context: Any = None) -> Executor:
 
 
 def parse_node_arguments(argv: Sequence[str]) -> argparse.Namespace:
-    """Parse the non-ROS arguments of ``leg_node`` (``--executor``)."""
+    """Parse the non-ROS arguments of ``leg_node`` (``--executor``, ``--transport``)."""
     parser = argparse.ArgumentParser(prog='leg_node', description='One leg of the hexapod.')
     parser.add_argument('--executor', choices=EXECUTORS, default='auto',
                         help='rclpy executor (default auto: events in lockstep, single in '
                              'realtime)')
+    parser.add_argument('--transport', choices=TRANSPORTS, default='udp',
+                        help='udp (default): Fast DDS over UDPv4 only, also on one host, so '
+                             'that a killed neighbour cannot block this leg; rmw: whatever '
+                             'rmw chooses (shared memory on one host). See '
+                             'leg_controller/nodes/transport.py')
     return parser.parse_args(remove_ros_args(list(argv))[1:])
 
 
@@ -505,6 +554,7 @@ def main(args: Optional[List[str]] = None) -> int:
     stop = []
     try:
         options = parse_node_arguments(argv)
+        use_transport(options.transport)
         rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     except RuntimeError as exc:  # rcl's RCLError, e.g. on a params file it cannot parse
         print(f'leg_node: {_ros_args_error(exc)}', file=sys.stderr)
