@@ -40,7 +40,7 @@ from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, TextI
 
 import numpy as np
 
-from leg_controller.model.metrics import classify_swing_counts
+from leg_controller.model.metrics import GAIT_WINDOW_S, live_gait_window
 from leg_controller.model.params import DEFAULT_INITIAL_POSITIONS_MM, Params, read_params_file
 from leg_controller.model.topology import LEGS
 from leg_controller.topics import normalise_namespace
@@ -451,6 +451,8 @@ class RunResult:
     ticks: Dict[str, int]
     interrupted: bool
     recorder_counts: Dict[str, int] = field(default_factory=dict)
+    after_s: float = 0.0
+    """Transient left out of the summary (and of the live label): :func:`summary_after_s`."""
 
 
 def default_out_dir() -> Path:
@@ -589,7 +591,35 @@ def run_graph(opts: RunOptions, *, stream: TextIO = sys.stderr,
             ticks = monitor.ticks()
             graph.stop(drain=recorded_everything if opts.record else None)
             counts = monitor.recorder_counts()
-    return RunResult(out_dir, ticks, interrupted, counts)
+    return RunResult(out_dir, ticks, interrupted, counts,
+                     summary_after_s(planned_duration_s(opts, dt)))
+
+
+def summary_after_s(duration_s: float) -> float:
+    """Return the transient (s) that ``hexapod run``'s summary and live label leave out."""
+    return min(5.0, 0.25 * float(duration_s))
+
+
+def live_label(monitor: Any, opts: RunOptions, dt: float) -> str:
+    """Return the live gait label: the summary's label of the window the run is in.
+
+    Same grid (ticks in lockstep, header stamps in realtime), same windows
+    (:data:`~leg_controller.model.metrics.GAIT_WINDOW_S` from :func:`summary_after_s`) and
+    same classifier as the summary of the bag: see
+    :func:`~leg_controller.model.metrics.live_gait_window`.
+    """
+    by_tick = opts.mode == 'lockstep'
+    origin, times, phases = monitor.phase_history(by_tick)
+    window = live_gait_window(origin, times, phases, 1.0 if by_tick else dt * 1e9, dt,
+                              GAIT_WINDOW_S, summary_after_s(planned_duration_s(opts, dt)))
+    if window is None:
+        return '-'
+    return f'{window[2]} ({window[0]:.1f}-{window[1]:.1f} s)'
+
+
+def planned_duration_s(opts: RunOptions, dt: float) -> float:
+    """Return the length of the run (s) that completed ``opts`` ask for."""
+    return int(opts.ticks or 0) * dt if opts.mode == 'lockstep' else float(opts.duration_s or 0)
 
 
 def _walk(graph: Graph, monitor: Any, opts: RunOptions, dt: float,
@@ -603,8 +633,7 @@ def _walk(graph: Graph, monitor: Any, opts: RunOptions, dt: float,
         low = monitor.min_tick()
         label = ''
         if progress.due():  # the label takes a while: only build it when it is shown
-            recent = monitor.recent_phases()
-            label = classify_swing_counts(recent) if recent.shape[0] >= 50 else '-'
+            label = live_label(monitor, opts, dt)
         if opts.mode == 'lockstep':
             if label:
                 progress.show(f'tick {low}/{opts.ticks}  t = {low * dt:.2f} s  gait: {label}')

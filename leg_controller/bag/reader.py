@@ -56,6 +56,7 @@ from typing import Union
 
 import numpy as np
 
+from leg_controller.model.metrics import hold_indices, time_grid
 from leg_controller.model.topology import LEGS
 from leg_controller.model.trajectory import Trajectory
 from leg_controller.topics import influence_topic, normalise_namespace, resolve, state_topic
@@ -451,13 +452,11 @@ def _trajectory_by_time(states: Dict[str, Dict[str, np.ndarray]],
     end = min(int(stamps[leg][-1]) for leg in LEGS)
     if end < start:
         raise BagError("the legs' state stamps do not overlap in time; cannot align them")
-    dt_ns = dt * 1e9
-    count = int(np.floor((end - start) / dt_ns)) + 1
-    grid = start + np.round(np.arange(count) * dt_ns).astype(np.int64)
+    grid = time_grid(start, end, dt * 1e9)
     arrays: Dict[str, List[np.ndarray]] = {
         name: [] for name in ('position', 'phase', 'pep_threshold', 'aep_threshold')}
     for leg in LEGS:
-        index = np.searchsorted(stamps[leg], grid, side='right') - 1
+        index = hold_indices(stamps[leg], grid)
         for name in arrays:
             arrays[name].append(states[leg][name][order[leg]][index])
     return Trajectory(np.stack(arrays['position'], axis=1).astype(np.float64),

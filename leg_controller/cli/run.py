@@ -141,8 +141,7 @@ def run(args: argparse.Namespace) -> int:
             from leg_controller.model.params import Params
             traj, _ = load_bag(result.bag_dir)
             params = Params.from_yaml(args.params) if args.params else Params()
-            gm = compute_gait_metrics(traj, geometry=params, after_s=min(
-                5.0, 0.25 * traj.ticks * traj.dt))
+            gm = compute_gait_metrics(traj, geometry=params, after_s=result.after_s)
             print(format_summary(gm, str(result.bag_dir)))
         except Exception as exc:  # noqa: BLE001 - the run itself succeeded; say why not
             print(f'hexapod run: no summary: {exc}', file=sys.stderr)

@@ -388,28 +388,99 @@ def gait_label(traj: Trajectory, after_s: float = 0.0) -> str:
     return classify_swing_counts(traj.phase[k0:])
 
 
-def gait_windows(traj: Trajectory, window_s: float = 2.0,
-                 after_s: float = 0.0) -> List[Tuple[float, float, str]]:
-    """Return ``(start_s, end_s, label)`` for consecutive windows of ``window_s`` from ``after_s``.
+GAIT_WINDOW_S = 2.0
+"""Default length in s of the windows of the gait label over time (summary and live)."""
 
-    The last window is kept when it is at least half a window long; a run shorter than one
-    window gives a single window over all its ticks at ``>= after_s``.
+
+def window_bounds(ticks: int, dt_s: float, window_s: float = GAIT_WINDOW_S,
+                  after_s: float = 0.0) -> List[Tuple[int, int]]:
+    """Return ``(start, stop)`` tick ranges of the gait windows of a run of ``ticks`` rows.
+
+    Consecutive windows of ``round(window_s / dt_s)`` ticks from ``after_s``; the last one is
+    kept when it is at least half a window long; a run shorter than one window gives a
+    single window over all its ticks at ``>= after_s``. The last element is therefore the
+    window a live display shows while the run has reached ``ticks`` rows.
     """
-    _require_unbatched(traj, 'gait_windows()')
     if not (window_s > 0.0 and math.isfinite(window_s)):
         raise ValueError(f'window_s must be a positive finite time in s, got {window_s}')
-    k0 = _first_tick(traj, after_s)
-    width = max(1, int(round(window_s / traj.dt)))
-    out: List[Tuple[float, float, str]] = []
+    if not (dt_s > 0.0 and math.isfinite(dt_s)):
+        raise ValueError(f'dt_s must be a positive finite time in s, got {dt_s}')
+    if after_s < 0.0 or not math.isfinite(after_s):
+        raise ValueError(f'after_s must be a finite time >= 0 s, got {after_s}')
+    k0 = int(math.ceil(after_s / dt_s - 1e-9))
+    width = max(1, int(round(window_s / dt_s)))
+    out: List[Tuple[int, int]] = []
     start = k0
-    while start < traj.ticks:
-        stop = min(start + width, traj.ticks)
+    while start < ticks:
+        stop = min(start + width, ticks)
         if stop - start < width / 2 and out:
             break
-        out.append((start * traj.dt, stop * traj.dt,
-                    classify_swing_counts(traj.phase[start:stop])))
+        out.append((start, stop))
         start = stop
     return out
+
+
+def gait_windows(traj: Trajectory, window_s: float = GAIT_WINDOW_S,
+                 after_s: float = 0.0) -> List[Tuple[float, float, str]]:
+    """Return ``(start_s, end_s, label)`` for the windows of :func:`window_bounds`."""
+    _require_unbatched(traj, 'gait_windows()')
+    return [(start * traj.dt, stop * traj.dt, classify_swing_counts(traj.phase[start:stop]))
+            for start, stop in window_bounds(traj.ticks, traj.dt, window_s, after_s)]
+
+
+def hold_indices(times: npt.NDArray[np.int64],
+                 grid: npt.NDArray[np.int64]) -> npt.NDArray[np.intp]:
+    """Return for each grid time the index of the last sample at or before it (-1: none).
+
+    ``times`` (sorted, ascending) are the sample times of one leg, e.g. header stamps in
+    ns; this is how states of legs that tick at different moments are put on one grid.
+    """
+    return np.searchsorted(times, grid, side='right') - 1
+
+
+def time_grid(start: int, end: int, dt_ns: float) -> npt.NDArray[np.int64]:
+    """Return the grid ``start + round(k * dt_ns)`` for k = 0, 1, ... up to ``end`` (ns)."""
+    if end < start:
+        return np.zeros(0, dtype=np.int64)
+    count = int(np.floor((end - start) / dt_ns)) + 1
+    return start + np.round(np.arange(count) * dt_ns).astype(np.int64)
+
+
+def live_gait_window(origin: int, times: Sequence[npt.NDArray[np.int64]],
+                     phases: Sequence[npt.NDArray[np.uint8]], step: float, dt_s: float,
+                     window_s: float = GAIT_WINDOW_S, after_s: float = 0.0,
+                     ) -> Optional[Tuple[float, float, str]]:
+    """Return the gait window a run's summary would end with if the run ended now.
+
+    The states seen so far (per leg in LEGS order: sorted sample ``times`` and ``phases``)
+    are put on the grid ``origin + round(k * step)`` as a bag is read (each leg's last
+    state at or before each grid time, :func:`hold_indices`): ticks with ``origin`` 0 and
+    ``step`` 1 for a lockstep run, header stamps in ns with the legs' latest first stamp
+    and ``dt_s * 1e9`` for a realtime run. The grid runs to the earliest last sample; the
+    window is the last of :func:`window_bounds`, labelled by :func:`classify_swing_counts`
+    as :func:`gait_windows` labels it. Returns ``(start_s, end_s, label)``, or None when no
+    window has begun or the states kept do not reach back to its start.
+    """
+    if len(times) != len(LEGS) or len(phases) != len(LEGS):
+        raise ValueError(f'need the samples of {len(LEGS)} legs, got {len(times)}')
+    if any(t.size == 0 for t in times):
+        return None
+    end = min(int(t[-1]) for t in times)
+    if end < origin:
+        return None
+    count = int(np.floor((end - origin) / step)) + 1
+    bounds = window_bounds(count, dt_s, window_s, after_s)
+    if not bounds:
+        return None
+    start, stop = bounds[-1]
+    grid = origin + np.round(np.arange(start, stop) * step).astype(np.int64)
+    columns = []
+    for leg_times, leg_phases in zip(times, phases):
+        index = hold_indices(leg_times, grid)
+        if index[0] < 0:
+            return None
+        columns.append(leg_phases[index])
+    return start * dt_s, stop * dt_s, classify_swing_counts(np.stack(columns, axis=1))
 
 
 @dataclass(frozen=True)
@@ -529,7 +600,7 @@ def _jsonable(obj: Any) -> Any:
 
 
 def compute_gait_metrics(traj: Trajectory, *, after_s: float = 0.0, min_ticks: int = 3,
-                         window_s: float = 2.0, geometry: Optional[Any] = None,
+                         window_s: float = GAIT_WINDOW_S, geometry: Optional[Any] = None,
                          ) -> GaitMetrics:
     """Return the :class:`GaitMetrics` of an unbatched trajectory.
 

@@ -27,7 +27,7 @@ the legs ``leg_<ID>``) count.
 """
 
 import time
-from typing import Any, Dict, List, Optional, Set
+from typing import Any, Dict, List, Optional, Set, Tuple
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 import numpy as np
@@ -43,8 +43,8 @@ from leg_controller.topics import DIAGNOSTICS, influence_topic, resolve, state_t
 POLL_PERIOD_S = 0.05
 """How often the state topics are read (s): up to 1000 states per leg can wait."""
 
-RECENT_TICKS = 400
-"""How many recent ticks of the swing pattern are kept for the live gait label."""
+RECENT_TICKS = 1000
+"""How many recent states per leg are kept for the live gait label (5 s at 200 Hz)."""
 
 
 class Monitor(Node):
@@ -65,8 +65,8 @@ class Monitor(Node):
         self._leg_ids = {resolve(f'leg_{leg}', ns): leg for leg in LEGS}
         self._last_tick: Dict[str, int] = {}
         self._phase: Dict[str, int] = {}
-        self._by_tick: Dict[int, Dict[str, int]] = {}
-        self._rows: List[List[int]] = []
+        self._history: Dict[str, List[Tuple[int, int, int]]] = {leg: [] for leg in LEGS}
+        self._first_stamp_ns: Dict[str, int] = {}
         self._counts: Dict[str, int] = {}
         self._recorder: Optional[Dict[str, str]] = None
         self._recorder_changed = time.monotonic()
@@ -90,17 +90,12 @@ class Monitor(Node):
         tick = int(msg.tick)
         self._last_tick[leg] = max(tick, self._last_tick.get(leg, -1))
         self._phase[leg] = int(msg.phase)
-        row = self._by_tick.setdefault(tick, {})
-        row[leg] = int(msg.phase)
-        if len(row) == len(LEGS):
-            self._rows.append([row[g] for g in LEGS])
-            del self._by_tick[tick]
-            if len(self._rows) > RECENT_TICKS:
-                del self._rows[:len(self._rows) - RECENT_TICKS]
-        if len(self._by_tick) > 4 * RECENT_TICKS:  # realtime: ticks of legs do not align
-            self._by_tick.clear()
-            if len(self._phase) == len(LEGS):
-                self._rows.append([self._phase[g] for g in LEGS])
+        stamp_ns = int(msg.header.stamp.sec) * 1_000_000_000 + int(msg.header.stamp.nanosec)
+        self._first_stamp_ns.setdefault(leg, stamp_ns)
+        history = self._history[leg]
+        history.append((tick, stamp_ns, int(msg.phase)))
+        if len(history) > 2 * RECENT_TICKS:
+            del history[:len(history) - RECENT_TICKS]
 
     def poll(self) -> None:
         """Take the leg states that arrived since the last poll."""
@@ -139,9 +134,24 @@ class Monitor(Node):
         """Return the newest tick of each leg heard from."""
         return dict(self._last_tick)
 
-    def recent_phases(self) -> npt.NDArray[np.uint8]:
-        """Return the recent swing pattern, shape (K, 6), 1 = swing."""
-        return np.array(self._rows, dtype=np.uint8).reshape(-1, len(LEGS))
+    def phase_history(self, by_tick: bool) -> Tuple[int, List[npt.NDArray[np.int64]],
+                                                    List[npt.NDArray[np.uint8]]]:
+        """Return the recent states of each leg as ``(origin, times, phases)`` (LEGS order).
+
+        ``times`` are ticks (``by_tick``, lockstep; ``origin`` 0) or header stamps in ns
+        (realtime; ``origin`` the latest first stamp of the six legs, where a bag's time
+        grid starts), sorted; ``phases`` 1 = swing. See
+        :func:`leg_controller.model.metrics.live_gait_window`.
+        """
+        times, phases = [], []
+        for leg in LEGS:
+            rows = np.array(self._history[leg], dtype=np.int64).reshape(-1, 3)
+            rows = rows[np.argsort(rows[:, 0 if by_tick else 1], kind='stable')]
+            times.append(rows[:, 0 if by_tick else 1].copy())
+            phases.append(rows[:, 2].astype(np.uint8))
+        origin = 0 if by_tick or len(self._first_stamp_ns) < len(LEGS) else max(
+            self._first_stamp_ns.values())
+        return origin, times, phases
 
     def recorder_ready(self) -> bool:
         """Return True once the recorder has reported its status."""
