@@ -161,6 +161,8 @@ class RunOptions:
     executor: str = 'auto'
     extra_leg_args: Sequence[str] = ()
     namespace: str = ''
+    respawn: bool = False
+    respawn_delay_s: float = 1.0
 
 
 def leg_parameters(leg: str, opts: RunOptions) -> Dict[str, Any]:
@@ -181,6 +183,10 @@ def leg_parameters(leg: str, opts: RunOptions) -> Dict[str, Any]:
     return out
 
 
+ON_EXIT = ('fail', 'continue', 'respawn')
+"""What a Graph does when a child exits unasked (see :meth:`Graph.start`)."""
+
+
 @dataclass
 class _Child:
     name: str
@@ -189,6 +195,43 @@ class _Child:
     log: Optional[Path]
     process: 'subprocess.Popen[Any]'
     expected_exit: bool = False
+    on_exit: str = 'fail'
+    respawn_delay_s: float = 1.0
+    before_respawn: Optional[Callable[[str], Optional[List[str]]]] = None
+    reported: bool = False
+    respawn_at: Optional[float] = None
+
+
+@dataclass(frozen=True)
+class ChildEvent:
+    """A child that died unasked (``died``) or was started again (``restarted``)."""
+
+    time_s: float
+    """Seconds since the graph was entered (wall clock)."""
+    name: str
+    kind: str
+    code: Optional[int] = None
+    """Exit code of ``died`` (negative: killed by that signal)."""
+    pid: Optional[int] = None
+    """Process id of the new process of ``restarted``."""
+
+    def describe(self) -> str:
+        """Return one line saying what happened (the exit code or signal by name)."""
+        if self.kind == 'died':
+            return f'{self.name} died at {self.time_s:.1f} s: {exit_description(self.code)}'
+        return f'{self.name} restarted at {self.time_s:.1f} s (pid {self.pid})'
+
+
+def exit_description(code: Optional[int]) -> str:
+    """Return ``exit code N`` or ``killed by SIGNAME`` for a Popen return code."""
+    if code is None:
+        return 'still running'
+    if code < 0:
+        try:
+            return f'killed by {signal.Signals(-code).name}'
+        except ValueError:
+            return f'killed by signal {-code}'
+    return f'exit code {code}'
 
 
 class Graph:
@@ -205,13 +248,19 @@ class Graph:
         executor: kind of the in-process executor (``events`` or ``single``).
         log_dir: write each child's output to ``<log_dir>/<name>.log`` (default: inherit).
         on_wait: called with a description on each round of :meth:`spin_until` (progress).
+        on_event: called with each :class:`ChildEvent` (a death, a restart) as it happens.
 
+    A child that exits unasked is handled as its ``on_exit`` (:meth:`start`) says: ``fail``
+    raises :class:`RunError`; ``continue`` records the death and goes on without it;
+    ``respawn`` records it and starts the child again after its ``respawn_delay_s`` (as
+    ROS launch's ``respawn``). Deaths and restarts are kept in :attr:`events`.
     """
 
     def __init__(self, *, namespace: str = '', domain_id: Optional[int] = None,
                  env: Optional[Mapping[str, str]] = None, executor: str = 'single',
                  log_dir: Optional[Path] = None,
-                 on_wait: Optional[Callable[[str], None]] = None) -> None:
+                 on_wait: Optional[Callable[[str], None]] = None,
+                 on_event: Optional[Callable[['ChildEvent'], None]] = None) -> None:
         self.namespace = normalise_namespace(namespace)
         self.env = dict(os.environ if env is None else env)
         if domain_id is not None:
@@ -222,6 +271,9 @@ class Graph:
         self._executor_kind = executor
         self._log_dir = log_dir
         self._on_wait = on_wait
+        self._on_event = on_event
+        self.events: List[ChildEvent] = []
+        self._t0 = time.monotonic()
         self._children: Dict[str, _Child] = {}
         self._nodes: Dict[str, Any] = {}
         self._node_ranks: Dict[str, int] = {}
@@ -235,6 +287,7 @@ class Graph:
 
         from leg_controller.nodes.leg_node import make_executor
 
+        self._t0 = time.monotonic()
         self.context = rclpy.Context()
         rclpy.init(context=self.context, domain_id=self._domain_id)
         self.executor = make_executor(self._executor_kind, self.context)
@@ -256,42 +309,79 @@ class Graph:
             rclpy.try_shutdown(context=self.context)
 
     # ------------------------------------------------------------------------ starting
-    def start(self, name: str, argv: Sequence[str], rank: int = DEFAULT_STOP_RANK) -> Any:
-        """Start ``argv`` as child ``name`` (in its own session); return the Popen."""
+    def start(self, name: str, argv: Sequence[str], rank: int = DEFAULT_STOP_RANK, *,
+              on_exit: str = 'fail', respawn_delay_s: float = 1.0,
+              before_respawn: Optional[Callable[[str], Optional[List[str]]]] = None) -> Any:
+        """Start ``argv`` as child ``name`` (in its own session); return the Popen.
+
+        ``on_exit`` (:data:`ON_EXIT`) says what an unasked exit does (see the class).
+        ``before_respawn(name)`` runs before a respawn; it may return the command to start
+        instead (e.g. a recorder writing the next bag).
+        """
+        if on_exit not in ON_EXIT:
+            raise RunError(f'on_exit {on_exit!r} is not one of {", ".join(ON_EXIT)}')
+        if not (respawn_delay_s >= 0.0 and np.isfinite(respawn_delay_s)):
+            raise RunError(f'respawn delay {respawn_delay_s!r} s must be finite and >= 0')
         if name in self._children and self._children[name].process.poll() is None:
             raise RunError(f'{name} runs already')
-        log = self._log_dir / f'{name}.log' if self._log_dir is not None else None
+        proc = self._popen(name, argv)
+        self._children[name] = _Child(name, list(argv), rank, self._log(name), proc,
+                                      on_exit=on_exit, respawn_delay_s=respawn_delay_s,
+                                      before_respawn=before_respawn)
+        return proc
+
+    def _log(self, name: str) -> Optional[Path]:
+        return self._log_dir / f'{name}.log' if self._log_dir is not None else None
+
+    def _popen(self, name: str, argv: Sequence[str]) -> Any:
+        log = self._log(name)
         out = open(log, 'a') if log is not None else None
         try:
-            proc = subprocess.Popen(list(argv), env=self.env, stdout=out,
+            return subprocess.Popen(list(argv), env=self.env, stdout=out,
                                     stderr=subprocess.STDOUT if out else None,
                                     start_new_session=True)
         finally:
             if out is not None:
                 out.close()
-        self._children[name] = _Child(name, list(argv), rank, log, proc)
-        return proc
 
-    def start_node(self, executable: str, node_name: str, params: Mapping[str, Any],
-                   *, before_ros_args: Sequence[str] = (),
-                   after_ros_args: Sequence[str] = ()) -> Any:
-        """Start node ``node_name`` of ``executable`` (:data:`EXECUTABLES`) as a process."""
+    def node_argv(self, executable: str, node_name: str, params: Mapping[str, Any],
+                  *, before_ros_args: Sequence[str] = (),
+                  after_ros_args: Sequence[str] = ()) -> List[str]:
+        """Return the command of node ``node_name`` of ``executable`` (:data:`EXECUTABLES`)."""
         if executable not in EXECUTABLES:
             raise RunError(f'unknown executable {executable!r}; known: '
                            f'{", ".join(EXECUTABLES)}')
-        argv = ([sys.executable, '-m', EXECUTABLES[executable], *before_ros_args]
+        return ([sys.executable, '-m', EXECUTABLES[executable], *before_ros_args]
                 + ros_arguments(node_name, self.namespace, params) + list(after_ros_args))
-        return self.start(node_name, argv, STOP_RANKS.get(executable, DEFAULT_STOP_RANK))
 
-    def start_recorder(self, out_dir: Path, custom: Mapping[str, str],
-                       **params: Any) -> Any:
-        """Start the recorder writing ``out_dir`` with ``custom`` in its metadata."""
-        return self.start_node('recorder', 'recorder', {
+    def start_node(self, executable: str, node_name: str, params: Mapping[str, Any],
+                   *, before_ros_args: Sequence[str] = (),
+                   after_ros_args: Sequence[str] = (), **policy: Any) -> Any:
+        """Start node ``node_name`` of ``executable`` as a process (``policy``: see start)."""
+        argv = self.node_argv(executable, node_name, params, before_ros_args=before_ros_args,
+                              after_ros_args=after_ros_args)
+        return self.start(node_name, argv, STOP_RANKS.get(executable, DEFAULT_STOP_RANK),
+                          **policy)
+
+    def recorder_argv(self, out_dir: Path, custom: Mapping[str, str],
+                      **params: Any) -> List[str]:
+        """Return the command of the recorder writing ``out_dir`` with ``custom``."""
+        return self.node_argv('recorder', 'recorder', {
             'output': str(out_dir),
             'custom_data': [f'{k}={v}' for k, v in custom.items()], **params})
 
-    def start_legs(self, opts: RunOptions, in_process: bool = False) -> None:
-        """Start the six legs as :func:`leg_parameters` says, as processes or in-process."""
+    def start_recorder(self, out_dir: Path, custom: Mapping[str, str], *,
+                       policy: Optional[Mapping[str, Any]] = None, **params: Any) -> Any:
+        """Start the recorder writing ``out_dir`` with ``custom`` in its metadata."""
+        return self.start('recorder', self.recorder_argv(out_dir, custom, **params),
+                          STOP_RANKS['recorder'], **dict(policy or {}))
+
+    def start_legs(self, opts: RunOptions, in_process: bool = False,
+                   **policy: Any) -> None:
+        """Start the six legs as :func:`leg_parameters` says, as processes or in-process.
+
+        ``policy``: what an unasked exit of a leg process does (see :meth:`start`).
+        """
         for leg in LEGS:
             params = leg_parameters(leg, opts)
             if not in_process:
@@ -299,7 +389,8 @@ class Graph:
                              if opts.params_file is not None else [])
                 self.start_node('leg_node', f'leg_{leg}', params,
                                 before_ros_args=['--executor', opts.executor],
-                                after_ros_args=file_args + list(opts.extra_leg_args))
+                                after_ros_args=file_args + list(opts.extra_leg_args),
+                                **policy)
                 continue
             from leg_controller.nodes.leg_node import LegControllerNode
 
@@ -345,14 +436,65 @@ class Graph:
                 out[name] = code
         return out
 
+    def _event(self, name: str, kind: str, code: Optional[int] = None,
+               pid: Optional[int] = None) -> None:
+        event = ChildEvent(time.monotonic() - self._t0, name, kind, code, pid)
+        self.events.append(event)
+        if self._on_event is not None:
+            self._on_event(event)
+
     def check_alive(self) -> None:
-        """Raise :class:`RunError` if a child exited that was not told to stop."""
-        for name, code in self.exited().items():
-            child = self._children[name]
-            if not child.expected_exit:
-                raise RunError(f'{name} exited early with code {code}'
+        """Handle children that exited unasked and respawns that are due (see the class).
+
+        Raises:
+            RunError: a child with ``on_exit='fail'`` exited (naming it and its code).
+
+        """
+        now = time.monotonic()
+        for name, child in self._children.items():
+            code = child.process.poll()
+            if code is None or child.expected_exit:
+                continue
+            if child.on_exit == 'fail':
+                raise RunError(f'{name} exited early with {exit_description(code)}'
                                + (f':\n{self.tail(name)}' if child.log else
                                   ' (see its messages above)'))
+            if not child.reported:
+                child.reported = True
+                self._event(name, 'died', code)
+                if child.on_exit == 'respawn':
+                    child.respawn_at = now + child.respawn_delay_s
+        for name, child in list(self._children.items()):
+            if child.respawn_at is not None and now >= child.respawn_at \
+                    and not child.expected_exit:
+                self._respawn(child)
+
+    def _respawn(self, child: _Child) -> None:
+        argv = child.before_respawn(child.name) if child.before_respawn else None
+        if argv is not None:
+            child.argv = list(argv)
+        child.process = self._popen(child.name, child.argv)
+        child.reported = False
+        child.respawn_at = None
+        self._event(child.name, 'restarted', pid=child.process.pid)
+
+    def set_policy(self, names: Sequence[str], **policy: Any) -> None:
+        """Change what an unasked exit of each child of ``names`` does (see :meth:`start`)."""
+        for name in names:
+            if name not in self._children:
+                continue  # e.g. in-process legs: they cannot die on their own
+            child = self._children[name]
+            on_exit = policy.get('on_exit', child.on_exit)
+            if on_exit not in ON_EXIT:
+                raise RunError(f'on_exit {on_exit!r} is not one of {", ".join(ON_EXIT)}')
+            child.on_exit = on_exit
+            child.respawn_delay_s = float(policy.get('respawn_delay_s', child.respawn_delay_s))
+            child.before_respawn = policy.get('before_respawn', child.before_respawn)
+
+    def lost(self) -> List[str]:
+        """Return the children that died unasked and are not (yet) running again."""
+        return [n for n, c in self._children.items()
+                if not c.expected_exit and c.process.poll() is not None]
 
     def tail(self, name: str, lines: int = 15) -> str:
         """Return the last lines of the log of child ``name`` ('' without a log)."""
@@ -401,11 +543,13 @@ class Graph:
         return child.process.wait(timeout=STOP_TIMEOUT_S)
 
     def restart(self, name: str) -> Any:
-        """Start child ``name`` again with the command it was first started with."""
+        """Start child ``name`` again with the command it was last started with."""
         child = self._children[name]
         if child.process.poll() is None:
             raise RunError(f'{name} still runs')
-        return self.start(name, child.argv, child.rank)
+        return self.start(name, child.argv, child.rank, on_exit=child.on_exit,
+                          respawn_delay_s=child.respawn_delay_s,
+                          before_respawn=child.before_respawn)
 
     def stop_children(self, names: Sequence[str]) -> Dict[str, int]:
         """Stop ``names``: one SIGINT to each at once, then wait; return the exit codes."""
@@ -453,6 +597,12 @@ class RunResult:
     recorder_counts: Dict[str, int] = field(default_factory=dict)
     after_s: float = 0.0
     """Transient left out of the summary (and of the live label): :func:`summary_after_s`."""
+    events: List[ChildEvent] = field(default_factory=list)
+    """Deaths and restarts of the graph's processes, in order."""
+    bags: List[Path] = field(default_factory=list)
+    """Every bag the run wrote (the recorder restarted: :func:`next_bag_dir`), recovered."""
+    stopped_early: str = ''
+    """Why the run stopped before its end ('' when it did not): a lockstep leg died."""
 
 
 def default_out_dir() -> Path:
@@ -483,6 +633,11 @@ class _Progress:
             self._stream.write(text + '\n')
             self._stream.flush()
             self._last = now
+
+    def say(self, line: str) -> None:
+        """Write ``line`` on a line of its own at once (an event, not progress)."""
+        self._stream.write(('\r' + ' ' * 79 + '\r' if self._tty else '') + line + '\n')
+        self._stream.flush()
 
     def done(self) -> None:
         if self._tty:
@@ -517,6 +672,27 @@ def complete_options(opts: RunOptions, params: Params) -> RunOptions:
                    namespace=normalise_namespace(opts.namespace))
 
 
+def next_bag_dir(first: Path, index: int) -> Path:
+    """Return bag ``index`` of a run whose first bag is ``first``: ``first``, ``first_1``, ...
+
+    A recorder that dies is restarted into the next of these (a sibling directory, so each
+    is a complete bag of its own that every tool opens as it is).
+    """
+    return first if index == 0 else first.with_name(f'{first.name}_{index}')
+
+
+def recover_bag(bag_dir: Path) -> str:
+    """Make the bag of a killed recorder readable (``hexapod recover``); return what it did."""
+    from leg_controller.bag.repair import recover
+
+    if not (bag_dir / 'metadata.yaml').exists() and not any(bag_dir.glob('*.mcap')):
+        return f'{bag_dir}: nothing was written'
+    report = recover(bag_dir)
+    if report.was_complete:
+        return f'{bag_dir}: complete'
+    return f'{bag_dir}: recovered {report.message_count} messages'
+
+
 def run_graph(opts: RunOptions, *, stream: TextIO = sys.stderr,
               on_ready: Optional[Callable[[Graph], None]] = None,
               env: Optional[Mapping[str, str]] = None) -> RunResult:
@@ -527,9 +703,18 @@ def run_graph(opts: RunOptions, *, stream: TextIO = sys.stderr,
     or the end of the duration (or Ctrl-C); stops the legs, waits until the recorder holds
     every message and stops it. ``env`` is the children's environment (default: this
     process's, with ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`` unless set).
+
+    Once walking, a process that dies is reported at once (one line on ``stream``). A leg:
+    with ``opts.respawn`` it is started again after ``opts.respawn_delay_s``; in realtime
+    without it the others walk on without it; in lockstep the graph cannot advance without
+    it, so the run stops there (``stopped_early``), keeping the bag. The recorder is
+    always started again, into the next bag (:func:`next_bag_dir`); every bag of a killed
+    recorder is recovered (:func:`recover_bag`) before this returns.
     """
     params = Params.from_yaml(opts.params_file) if opts.params_file else Params()
     opts = complete_options(opts, params)
+    if not (opts.respawn_delay_s >= 0.0 and np.isfinite(opts.respawn_delay_s)):
+        raise RunError(f'respawn delay {opts.respawn_delay_s!r} s must be finite and >= 0')
     child_env = dict(os.environ if env is None else env)
     child_env.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     out_dir = None
@@ -543,16 +728,24 @@ def run_graph(opts: RunOptions, *, stream: TextIO = sys.stderr,
 
     progress = _Progress(stream)
     interrupted = False
+    stopped_early = ''
     dt = params.dt_s if opts.mode == 'lockstep' else 1.0 / opts.rate_hz
     n = int(opts.ticks or 0)
+    bags: List[Path] = [out_dir] if out_dir is not None else []
+    killed_bags: List[Path] = []
+
+    def on_event(event: ChildEvent) -> None:
+        progress.say(f'hexapod run: {event.describe()}')
+
     with Graph(namespace=opts.namespace, domain_id=opts.domain_id, env=child_env,
                executor=resolve_executor(opts.executor, opts.mode),
-               on_wait=lambda what: progress.show(what + ' ...')) as graph:
+               on_wait=lambda what: progress.show(what + ' ...'), on_event=on_event) as graph:
         monitor = graph.add_monitor()
         exact = opts.mode == 'lockstep'
 
         def recorded_everything() -> bool:
-            if exact and not interrupted:  # ticks 0..N of every state, 1..N of every influence
+            if exact and not interrupted and not graph.events:
+                # ticks 0..N of every state, 1..N of every influence
                 expected = {monitor.topic(leg): n + 1 for leg in LEGS}
                 expected.update({monitor.topic(leg, 'influence'): n for leg in LEGS})
                 return monitor.recorder_has(expected, quiet_s=0.0, settle_s=DRAIN_TIMEOUT_S)
@@ -560,10 +753,21 @@ def run_graph(opts: RunOptions, *, stream: TextIO = sys.stderr,
             # may lag the recorder at high rates).
             return monitor.recorder_has(monitor.expected_counts())
 
+        def next_recorder(_name: str) -> List[str]:
+            killed_bags.append(bags[-1])
+            bags.append(next_bag_dir(bags[0], len(bags)))
+            monitor.recorder_restarted()
+            custom['bag_index'] = str(len(bags) - 1)
+            return graph.recorder_argv(bags[-1], custom)
+
+        custom: Dict[str, str] = {}
+        # A restarted lockstep leg would begin again at tick 0: lockstep stops instead.
+        leg_policy = {'on_exit': 'respawn' if opts.respawn and not exact else 'continue',
+                      'respawn_delay_s': opts.respawn_delay_s}
         try:
             if opts.record:
-                custom = {'mode': opts.mode, 'dt_s': repr(dt), 'legs': ' '.join(LEGS),
-                          'tool': 'hexapod run'}
+                custom.update({'mode': opts.mode, 'dt_s': repr(dt), 'legs': ' '.join(LEGS),
+                               'tool': 'hexapod run'})
                 if exact:
                     custom['ticks'] = str(n)
                 custom['retraction_ratio'] = repr(params.retraction_ratio)
@@ -579,10 +783,19 @@ def run_graph(opts: RunOptions, *, stream: TextIO = sys.stderr,
                                     'waiting for the six legs'):
                 raise RunError(f'not all legs connected within {STARTUP_TIMEOUT_S:.0f} s: '
                                f'heard from {sorted(monitor.heard())} only')
+            # Walking: a death is reported and survived from here on.
+            graph.set_policy([f'leg_{leg}' for leg in LEGS], **leg_policy)
+            if opts.record:
+                graph.set_policy(['recorder'], on_exit='respawn',
+                                 respawn_delay_s=opts.respawn_delay_s,
+                                 before_respawn=next_recorder)
             if on_ready is not None:
                 on_ready(graph)
-            _walk(graph, monitor, opts, dt, progress)
-            progress.show(f'done: {monitor.min_tick()} ticks', force=True)
+            stopped_early = _walk(graph, monitor, opts, dt, progress)
+            if stopped_early:
+                progress.say(f'hexapod run: {stopped_early}')
+            else:
+                progress.show(f'done: {monitor.min_tick()} ticks', force=True)
         except KeyboardInterrupt:
             interrupted = True
             progress.show('interrupted: stopping the graph', force=True)
@@ -591,8 +804,11 @@ def run_graph(opts: RunOptions, *, stream: TextIO = sys.stderr,
             ticks = monitor.ticks()
             graph.stop(drain=recorded_everything if opts.record else None)
             counts = monitor.recorder_counts()
+            for bag in killed_bags:
+                progress.say(f'hexapod run: bag {recover_bag(bag)}')
     return RunResult(out_dir, ticks, interrupted, counts,
-                     summary_after_s(planned_duration_s(opts, dt)))
+                     summary_after_s(planned_duration_s(opts, dt)), list(graph.events),
+                     bags, stopped_early)
 
 
 def summary_after_s(duration_s: float) -> float:
@@ -623,8 +839,11 @@ def planned_duration_s(opts: RunOptions, dt: float) -> float:
 
 
 def _walk(graph: Graph, monitor: Any, opts: RunOptions, dt: float,
-          progress: _Progress) -> None:
-    """Spin until the last tick (lockstep) or the end of the duration, showing progress."""
+          progress: _Progress) -> str:
+    """Spin until the last tick (lockstep) or the end of the duration, showing progress.
+
+    Returns '' at the end, or why the run stopped before it (a lockstep leg died).
+    """
     t_start = time.monotonic()
     last_advance = (time.monotonic(), -1)
     while True:
@@ -635,10 +854,14 @@ def _walk(graph: Graph, monitor: Any, opts: RunOptions, dt: float,
         if progress.due():  # the label takes a while: only build it when it is shown
             label = live_label(monitor, opts, dt)
         if opts.mode == 'lockstep':
+            dead = [e.name for e in graph.events if e.kind == 'died' and e.name != 'recorder']
+            if dead:
+                return (f'lockstep cannot advance without {", ".join(sorted(set(dead)))}: '
+                        f'stopping at tick {low} (the bag is kept)')
             if label:
                 progress.show(f'tick {low}/{opts.ticks}  t = {low * dt:.2f} s  gait: {label}')
             if low >= int(opts.ticks or 0):
-                return
+                return ''
             if low != last_advance[1]:
                 last_advance = (time.monotonic(), low)
             elif time.monotonic() - last_advance[0] > STALL_TIMEOUT_S:
@@ -646,7 +869,9 @@ def _walk(graph: Graph, monitor: Any, opts: RunOptions, dt: float,
         else:
             elapsed = time.monotonic() - t_start
             if label:
+                lost = graph.lost()
                 progress.show(f't = {elapsed:.1f}/{opts.duration_s:g} s  ticks ~{low}  '
-                              f'gait: {label}  absent: {monitor.absent_summary() or "none"}')
+                              f'gait: {label}  absent: {monitor.absent_summary() or "none"}'
+                              + (f'  down: {" ".join(lost)}' if lost else ''))
             if elapsed >= float(opts.duration_s or 0.0):
-                return
+                return ''

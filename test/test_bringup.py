@@ -19,14 +19,15 @@ a kill and a restart, the stop order around the drain) is seen on its own.
 """
 
 import os
+import signal
 import sys
 
 import pytest
 import yaml
 
 from leg_controller.bringup import (
-    complete_options, Graph, leg_parameters, parameter_overrides, ros_arguments, run_graph,
-    RunError, RunOptions)
+    complete_options, exit_description, Graph, leg_parameters, next_bag_dir,
+    parameter_overrides, ros_arguments, run_graph, RunError, RunOptions)
 from leg_controller.model import LEGS, Params
 from leg_controller.node_params import LEG_NODE_SPECS
 
@@ -88,7 +89,7 @@ def test_run_graph_changes_neither_options_nor_environment():
 def test_a_dead_child_is_detected_and_named(tmp_path):
     with Graph(log_dir=tmp_path) as graph:
         graph.start('short_lived', [sys.executable, '-c', 'print("bye"); raise SystemExit(3)'])
-        with pytest.raises(RunError, match='short_lived exited early with code 3'):
+        with pytest.raises(RunError, match='short_lived exited early with exit code 3'):
             graph.spin_until(lambda: False, 30.0)
         assert graph.exited() == {'short_lived': 3}
         assert 'bye' in graph.tail('short_lived')
@@ -122,3 +123,69 @@ def test_stop_goes_by_rank_and_drains_before_the_recorder_rank(tmp_path):
     assert order.read_text().split() == ['leg_like', 'bridge_like', 'recorder_like']
     assert seen['exited'] == ['bridge_like', 'leg_like']  # the recorder rank still ran
     assert codes == {'leg_like': 0, 'bridge_like': 0, 'recorder_like': 0}
+
+
+SLEEPER = [sys.executable, '-c', 'import time; time.sleep(60)']
+
+
+def test_a_child_that_may_die_is_reported_once_and_the_graph_goes_on(tmp_path):
+    seen = []
+    with Graph(log_dir=tmp_path, on_event=seen.append) as graph:
+        graph.start('leg_like', SLEEPER, on_exit='continue')
+        graph.start('other', SLEEPER)
+        os.kill(graph.pids()['leg_like'], signal.SIGKILL)
+        assert graph.spin_until(lambda: bool(graph.events), 30.0)
+        graph.spin_for(0.5)  # no second report, no restart, no error
+        assert [(e.name, e.kind, e.code) for e in graph.events] == [
+            ('leg_like', 'died', -signal.SIGKILL)]
+        assert seen == graph.events
+        assert graph.events[0].describe().startswith('leg_like died at ')
+        assert graph.events[0].describe().endswith(': killed by SIGKILL')
+        assert graph.lost() == ['leg_like']
+        assert graph.exited() == {'leg_like': -signal.SIGKILL}  # the other still runs
+
+
+def test_respawn_waits_the_delay_and_may_start_another_command(tmp_path):
+    marker = tmp_path / 'second.txt'
+    second = [sys.executable, '-c',
+              f'import time; open({str(marker)!r}, "w").close(); time.sleep(60)']
+    asked = []
+
+    def before(name):
+        asked.append(name)
+        return second
+
+    with Graph(log_dir=tmp_path) as graph:
+        first = graph.start('rec_like', SLEEPER, on_exit='respawn', respawn_delay_s=0.8,
+                            before_respawn=before)
+        graph.spin_for(0.2)
+        os.kill(first.pid, signal.SIGKILL)
+        assert graph.spin_until(lambda: len(graph.events) == 2, 30.0)
+        died, restarted = graph.events
+        assert (died.name, died.kind, died.code) == ('rec_like', 'died', -signal.SIGKILL)
+        assert (restarted.name, restarted.kind) == ('rec_like', 'restarted')
+        assert restarted.time_s - died.time_s >= 0.8
+        assert restarted.pid == graph.pids()['rec_like'] != first.pid
+        assert asked == ['rec_like']
+        assert graph.spin_until(marker.exists, 30.0)  # the command before_respawn gave
+        assert graph.lost() == []
+        # and it is watched again: a second death is a second event
+        os.kill(restarted.pid, signal.SIGTERM)
+        assert graph.spin_until(lambda: len(graph.events) >= 3, 30.0)
+        assert graph.events[2].code == -signal.SIGTERM
+
+
+def test_policy_names_a_bad_choice():
+    assert exit_description(-9) == 'killed by SIGKILL'
+    assert exit_description(3) == 'exit code 3'
+    with Graph() as graph:
+        with pytest.raises(RunError, match='on_exit .* is not one of fail, continue, respawn'):
+            graph.start('x', SLEEPER, on_exit='ignore')
+        with pytest.raises(RunError, match='respawn delay'):
+            graph.start('x', SLEEPER, on_exit='respawn', respawn_delay_s=-1.0)
+
+
+def test_next_bag_dir_numbers_siblings(tmp_path):
+    first = tmp_path / 'walk'
+    assert [next_bag_dir(first, i) for i in range(3)] == [
+        first, tmp_path / 'walk_1', tmp_path / 'walk_2']

@@ -22,6 +22,18 @@ from typing import Any, List
 
 from leg_controller.model.params import DEFAULT_INITIAL_POSITIONS_MM, ParameterError
 
+# The exit codes of ``hexapod run`` (shown by --help; the README lists them too).
+EXIT_STATUS = """\
+exit status:
+  0    the run reached its end and no process died
+  1    the run reached its end, but a leg or the recorder died on the way (survived:
+       restarted, or walked on without it; the deaths and restarts are listed)
+  2    the graph could not start or failed (bad option, a node did not come up, a
+       lockstep stall); the message says why
+  3    lockstep: a leg died, so the graph could not advance; stopped there, bag kept
+  130  interrupted (Ctrl-C); the bag holds what was published until then
+"""
+
 
 def _floats6(text: str) -> List[float]:
     try:
@@ -64,6 +76,16 @@ def _positive_float(text: str) -> float:
     return v
 
 
+def _non_negative_float(text: str) -> float:
+    try:
+        v = float(text)
+    except ValueError:
+        v = float('nan')
+    if not v >= 0.0 or v == float('inf'):
+        raise argparse.ArgumentTypeError(f'{text!r}: expected a number of seconds >= 0')
+    return v
+
+
 def _namespace(text: str) -> str:
     from leg_controller.topics import normalise_namespace
     try:
@@ -76,8 +98,15 @@ def register(subparsers: Any) -> None:
     """Add ``hexapod run``."""
     p = subparsers.add_parser(
         'run', help='run the six leg nodes and the recorder, then summarise the gait',
+        formatter_class=argparse.RawDescriptionHelpFormatter, epilog=EXIT_STATUS,
         description='Start six leg_node processes (or six nodes in one process) and the '
-                    'recorder, walk, stop cleanly and print where the bag is and a summary.')
+                    'recorder, walk, stop cleanly and print where the bag is and a summary. '
+                    'A leg or recorder process that dies while walking is reported at once. '
+                    'A dead leg is restarted with --respawn (realtime), or the others walk '
+                    'on without it; in lockstep the run stops there (the bag is kept). A '
+                    'dead recorder is restarted into the next bag of the run, OUT_1, OUT_2, '
+                    '... next to OUT, and its killed bag is recovered (as hexapod recover '
+                    'does) before the run ends, so every bag opens in rosbags.')
     p.add_argument('--params', type=Path, help='ROS 2 params file (default: the model '
                    'defaults, as in config/stick_insect.yaml)')
     p.add_argument('--mode', choices=('lockstep', 'realtime'), default='lockstep')
@@ -105,6 +134,10 @@ def register(subparsers: Any) -> None:
                    help='rclpy executor of the legs (default auto: the C++ EventsExecutor '
                         'in lockstep, the SingleThreadedExecutor in realtime)')
     p.add_argument('--no-summary', action='store_true', help='skip the gait summary')
+    p.add_argument('--respawn', action='store_true',
+                   help='realtime: restart a leg process that dies (as ROS launch respawn)')
+    p.add_argument('--respawn-delay', type=_non_negative_float, default=1.0, metavar='S',
+                   help='wait S seconds before restarting a dead leg or recorder (default 1)')
     p.set_defaults(func=run)
 
 
@@ -119,7 +152,8 @@ def run(args: argparse.Namespace) -> int:
                       initial_positions_mm=args.initial, initial_phases=args.initial_phase,
                       out_dir=args.out, domain_id=args.domain_id,
                       single_process=args.single_process, record=not args.no_record,
-                      executor=args.executor, namespace=args.namespace)
+                      executor=args.executor, namespace=args.namespace,
+                      respawn=args.respawn, respawn_delay_s=args.respawn_delay)
     # This process's own participant (the monitor) discovers as its children do.
     os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     try:
@@ -128,21 +162,38 @@ def run(args: argparse.Namespace) -> int:
         print(f'hexapod run: {exc}', file=sys.stderr)
         return 2
     print(f'ticks reached: {", ".join(f"{k} {v}" for k, v in sorted(result.ticks.items()))}')
+    deaths = [e for e in result.events if e.kind == 'died']
+    if result.events:
+        print(f'deaths and restarts ({len(deaths)} died, '
+              f'{len(result.events) - len(deaths)} restarted):')
+        for event in result.events:
+            print(f'  {event.describe()}')
+    if result.stopped_early:
+        print(f'stopped early: {result.stopped_early}')
+    status = 130 if result.interrupted else 3 if result.stopped_early else 1 if deaths else 0
     if result.bag_dir is None:
-        return 130 if result.interrupted else 0
-    print(f'bag: {result.bag_dir}')
+        return status
+    print(f'bag: {result.bag_dir}' if len(result.bags) < 2 else
+          f'bags: {", ".join(str(b) for b in result.bags)} (the recorder was restarted)')
     if result.recorder_counts:
         total = sum(result.recorder_counts.values())
-        print(f'recorded {total} messages on {len(result.recorder_counts)} topics')
+        print(f'recorded {total} messages on {len(result.recorder_counts)} topics'
+              + (' (last bag)' if len(result.bags) > 1 else ''))
     if not args.no_summary:
-        try:
-            from leg_controller.analysis.summary import format_summary, load_bag
-            from leg_controller.model.metrics import compute_gait_metrics
-            from leg_controller.model.params import Params
-            traj, _ = load_bag(result.bag_dir)
-            params = Params.from_yaml(args.params) if args.params else Params()
-            gm = compute_gait_metrics(traj, geometry=params, after_s=result.after_s)
-            print(format_summary(gm, str(result.bag_dir)))
-        except Exception as exc:  # noqa: BLE001 - the run itself succeeded; say why not
-            print(f'hexapod run: no summary: {exc}', file=sys.stderr)
-    return 130 if result.interrupted else 0
+        for bag in result.bags:
+            _print_summary(bag, args.params, result.after_s if bag == result.bags[0] else 0.0)
+    return status
+
+
+def _print_summary(bag: Path, params_file: Any, after_s: float) -> None:
+    """Print the gait summary of ``bag`` (or why there is none)."""
+    try:
+        from leg_controller.analysis.summary import format_summary, load_bag
+        from leg_controller.model.metrics import compute_gait_metrics
+        from leg_controller.model.params import Params
+        traj, _ = load_bag(bag)
+        params = Params.from_yaml(params_file) if params_file else Params()
+        gm = compute_gait_metrics(traj, geometry=params, after_s=after_s)
+        print(format_summary(gm, str(bag)))
+    except Exception as exc:  # noqa: BLE001 - the run itself succeeded; say why not
+        print(f'hexapod run: no summary of {bag}: {exc}', file=sys.stderr)

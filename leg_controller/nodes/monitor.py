@@ -153,6 +153,16 @@ class Monitor(Node):
             self._first_stamp_ns.values())
         return origin, times, phases
 
+    def recorder_restarted(self) -> None:
+        """Forget the old recorder's status and counts: a new recorder writes a new bag.
+
+        From here :meth:`expected_counts` counts what the legs published for the new bag
+        (the messages before its recorder subscribed are in no bag).
+        """
+        self._recorder = None
+        self._recorder_changed = time.monotonic()
+        self._counts = {}
+
     def recorder_ready(self) -> bool:
         """Return True once the recorder has reported its status."""
         return self._recorder is not None
