@@ -17,8 +17,9 @@
 A :class:`Graph` (a context manager) owns an rclpy context and executor in this process and
 the children it starts: node processes by executable name (:data:`EXECUTABLES`: the leg
 node, the recorder; a bridge or a simulator add theirs), in-process nodes, and any other
-command. It waits for conditions while watching that no child died
-(:meth:`Graph.spin_until`), can kill and restart a child, and stops everything in order:
+command. It waits for conditions while watching its children (:meth:`Graph.spin_until`):
+a child that dies unasked raises, is noted, or is respawned after a delay, as the child's
+policy says. It can kill and restart a child, and stops everything in order:
 children by rising :data:`STOP_RANKS` (legs first, the recorder last, after ``drain``
 said it holds every message), then its own nodes and context.
 
@@ -237,6 +238,11 @@ def exit_description(code: Optional[int]) -> str:
 class Graph:
     """Children (processes and in-process nodes) of one ROS graph, started and stopped here.
 
+    A child that exits unasked is handled as its ``on_exit`` (:meth:`start`) says: ``fail``
+    raises :class:`RunError`; ``continue`` records the death and goes on without it;
+    ``respawn`` records it and starts the child again after its ``respawn_delay_s`` (as
+    ROS launch's ``respawn``). Deaths and restarts are kept in :attr:`events`.
+
     Args:
         namespace: namespace of every node started (``''``: the root).
         domain_id: ROS domain of the graph, children and in-process nodes alike (``None``:
@@ -250,10 +256,6 @@ class Graph:
         on_wait: called with a description on each round of :meth:`spin_until` (progress).
         on_event: called with each :class:`ChildEvent` (a death, a restart) as it happens.
 
-    A child that exits unasked is handled as its ``on_exit`` (:meth:`start`) says: ``fail``
-    raises :class:`RunError`; ``continue`` records the death and goes on without it;
-    ``respawn`` records it and starts the child again after its ``respawn_delay_s`` (as
-    ROS launch's ``respawn``). Deaths and restarts are kept in :attr:`events`.
     """
 
     def __init__(self, *, namespace: str = '', domain_id: Optional[int] = None,
