@@ -189,3 +189,18 @@ def test_next_bag_dir_numbers_siblings(tmp_path):
     first = tmp_path / 'walk'
     assert [next_bag_dir(first, i) for i in range(3)] == [
         first, tmp_path / 'walk_1', tmp_path / 'walk_2']
+
+
+def test_exit_status_says_whether_anything_died():
+    from leg_controller.bringup import ChildEvent, RunResult
+    from leg_controller.cli.run import exit_status, EXIT_STATUS
+
+    died = ChildEvent(1.0, 'leg_L2', 'died', -9)
+    back = ChildEvent(2.0, 'leg_L2', 'restarted', pid=5)
+    assert exit_status(RunResult(None, {}, False)) == 0
+    assert exit_status(RunResult(None, {}, False, events=[died, back])) == 1
+    assert exit_status(RunResult(None, {}, False, events=[died],
+                                 stopped_early='lockstep cannot advance')) == 3
+    assert exit_status(RunResult(None, {}, True, events=[died])) == 130
+    for code in (0, 1, 2, 3, 130):  # and --help documents each
+        assert f'\n  {code} ' in EXIT_STATUS

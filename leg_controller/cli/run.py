@@ -141,6 +141,15 @@ def register(subparsers: Any) -> None:
     p.set_defaults(func=run)
 
 
+def exit_status(result: Any) -> int:
+    """Return the exit status of a finished run (:data:`EXIT_STATUS`) from its RunResult."""
+    if result.interrupted:
+        return 130
+    if result.stopped_early:
+        return 3
+    return 1 if any(e.kind == 'died' for e in result.events) else 0
+
+
 def run(args: argparse.Namespace) -> int:
     """Run the graph; print the bag location and the summary."""
     from leg_controller.bringup import RunError, run_graph, RunOptions
@@ -170,7 +179,7 @@ def run(args: argparse.Namespace) -> int:
             print(f'  {event.describe()}')
     if result.stopped_early:
         print(f'stopped early: {result.stopped_early}')
-    status = 130 if result.interrupted else 3 if result.stopped_early else 1 if deaths else 0
+    status = exit_status(result)
     if result.bag_dir is None:
         return status
     print(f'bag: {result.bag_dir}' if len(result.bags) < 2 else
