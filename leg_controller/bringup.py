@@ -410,6 +410,10 @@ class Graph:
         self.executor.add_node(node)
         return node
 
+    def node(self, name: str) -> Any:
+        """Return the in-process node ``name`` (e.g. ``hexapod_monitor`` of run_graph)."""
+        return self._nodes[name]
+
     def create_node(self, name: str) -> Any:
         """Return a plain rclpy node of this graph (e.g. an observer of a test)."""
         import rclpy
