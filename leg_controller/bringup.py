@@ -185,7 +185,7 @@ def leg_parameters(leg: str, opts: RunOptions) -> Dict[str, Any]:
     return out
 
 
-ON_EXIT = ('fail', 'continue', 'respawn')
+ON_EXIT = ('fail', 'continue', 'respawn', 'respawn_if_killed')
 """What a Graph does when a child exits unasked (see :meth:`Graph.start`)."""
 
 
@@ -242,7 +242,10 @@ class Graph:
     A child that exits unasked is handled as its ``on_exit`` (:meth:`start`) says: ``fail``
     raises :class:`RunError`; ``continue`` records the death and goes on without it;
     ``respawn`` records it and starts the child again after its ``respawn_delay_s`` (as
-    ROS launch's ``respawn``). Deaths and restarts are kept in :attr:`events`.
+    ROS launch's ``respawn``); ``respawn_if_killed`` respawns a child killed by a signal but
+    fails like ``fail`` when the child exited by itself (it said why and ended: e.g. a
+    recorder whose disk is full, which a new recorder on the same disk would not mend).
+    Deaths and restarts are kept in :attr:`events`.
 
     Args:
         namespace: namespace of every node started (``''``: the root).
@@ -462,14 +465,15 @@ class Graph:
             code = child.process.poll()
             if code is None or child.expected_exit:
                 continue
-            if child.on_exit == 'fail':
+            if child.on_exit == 'fail' or (child.on_exit == 'respawn_if_killed'
+                                           and code >= 0):
                 raise RunError(f'{name} exited early with {exit_description(code)}'
                                + (f':\n{self.tail(name)}' if child.log else
                                   ' (see its messages above)'))
             if not child.reported:
                 child.reported = True
                 self._event(name, 'died', code)
-                if child.on_exit == 'respawn':
+                if child.on_exit in ('respawn', 'respawn_if_killed'):
                     child.respawn_at = now + child.respawn_delay_s
         for name, child in list(self._children.items()):
             if child.respawn_at is not None and now >= child.respawn_at \
@@ -721,9 +725,10 @@ def run_graph(opts: RunOptions, *, stream: TextIO = sys.stderr,
     Once walking, a process that dies is reported at once (one line on ``stream``). A leg:
     with ``opts.respawn`` it is started again after ``opts.respawn_delay_s``; in realtime
     without it the others walk on without it; in lockstep the graph cannot advance without
-    it, so the run stops there (``stopped_early``), keeping the bag. The recorder is
-    always started again, into the next bag (:func:`next_bag_dir`); every bag of a killed
-    recorder is recovered (:func:`recover_bag`) before this returns.
+    it, so the run stops there (``stopped_early``), keeping the bag. A recorder killed
+    by a signal is started again, into the next bag (:func:`next_bag_dir`); every bag of a
+    killed recorder is recovered (:func:`recover_bag`) before this returns. A recorder that
+    exits by itself (e.g. its disk is full: it closes its bag and says so) ends the run.
     """
     params = Params.from_yaml(opts.params_file) if opts.params_file else Params()
     if opts.params_file:  # every leg's own section too, before anything starts
@@ -811,7 +816,7 @@ def run_graph(opts: RunOptions, *, stream: TextIO = sys.stderr,
             # Walking: a death is reported and survived from here on.
             graph.set_policy([f'leg_{leg}' for leg in LEGS], **leg_policy)
             if opts.record:
-                graph.set_policy(['recorder'], on_exit='respawn',
+                graph.set_policy(['recorder'], on_exit='respawn_if_killed',
                                  respawn_delay_s=opts.respawn_delay_s,
                                  before_respawn=next_recorder)
             if on_ready is not None:

@@ -175,11 +175,28 @@ def test_respawn_waits_the_delay_and_may_start_another_command(tmp_path):
         assert graph.events[2].code == -signal.SIGTERM
 
 
+def test_respawn_if_killed_respawns_a_signal_and_fails_on_an_own_exit(tmp_path):
+    # A recorder that ends by itself (full disk: exit 1) must end the run, not be restarted
+    # into a new bag on the same disk over and over; a killed one is restarted.
+    with Graph(log_dir=tmp_path) as graph:
+        first = graph.start('rec_like', SLEEPER, on_exit='respawn_if_killed',
+                            respawn_delay_s=0.0)
+        os.kill(first.pid, signal.SIGKILL)
+        assert graph.spin_until(lambda: len(graph.events) == 2, 30.0)
+        assert [e.kind for e in graph.events] == ['died', 'restarted']
+        graph.start('quits', [sys.executable, '-c', 'raise SystemExit(1)'],
+                    on_exit='respawn_if_killed', respawn_delay_s=0.0)
+        with pytest.raises(RunError, match='quits exited early with exit code 1'):
+            graph.spin_until(lambda: False, 30.0)
+        assert [e.kind for e in graph.events] == ['died', 'restarted']  # no restart of it
+
+
 def test_policy_names_a_bad_choice():
     assert exit_description(-9) == 'killed by SIGKILL'
     assert exit_description(3) == 'exit code 3'
     with Graph() as graph:
-        with pytest.raises(RunError, match='on_exit .* is not one of fail, continue, respawn'):
+        with pytest.raises(RunError, match='on_exit .* is not one of fail, continue, respawn, '
+                                           'respawn_if_killed'):
             graph.start('x', SLEEPER, on_exit='ignore')
         with pytest.raises(RunError, match='respawn delay'):
             graph.start('x', SLEEPER, on_exit='respawn', respawn_delay_s=-1.0)

@@ -331,8 +331,8 @@ def test_hexapod_run_on_a_full_disk_stops_and_keeps_the_walk_so_far(tmp_path):
                               capture_output=True, text=True, timeout=300)
         assert proc.returncode == 2, proc.stderr
         assert 'No space left on device' in one_error_line(proc.stderr, 'recorder:')
-        assert 'recorder exited early with code 1' in one_error_line(proc.stderr,
-                                                                     'hexapod run:')
+        assert 'recorder exited early with exit code 1' in one_error_line(
+            proc.stderr, 'hexapod run:')
         topics, _count = read_with_rosbags(out)
         for leg in LEGS:
             ticks = sorted(m.tick for m in topics[f'/legs/{leg}/state'])

@@ -75,6 +75,8 @@ from leg_controller.qos import (
     COMMAND_QOS, DIAGNOSTICS_QOS, INFLUENCE_QOS, LEG_STATE_QOS, REALTIME_NEIGHBOUR_QOS)
 from leg_controller.topics import CMD_VEL, DIAGNOSTICS, influence_topic, state_topic
 
+FLUSH_TIMEOUT_S = 10.0
+"""Longest wait at exit for the reliable subscribers to acknowledge (see ``flush``)."""
 READ_ONLY = read_only_names(LEG_NODE_SPECS)
 """Parameters fixed at start (their descriptors say ``read_only``)."""
 REJECTIONS = ('state_invalid', 'state_wrong_leg', 'state_stale_tick', 'state_duplicate_tick',
@@ -245,8 +247,15 @@ class LegControllerNode(Node):
             if timer is not None:
                 timer.cancel()
 
-    def flush(self, timeout_s: float = 2.0) -> bool:
-        """Wait until every reliable subscriber acknowledged what this leg published."""
+    def flush(self, timeout_s: float = FLUSH_TIMEOUT_S) -> bool:
+        """Wait until every reliable subscriber acknowledged what this leg published.
+
+        Returns as soon as all have (at once, normally). The limit must outlast one repair
+        round of the reliable protocol: over UDP a lost datagram is sent again only after
+        the writer's next heartbeat, every 3 s by Fast DDS's default (``heartbeatPeriod``),
+        so a leg that left after 2 s could take the last states of a run with it before the
+        recorder had them.
+        """
         timeout = Duration(seconds=timeout_s)
         return all(pub.wait_for_all_acked(timeout)
                    for pub in (self._state_pub, self._influence_pub))
@@ -576,7 +585,10 @@ def main(args: Optional[List[str]] = None) -> int:
             executor.spin_once(timeout_sec=0.1)
         # Let reliable subscribers (the recorder) take the last messages before leaving.
         node.stop()
-        node.flush()
+        if not node.flush():
+            node.get_logger().warning(
+                f'not every reliable subscriber acknowledged within {FLUSH_TIMEOUT_S:g} s: '
+                'the last states may be missing there')
     except (ParameterError, ParameterUninitializedException) as exc:
         print(f'leg_node: {exc}', file=sys.stderr)
         return 1
