@@ -149,7 +149,7 @@ def write_trajectory_bag(directory, traj, ratio, namespaces=('',), others=()):
 
 
 def test_analyze_and_plot_a_bag(tmp_path, capsys):
-    pytest.importorskip('coordinator_msgs.msg')
+    import coordinator_msgs.msg  # noqa: F401  (built by the bootstrap: a failure is a bug)
     params = Params().replace(retraction_ratio=0.4)
     traj = summary.simulate_run(params, steps=500, seed=5)
     bag = tmp_path / 'run'
@@ -169,7 +169,7 @@ def test_analyze_and_plot_a_bag(tmp_path, capsys):
 
 
 def test_analyze_picks_the_namespace_of_a_bag_with_two_graphs(tmp_path, capsys):
-    pytest.importorskip('coordinator_msgs.msg')
+    import coordinator_msgs.msg  # noqa: F401  (built by the bootstrap: a failure is a bug)
     params = Params().replace(retraction_ratio=0.4)
     first = summary.simulate_run(params, steps=300, seed=5)
     second = summary.simulate_run(params, steps=300, seed=6)

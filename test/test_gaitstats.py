@@ -156,7 +156,7 @@ def test_trajectory_footfalls_and_bag_agree_exactly(tmp_path):
     lag, _ = metrics.ipsilateral_lag(traj, after_s=1.0)
     assert direct.summary['lag_slope'][0] == lag.slope
     assert direct.summary['speed_mm_s'][0] == pytest.approx(40.0, rel=1e-9)
-    pytest.importorskip('coordinator_msgs.msg')
+    import coordinator_msgs.msg  # noqa: F401  (built by the bootstrap: a failure is a bug)
     from test_cli_analysis import write_trajectory_bag
     bag = tmp_path / 'run'
     other = summary.simulate_run(Params(retraction_ratio=0.6), steps=1200, seed=5)

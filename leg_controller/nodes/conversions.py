@@ -15,9 +15,10 @@
 """Conversions between ROS messages and the model core's values (no logic beyond that)."""
 
 import math
-from typing import Mapping
+from typing import Iterable, Mapping, Tuple
 
 from builtin_interfaces.msg import Time
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 
 from coordinator_msgs.msg import Influence, LegState
 from leg_controller.model.controller import LegSnapshot, StepResult
@@ -97,3 +98,18 @@ def influence_to_msg(result: StepResult, senders: Mapping[str, str], stamp: Time
     msg.pep_threshold = inf.pep_threshold_mm
     msg.aep_threshold = inf.aep_threshold_mm
     return msg
+
+
+def diagnostic_array(stamp: Time, name: str, hardware_id: str, warn: bool, message: str,
+                     values: Iterable[Tuple[str, str]]) -> DiagnosticArray:
+    """Return a ``/diagnostics`` message with one status (level WARN if ``warn``, else OK)."""
+    status = DiagnosticStatus()
+    status.name = name
+    status.hardware_id = hardware_id
+    status.level = DiagnosticStatus.WARN if warn else DiagnosticStatus.OK
+    status.message = message
+    status.values = [KeyValue(key=k, value=v) for k, v in values]
+    arr = DiagnosticArray()
+    arr.header.stamp = stamp
+    arr.status = [status]
+    return arr

@@ -40,10 +40,8 @@ import sys
 from typing import Any, List, Optional, Sequence, Tuple
 
 from builtin_interfaces.msg import Duration as DurationMsg
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from diagnostic_msgs.msg import DiagnosticArray
 from rcl_interfaces.msg import SetParametersResult
-import rclpy
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension
@@ -57,8 +55,8 @@ from leg_controller.kinematics.description import (
 from leg_controller.model.params import ParameterError
 from leg_controller.model.topology import LEGS
 from leg_controller.node_params import BRIDGE_SPECS
-from leg_controller.nodes.conversions import msg_to_snapshot, stamp_to_s
-from leg_controller.nodes.parameters import check_changes, declare_table
+from leg_controller.nodes.conversions import diagnostic_array, msg_to_snapshot, stamp_to_s
+from leg_controller.nodes.parameters import check_changes, declare_table, run_node
 from leg_controller.qos import COMMAND_QOS, DIAGNOSTICS_QOS, LEG_STATE_QOS
 
 NODE_NAME = 'hexapod_bridge'
@@ -240,9 +238,6 @@ class HexapodBridgeNode(Node):
         c = self._core.commander
         clamped_new = c.clamped_targets - self._clamped_reported
         self._clamped_reported = c.clamped_targets
-        status = DiagnosticStatus()
-        status.name = f'leg_controller: {NODE_NAME}'
-        status.hardware_id = self.get_fully_qualified_name()
         problems = []
         if missing:
             problems.append(f'missing leg(s) {", ".join(missing)} ('
@@ -250,8 +245,7 @@ class HexapodBridgeNode(Node):
                                else 'lockstep commands wait)'))
         if clamped_new:
             problems.append(f'{clamped_new} foot target(s) out of reach clamped')
-        status.level = DiagnosticStatus.WARN if problems else DiagnosticStatus.OK
-        status.message = '; '.join(problems) if problems else (
+        message = '; '.join(problems) if problems else (
             'commanding' if self._core.ticks else 'waiting for leg states')
         p50, p99 = self._core.latency_percentiles_ms(50.0, 99.0)
         values = [('mode', self._mode), ('commands', str(self._core.ticks)),
@@ -264,32 +258,14 @@ class HexapodBridgeNode(Node):
                   ('latency_p50_ms', f'{p50:.3f}'), ('latency_p99_ms', f'{p99:.3f}'),
                   ('publish_group_commands', str(self._publish_group).lower()),
                   ('publish_trajectory', str(self._publish_trajectory).lower())]
-        status.values = [KeyValue(key=k, value=v) for k, v in values]
-        arr = DiagnosticArray()
-        arr.header.stamp = self.get_clock().now().to_msg()
-        arr.status = [status]
-        self._diag_pub.publish(arr)
+        self._diag_pub.publish(diagnostic_array(
+            self.get_clock().now().to_msg(), f'leg_controller: {NODE_NAME}',
+            self.get_fully_qualified_name(), bool(problems), message, values))
 
 
 def main(args: Optional[List[str]] = None) -> int:
     """Run the bridge until Ctrl-C; exit 1 with a message on an invalid parameter."""
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = HexapodBridgeNode()
-        executor = SingleThreadedExecutor()
-        executor.add_node(node)
-        executor.spin()
-    except (ParameterError, DescriptionError) as exc:
-        print(f'{NODE_NAME}: {exc}', file=sys.stderr)
-        return 1
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+    return run_node(HexapodBridgeNode, NODE_NAME, (ParameterError, DescriptionError), args)
 
 
 if __name__ == '__main__':

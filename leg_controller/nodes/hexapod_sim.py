@@ -47,11 +47,9 @@ import sys
 from typing import Any, Dict, List, Optional, Sequence
 
 from builtin_interfaces.msg import Time
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from diagnostic_msgs.msg import DiagnosticArray
 from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import SetParametersResult
-import rclpy
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rosgraph_msgs.msg import Clock
@@ -64,8 +62,8 @@ from leg_controller import topics
 from leg_controller.kinematics.description import (
     default_description, load_description, RobotDescription)
 from leg_controller.model.params import check_value, ParameterError
-from leg_controller.nodes.conversions import stamp_from_ns
-from leg_controller.nodes.parameters import declare_table
+from leg_controller.nodes.conversions import diagnostic_array, stamp_from_ns
+from leg_controller.nodes.parameters import declare_table, run_node
 from leg_controller.qos import CLOCK_QOS, COMMAND_QOS, DIAGNOSTICS_QOS, SIM_STATE_QOS
 from leg_controller.sim.mjcf import BODY_NAME
 from leg_controller.sim.physics import BodyState, FootContactState, HexapodPhysics
@@ -324,14 +322,10 @@ class HexapodSimNode(Node):
         if self._rtf_mark is not None and now_ns > self._rtf_mark[0]:
             self._rtf = (sim_s - self._rtf_mark[1]) / ((now_ns - self._rtf_mark[0]) * 1e-9)
         self._rtf_mark = (now_ns, sim_s)
-        status = DiagnosticStatus()
-        status.name = 'leg_controller: hexapod_sim'
-        status.hardware_id = 'hexapod_sim'
         slow = (math.isfinite(self._rtf) and math.isfinite(self._rtf_aim)
                 and self._rtf < RTF_WARN_FRACTION * self._rtf_aim)
-        status.level = DiagnosticStatus.WARN if slow else DiagnosticStatus.OK
-        status.message = (f'real-time factor {self._rtf:.2f} below its aim {self._rtf_aim:g}'
-                          if slow else 'running')
+        message = (f'real-time factor {self._rtf:.2f} below its aim {self._rtf_aim:g}'
+                   if slow else 'running')
         contacts = self._physics.foot_contacts(self._min_force_n)
         values = [('sim_time_s', f'{sim_s:.3f}'), ('real_time_factor', f'{self._rtf:.3f}'),
                   ('real_time_factor_aim', f'{self._rtf_aim:g}'),
@@ -342,32 +336,14 @@ class HexapodSimNode(Node):
                   ('last_bad_command', self._last_bad),
                   ('clipped_targets', str(self._clipped)),
                   ('feet_in_contact', str(int(contacts.contact.sum())))]
-        status.values = [KeyValue(key=k, value=v) for k, v in values]
-        arr = DiagnosticArray()
-        arr.header.stamp = self._stamp()
-        arr.status = [status]
-        self._diag_pub.publish(arr)
+        self._diag_pub.publish(diagnostic_array(
+            self._stamp(), 'leg_controller: hexapod_sim', self.get_fully_qualified_name(),
+            slow, message, values))
 
 
 def main(args: Optional[List[str]] = None) -> int:
     """Run the simulator node until Ctrl-C; exit 1 with a message on an invalid parameter."""
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = HexapodSimNode()
-        executor = SingleThreadedExecutor()
-        executor.add_node(node)
-        executor.spin()
-    except ParameterError as exc:
-        print(f'hexapod_sim: {exc}', file=sys.stderr)
-        return 1
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+    return run_node(HexapodSimNode, 'hexapod_sim', (ParameterError,), args)
 
 
 if __name__ == '__main__':

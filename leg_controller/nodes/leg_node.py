@@ -46,7 +46,7 @@ import signal
 import sys
 from typing import Any, Dict, List, Optional, Sequence, Tuple
 
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import Twist
 from rcl_interfaces.msg import SetParametersResult
 import rclpy
@@ -67,7 +67,8 @@ from leg_controller.model.scheduling import (
 from leg_controller.model.topology import LEGS, neighbours
 from leg_controller.node_params import leg_node_defaults, LEG_NODE_SPECS, read_only_names
 from leg_controller.nodes.conversions import (
-    influence_to_msg, msg_to_snapshot, snapshot_to_msg, stamp_from_ns, stamp_to_s)
+    diagnostic_array, influence_to_msg, msg_to_snapshot, snapshot_to_msg, stamp_from_ns,
+    stamp_to_s)
 from leg_controller.nodes.parameters import declare_table
 from leg_controller.nodes.polling import PolledCallbackGroup, take_pending
 from leg_controller.nodes.transport import TRANSPORTS, use_transport
@@ -423,17 +424,12 @@ class LegControllerNode(Node):
 
     def _publish_diagnostics(self) -> None:
         now = self._now_s()
-        status = DiagnosticStatus()
-        status.name = f'leg_controller: leg_{self._leg}'
-        status.hardware_id = self.get_fully_qualified_name()
         absent = self._watch.absent() if self._mode == 'realtime' else []
         if absent:
-            status.level = DiagnosticStatus.WARN
-            status.message = 'absent neighbour(s): ' + ', '.join(
+            message = 'absent neighbour(s): ' + ', '.join(
                 f'{self._roles[r]} ({r})' for r in absent)
         else:
-            status.level = DiagnosticStatus.OK
-            status.message = 'all neighbours present' if self._started else 'waiting to start'
+            message = 'all neighbours present' if self._started else 'waiting to start'
         s = self._controller.state
         values = [('mode', self._mode), ('tick', str(s.tick)),
                   ('retraction_velocity_mm_s', f'{s.retraction_velocity_mm_s:.3f}'),
@@ -454,11 +450,9 @@ class LegControllerNode(Node):
             values.append((f'{role}_present', str(role not in absent).lower()))
             if age is not None:
                 values.append((f'{role}_age_ms', f'{age * 1e3:.1f}'))
-        status.values = [KeyValue(key=k, value=v) for k, v in values]
-        arr = DiagnosticArray()
-        arr.header.stamp = self.get_clock().now().to_msg()
-        arr.status = [status]
-        self._diag_pub.publish(arr)
+        self._diag_pub.publish(diagnostic_array(
+            self.get_clock().now().to_msg(), f'leg_controller: leg_{self._leg}',
+            self.get_fully_qualified_name(), bool(absent), message, values))
 
 
 def leg_from_arguments(argv: Sequence[str]) -> Optional[str]:

@@ -285,7 +285,9 @@ def _write_mp4(frames: Iterator[npt.NDArray[np.uint8]], path: Path, fps: float) 
         '-s', f'{w}x{h}', '-r', f'{fps:g}', '-i', '-', '-pix_fmt', 'yuv420p',
         '-vf', 'pad=ceil(iw/2)*2:ceil(ih/2)*2', str(path)]
     proc = subprocess.Popen(cmd, stdin=subprocess.PIPE, stderr=subprocess.PIPE)
-    assert proc.stdin is not None and proc.stderr is not None
+    if proc.stdin is None or proc.stderr is None:  # never with PIPE; keeps types exact
+        proc.kill()
+        raise RuntimeError(f'{ffmpeg}: no pipe to write the frames to')
     try:
         proc.stdin.write(first.tobytes())
         for frame in frames:
