@@ -59,6 +59,9 @@ STOP_TIMEOUT_S = 15.0
 """How long a child may take to exit after each of SIGINT, SIGTERM (then SIGKILL)."""
 CHECK_PERIOD_S = 0.1
 """How often :meth:`Graph.spin_until` looks whether a child died (s)."""
+CHECK_WAIT_S = 1.0
+"""How long :func:`run_graph` looks for another graph on its domain and namespace before it
+starts anything (s; :func:`leg_controller.graph_check.claim_graph` says why it must wait)."""
 
 EXECUTABLES: Dict[str, str] = {
     'leg_node': 'leg_controller.nodes.leg_node',
@@ -165,6 +168,7 @@ class RunOptions:
     namespace: str = ''
     respawn: bool = False
     respawn_delay_s: float = 1.0
+    check_wait_s: float = CHECK_WAIT_S
 
 
 def leg_parameters(leg: str, opts: RunOptions) -> Dict[str, Any]:
@@ -461,6 +465,9 @@ class Graph:
 
         """
         now = time.monotonic()
+        for name, node in self._nodes.items():  # an in-process leg stopped by a conflict
+            if getattr(node, 'failure', None):
+                raise RunError(f'{name} stopped: {node.failure}')
         for name, child in self._children.items():
             code = child.process.poll()
             if code is None or child.expected_exit:
@@ -719,8 +726,11 @@ def run_graph(opts: RunOptions, *, stream: TextIO = sys.stderr,
     Starts the monitor and the recorder, then the six legs; waits until every leg is
     connected (then calls ``on_ready`` with the graph); shows progress until the last tick
     or the end of the duration (or Ctrl-C); stops the legs, waits until the recorder holds
-    every message and stops it. ``env`` is the children's environment (default: this
-    process's, with ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`` unless set).
+    every message and stops it. Before anything starts it refuses (raises
+    :class:`~leg_controller.graph_check.GraphOccupied`) when another graph runs on its domain
+    and namespace (it looks for ``opts.check_wait_s``: see
+    :func:`~leg_controller.graph_check.claim_graph`). ``env`` is the children's environment
+    (default: this process's, with ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`` unless set).
 
     Once walking, a process that dies is reported at once (one line on ``stream``). A leg:
     with ``opts.respawn`` it is started again after ``opts.respawn_delay_s``; in realtime
@@ -754,6 +764,7 @@ def run_graph(opts: RunOptions, *, stream: TextIO = sys.stderr,
             raise RunError(f'cannot create the bag directory {str(out_dir)!r}: '
                            f'{exc.strerror or exc}') from None
 
+    from leg_controller.graph_check import claim_graph
     from leg_controller.nodes.leg_node import resolve_executor
 
     progress = _Progress(stream)
@@ -770,6 +781,7 @@ def run_graph(opts: RunOptions, *, stream: TextIO = sys.stderr,
     with Graph(namespace=opts.namespace, domain_id=opts.domain_id, env=child_env,
                executor=resolve_executor(opts.executor, opts.mode),
                on_wait=lambda what: progress.show(what + ' ...'), on_event=on_event) as graph:
+        claim_graph(graph, recorder=opts.record, wait_s=opts.check_wait_s, created_dir=out_dir)
         monitor = graph.add_monitor()
         exact = opts.mode == 'lockstep'
 

@@ -20,7 +20,7 @@ the leg publishes. Hypothesis draws the messages: each hostile one carries exact
 defect (a NaN or infinite field, a phase that is neither STANCE nor SWING, a leg name that is
 unknown or not the topic's, a position beyond ``POSITION_LIMIT_MM``, a tick beyond
 ``MAX_TICK``, a speed <= 0, a negative retracted distance, and in lockstep a tick that is
-stale, a duplicate or more than one tick ahead); the honest ones are random but valid (any
+stale (before the last one used) or more than one tick ahead); the honest ones are random but valid (any
 phase, positions anywhere within the limit, speeds up to 1e300 mm/s, and in realtime ticks
 that jump and go backwards).
 
@@ -105,17 +105,18 @@ def valid_state(draw, leg, tick):
 
 CONTENT_DEFECTS = ('non_finite', 'phase', 'unknown_leg', 'wrong_leg', 'absurd_position',
                    'speed', 'retracted', 'absurd_tick')
-TICK_DEFECTS = ('jump', 'stale', 'duplicate')
+TICK_DEFECTS = ('jump', 'stale')
+"""A second copy of a held or just used tick is not among them: it stops a lockstep leg
+(test/test_isolation.py)."""
 
 
 @st.composite
-def hostile_state(draw, leg, tick, held_tick, lockstep=True):
+def hostile_state(draw, leg, tick, lockstep=True):
     """Return (kind it must be rejected as, LegState with exactly that one defect).
 
-    What is drawn does not depend on ``tick`` or ``held_tick`` (hypothesis replays a choice
-    sequence and must get the same draws): a stale tick is drawn as a fraction of ``tick``
-    (which must be >= 1), a duplicate repeats ``held_tick``, the tick the caller holds for
-    ``leg``'s role; ``held_tick`` None turns a duplicate into a jump.
+    What is drawn does not depend on ``tick`` (hypothesis replays a choice sequence and must
+    get the same draws): a stale tick is drawn as a fraction of ``tick - 1`` (``tick`` must
+    be >= 2: tick ``tick - 1`` was just used, a copy of it would stop the leg).
     """
     defect = draw(st.sampled_from(CONTENT_DEFECTS + (TICK_DEFECTS if lockstep else ())))
     msg = draw(valid_state(leg, tick))
@@ -143,12 +144,9 @@ def hostile_state(draw, leg, tick, held_tick, lockstep=True):
     elif defect == 'absurd_tick':
         msg.tick = draw(st.integers(MAX_TICK + 1, 2**64 - 1))
     elif defect == 'stale':
-        msg.tick = int(draw(st.floats(0.0, 1.0, exclude_max=True)) * tick)
+        msg.tick = int(draw(st.floats(0.0, 1.0, exclude_max=True)) * (tick - 1))
         kind = 'state_stale_tick'
-    elif defect == 'duplicate' and held_tick is not None:
-        msg.tick = held_tick
-        kind = 'state_duplicate_tick'
-    elif defect in ('jump', 'duplicate'):
+    elif defect == 'jump':
         msg.tick = tick + 2 + draw(st.integers(0, MAX_TICK - 2**40))
         kind = 'state_tick_jump'
     return kind, msg
@@ -404,10 +402,13 @@ def test_lockstep_leg_rejects_hostile_states_and_commands_without_changing(locks
     rig = lockstep_rig
     node = rig.node
     assert spin_until(rig.ex, lambda: len(rig.states) == 1), 'the leg did not publish tick 0'
-    for role, leg in ROLES.items():  # tick 1 first, so that a stale tick exists
-        rig.pubs[role].publish(LegState(leg=leg, tick=0, position=1.0, retraction_velocity=50.0,
-                                        protraction_velocity=100.0))
-    assert spin_until(rig.ex, lambda: len(rig.states) == 2), 'the leg did not compute tick 1'
+    for tick in (0, 1):  # ticks 1 and 2 first, so that a stale tick (< 1) exists
+        for role, leg in ROLES.items():
+            rig.pubs[role].publish(LegState(leg=leg, tick=tick, position=1.0,
+                                            retraction_velocity=50.0,
+                                            protraction_velocity=100.0))
+        assert spin_until(rig.ex, lambda: len(rig.states) == tick + 2), \
+            f'the leg did not compute tick {tick + 1}'
     examples = []
     failures = []
 
@@ -425,13 +426,13 @@ def test_lockstep_leg_rejects_hostile_states_and_commands_without_changing(locks
         honest = {role: data.draw(valid_state(ROLES[role], k)) for role in order}
         hostile = data.draw(st.lists(
             st.sampled_from(sorted(ROLES)).flatmap(lambda role: st.tuples(
-                st.just(role), hostile_state(ROLES[role], k, k if role == first else None))),
+                st.just(role), hostile_state(ROLES[role], k))),
             min_size=1, max_size=8))
         twists = data.draw(st.lists(bad_twist(), max_size=3))
         good = data.draw(st.lists(good_twist(), max_size=2))
         kinds = [kind for _role, (kind, _msg) in hostile] + ['cmd_vel_invalid'] * len(twists)
-        # One neighbour's honest state of tick k is held; a second one of tick k is a
-        # duplicate.
+        # One neighbour's honest state of tick k is held (a second copy of it would stop
+        # the leg: test/test_isolation.py).
         rig.send_and_sync([(first, honest[first])], [])
         before = node.controller.state
         rig.send_and_sync([(role, msg) for role, (_kind, msg) in hostile], twists, kinds)
@@ -449,7 +450,7 @@ def test_lockstep_leg_rejects_hostile_states_and_commands_without_changing(locks
 
     run_reporting_first_failure(one_tick, failures)
     assert len(examples) == EXAMPLES_LOCKSTEP
-    assert node.controller.state.tick == EXAMPLES_LOCKSTEP + 1
+    assert node.controller.state.tick == EXAMPLES_LOCKSTEP + 2
     rig.check_reported()
     print(f'lockstep: {len(examples)} examples, {sum(examples)} hostile messages, '
           f'rejected {node.rejected}')
@@ -475,7 +476,7 @@ def test_realtime_leg_rejects_hostile_states_and_stays_within_limits(realtime_ri
             # Ticks that jump and go back (beyond MAX_TICK: rejected as invalid).
             tick = data.draw(st.integers(0, MAX_TICK))
             if role == silent or data.draw(st.booleans()):
-                kind, msg = data.draw(hostile_state(ROLES[role], tick, None, lockstep=False))
+                kind, msg = data.draw(hostile_state(ROLES[role], tick, lockstep=False))
             else:
                 kind, msg = None, data.draw(valid_state(ROLES[role], tick))
             batch.append((role, msg, kind))

@@ -19,7 +19,8 @@ import pytest
 from leg_controller.model import LegController, ParameterError, Params
 from leg_controller.model.command import retraction_from_twist
 from leg_controller.model.scheduling import (
-    LockstepInbox, NeighbourWatch, realtime_steps, realtime_tick_s, TickClock)
+    LockstepInbox, NeighbourWatch, PublisherWatch, realtime_steps, realtime_tick_s, TickClock,
+    TickConflict)
 
 
 def snap(leg, tick, x=0.0):
@@ -27,6 +28,12 @@ def snap(leg, tick, x=0.0):
     s = c.state
     from dataclasses import replace
     return replace(s, tick=tick)
+
+
+def moved(snapshot, position_mm):
+    """Return ``snapshot`` with another position only (a conflicting copy of its tick)."""
+    from dataclasses import replace
+    return replace(snapshot, position_mm=position_mm)
 
 
 def test_inbox_releases_a_tick_only_when_every_neighbour_sent_it():
@@ -39,9 +46,9 @@ def test_inbox_releases_a_tick_only_when_every_neighbour_sent_it():
     assert got is not None and got['caudal'].tick == 0 and got['contra'].tick == 0
     assert box.take(1) is None
     assert box.buffered() == {'caudal': 1, 'contra': 0}
-    assert not box.offer('caudal', snap('L2', 1), 1)   # duplicate
-    assert not box.offer('contra', snap('R1', 0), 1)   # stale
-    assert (box.duplicates, box.stale) == (1, 1)
+    assert box.offer('contra', snap('R1', 1), 1) and box.take(1) is not None
+    assert not box.offer('contra', snap('R1', 0), 2)   # stale (before the last one used)
+    assert box.stale == 1
     with pytest.raises(ValueError, match='offered as contra, expected R1'):
         box.offer('contra', snap('L3', 2), 1)
     with pytest.raises(ValueError, match="no neighbour in role 'rostral'"):
@@ -56,6 +63,7 @@ def test_inbox_with_max_ahead_refuses_states_too_far_ahead_and_says_why():
     assert box.refusal('caudal', snap('L2', 4), 5) == 'stale'
     assert box.offer('caudal', snap('L2', 5), 5)
     assert box.refusal('caudal', snap('L2', 5), 5) == 'duplicate'
+    assert box.refusal('caudal', moved(snap('L2', 5), 1.0), 5) == 'conflicting'
     assert not box.offer('caudal', snap('L2', 2**63), 5)
     assert (box.ahead, box.buffered()) == (1, {'caudal': 1, 'contra': 0})
     with pytest.raises(ValueError, match='offered as contra, expected R1'):
@@ -63,6 +71,44 @@ def test_inbox_with_max_ahead_refuses_states_too_far_ahead_and_says_why():
     with pytest.raises(ValueError, match='max_ahead'):
         LockstepInbox({'caudal': 'L2'}, max_ahead=-1)
     assert LockstepInbox({'caudal': 'L2'}).refusal('caudal', snap('L2', 10**9), 0) is None
+
+
+def test_a_second_identical_copy_of_a_held_tick_is_a_conflict_naming_neighbour_and_tick():
+    box = LockstepInbox({'caudal': 'L2', 'contra': 'R1'}, max_ahead=1)
+    assert box.offer('caudal', snap('L2', 5), 5)
+    with pytest.raises(TickConflict, match=r'caudal neighbour L2 sent tick 5 twice '
+                                           r'\(an identical duplicate\)') as info:
+        box.offer('caudal', snap('L2', 5), 5)
+    assert (info.value.leg, info.value.tick, info.value.differing) == ('L2', 5, ())
+    assert box.buffered() == {'caudal': 1, 'contra': 0}   # the first copy is kept
+
+
+def test_a_conflicting_copy_of_a_held_or_just_used_tick_names_the_differing_fields():
+    box = LockstepInbox({'caudal': 'L2', 'contra': 'R1'}, max_ahead=1)
+    assert box.offer('caudal', moved(snap('L2', 5), 2.0), 5)
+    with pytest.raises(TickConflict, match=r'tick 5 twice \(conflicting with the first copy '
+                                           r'in position_mm\)'):
+        box.offer('caudal', moved(snap('L2', 5), 3.0), 5)
+    assert box.offer('contra', snap('R1', 5), 5) and box.take(5) is not None
+    # tick 5 is used; the receiver needs 6 now: a copy of 5 is still recognised (identical
+    # or not), one of 4 is only stale (nothing left to compare it with)
+    with pytest.raises(TickConflict, match='contra neighbour R1 sent tick 5 twice') as info:
+        box.offer('contra', moved(snap('R1', 5), -1.0), 6)
+    assert info.value.differing == ('position_mm',)
+    with pytest.raises(TickConflict, match='an identical duplicate'):
+        box.offer('caudal', moved(snap('L2', 5), 2.0), 6)
+    assert not box.offer('caudal', snap('L2', 4), 6) and box.stale == 1
+    assert box.buffered() == {'caudal': 0, 'contra': 0}
+
+
+def test_publisher_watch_reports_when_a_second_publisher_comes_and_goes():
+    watch = PublisherWatch(['caudal', 'contra'])
+    assert watch.update({'caudal': 1, 'contra': 1}) == []
+    assert watch.update({'caudal': 2, 'contra': 1}) == [('caudal', 2, True)]
+    assert watch.update({'caudal': 3, 'contra': 1}) == []          # still more than one
+    assert watch.crowded() == ['caudal'] and watch.counts() == {'caudal': 3, 'contra': 1}
+    assert watch.update({'caudal': 1, 'contra': 0}) == [('caudal', 1, False)]
+    assert watch.crowded() == []
 
 
 def test_a_received_state_beyond_the_position_or_tick_limit_is_refused():

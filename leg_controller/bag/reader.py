@@ -411,6 +411,41 @@ def _tick_rows(states: Dict[str, Dict[str, np.ndarray]]) -> Dict[str, np.ndarray
     return order
 
 
+def duplicate_ticks(path: Union[PathLike, Bag], *,
+                    namespace: Optional[str] = None) -> Dict[str, Tuple[int, int]]:
+    """Return ``{leg: (number of repeated states, first repeated tick)}`` of a lockstep bag.
+
+    Only legs with a repeat are listed (``{}``: every tick once). In lockstep each leg
+    publishes each tick exactly once, so a repeat means the bag also holds the states of
+    another graph on the same domain and namespace. A realtime bag gives ``{}``: there a leg
+    repeats its tick while it waits and a restarted leg counts from 0 again, so repeats are
+    normal (its ``custom_data`` ``mode`` says which; a bag without it is taken as lockstep).
+
+    Raises:
+        BagError: as :func:`leg_states_from_bag`.
+
+    """
+    bag = path if isinstance(path, Bag) else read_bag(path)
+    if bag.custom_data.get('mode', 'lockstep') != 'lockstep':
+        return {}
+    states = leg_states_from_bag(bag, namespace=namespace)
+    out: Dict[str, Tuple[int, int]] = {}
+    for leg in LEGS:
+        ticks = np.sort(states[leg]['tick'], kind='stable')
+        repeated = ticks[1:][np.diff(ticks) == 0]
+        if repeated.size:
+            out[leg] = (int(repeated.size), int(repeated[0]))
+    return out
+
+
+def describe_duplicates(duplicates: Dict[str, Tuple[int, int]]) -> str:
+    """Return one line saying which legs' ticks a lockstep bag holds more than once."""
+    legs = ', '.join(f'{leg} {n} (first tick {tick})' for leg, (n, tick) in duplicates.items())
+    return (f'the bag holds states of a tick more than once: {legs}. In lockstep each tick is '
+            'published once, so another graph on the same ROS domain and namespace published '
+            'on these topics (the walk and the bag mix two robots)')
+
+
 def _trajectory_by_tick(states: Dict[str, Dict[str, np.ndarray]],
                         custom: Dict[str, str]) -> Trajectory:
     order = _tick_rows(states)

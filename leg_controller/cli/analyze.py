@@ -17,7 +17,8 @@
 import argparse
 import json
 from pathlib import Path
-from typing import Any
+import sys
+from typing import Any, Dict, List, Optional, Tuple
 
 from leg_controller.analysis import cliutil
 
@@ -41,7 +42,10 @@ def register(subparsers: Any) -> None:
     parser.add_argument('--window', type=float, default=2.0, metavar='S',
                         help='window of the gait labels over time (default 2 s)')
     parser.add_argument('--json', metavar='FILE', default=None,
-                        help='also write the numbers as JSON to FILE')
+                        help='also write the numbers as JSON to FILE (for a bag with '
+                             '"duplicate_ticks": {leg: [repeated states, first tick]}; a '
+                             'lockstep bag that holds a tick twice mixes two graphs: then only '
+                             'that and "error" are written, and the exit status is 2)')
     parser.set_defaults(func=run)
 
 
@@ -53,16 +57,50 @@ def run(args: argparse.Namespace) -> int:
 def _analyze(args: argparse.Namespace) -> int:
     from leg_controller.analysis import summary
     from leg_controller.model import metrics
+    duplicates = _duplicates(args)
+    if duplicates:
+        from leg_controller.bag.reader import describe_duplicates
+        message = f'{args.bag}: {describe_duplicates(duplicates)}'
+        _write_json(args.json, {'source': str(args.bag), 'error': message,
+                                'duplicate_ticks': _json_duplicates(duplicates)})
+        print(f'hexapod analyze: error: {message}', file=sys.stderr)
+        return cliutil.EXIT_USAGE
     traj, _, source, params = cliutil.load_source(args)
     gm = metrics.compute_gait_metrics(traj, after_s=float(args.after),
                                       min_ticks=int(args.min_ticks),
                                       window_s=float(args.window), geometry=params)
     print(summary.format_summary(gm, source))
-    if args.json:
-        out = Path(args.json)
-        out.parent.mkdir(parents=True, exist_ok=True)
-        with open(out, 'w', encoding='utf-8') as handle:
-            json.dump(summary.metrics_json(gm, source), handle, indent=1, allow_nan=False)
-            handle.write('\n')
-        print(f'wrote {out}')
+    doc = summary.metrics_json(gm, source)
+    if duplicates is not None:
+        doc['duplicate_ticks'] = {}
+    _write_json(args.json, doc)
     return 0
+
+
+def _duplicates(args: argparse.Namespace) -> Optional[Dict[str, Tuple[int, int]]]:
+    """Return the repeated ticks of the bag (``{}``: none), or None for a simulation.
+
+    A bag the reader cannot open gives ``{}`` here: loading it says what is wrong.
+    """
+    if args.bag is None or args.simulate is not None or not Path(args.bag).exists():
+        return None
+    from leg_controller.bag.reader import BagError, duplicate_ticks
+    try:
+        return duplicate_ticks(args.bag, namespace=args.namespace)
+    except BagError:
+        return {}
+
+
+def _json_duplicates(duplicates: Dict[str, Tuple[int, int]]) -> Dict[str, List[int]]:
+    return {leg: [n, tick] for leg, (n, tick) in duplicates.items()}
+
+
+def _write_json(path: Optional[str], doc: Dict[str, Any]) -> None:
+    if not path:
+        return
+    out = Path(path)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    with open(out, 'w', encoding='utf-8') as handle:
+        json.dump(doc, handle, indent=1, allow_nan=False)
+        handle.write('\n')
+    print(f'wrote {out}')

@@ -20,6 +20,7 @@ from pathlib import Path
 import sys
 from typing import Any, List
 
+from leg_controller.bringup import CHECK_WAIT_S
 from leg_controller.model.params import DEFAULT_INITIAL_POSITIONS_MM, ParameterError
 
 # The exit codes of ``hexapod run`` (shown by --help; the README lists them too).
@@ -31,6 +32,12 @@ exit status:
   2    the graph could not start or failed (bad option, a node did not come up, a
        lockstep stall); the message says why
   3    lockstep: a leg died, so the graph could not advance; stopped there, bag kept
+       (a leg that got a neighbour's tick twice stops itself with exit code 3: a second
+       graph publishes on its topics)
+  4    refused to start: another graph runs on this ROS domain and namespace (its nodes
+       are named); nothing was started. Choose another --domain-id or --namespace
+  5    a lockstep bag holds a tick of a leg more than once: another graph on the same
+       domain and namespace published on these topics (the run is not one robot's)
   130  interrupted (Ctrl-C); the bag holds what was published until then
 """
 
@@ -138,13 +145,24 @@ def register(subparsers: Any) -> None:
                    help='realtime: restart a leg process that dies (as ROS launch respawn)')
     p.add_argument('--respawn-delay', type=_non_negative_float, default=1.0, metavar='S',
                    help='wait S seconds before restarting a dead leg or recorder (default 1)')
+    p.add_argument('--check-wait', type=_non_negative_float, default=CHECK_WAIT_S, metavar='S',
+                   help='before starting, look S seconds for another graph on this domain '
+                        'and namespace (legs, recorder, or a hexapod run starting) and refuse '
+                        'to start if there is one (exit 4); discovery on one host takes well '
+                        'under a second, a loaded or networked one may need more (default '
+                        '%(default)s; 0 skips the look)')
     p.set_defaults(func=run)
 
 
-def exit_status(result: Any) -> int:
-    """Return the exit status of a finished run (:data:`EXIT_STATUS`) from its RunResult."""
+def exit_status(result: Any, duplicates: bool = False) -> int:
+    """Return the exit status of a finished run (:data:`EXIT_STATUS`) from its RunResult.
+
+    ``duplicates``: a lockstep bag of the run holds a tick more than once.
+    """
     if result.interrupted:
         return 130
+    if duplicates:
+        return 5
     if result.stopped_early:
         return 3
     return 1 if any(e.kind == 'died' for e in result.events) else 0
@@ -153,6 +171,8 @@ def exit_status(result: Any) -> int:
 def run(args: argparse.Namespace) -> int:
     """Run the graph; print the bag location and the summary."""
     from leg_controller.bringup import RunError, run_graph, RunOptions
+    from leg_controller.graph_check import GraphOccupied
+    from leg_controller.nodes.leg_node import EXIT_TICK_CONFLICT
 
     if args.ticks is None and args.duration is None:
         args.duration = 20.0
@@ -162,11 +182,15 @@ def run(args: argparse.Namespace) -> int:
                       out_dir=args.out, domain_id=args.domain_id,
                       single_process=args.single_process, record=not args.no_record,
                       executor=args.executor, namespace=args.namespace,
-                      respawn=args.respawn, respawn_delay_s=args.respawn_delay)
+                      respawn=args.respawn, respawn_delay_s=args.respawn_delay,
+                      check_wait_s=args.check_wait)
     # This process's own participant (the monitor) discovers as its children do.
     os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     try:
         result = run_graph(opts)
+    except GraphOccupied as exc:
+        print(f'hexapod run: {exc}', file=sys.stderr)
+        return 4
     except (RunError, ParameterError) as exc:
         print(f'hexapod run: {exc}', file=sys.stderr)
         return 2
@@ -176,12 +200,15 @@ def run(args: argparse.Namespace) -> int:
         print(f'deaths and restarts ({len(deaths)} died, '
               f'{len(result.events) - len(deaths)} restarted):')
         for event in result.events:
-            print(f'  {event.describe()}')
+            conflict = event.code == EXIT_TICK_CONFLICT and event.name.startswith('leg_')
+            print(f'  {event.describe()}' + (': a neighbour\'s tick came twice (another graph '
+                                             'on this domain and namespace?)' if conflict else ''))
     if result.stopped_early:
         print(f'stopped early: {result.stopped_early}')
-    status = exit_status(result)
     if result.bag_dir is None:
-        return status
+        return exit_status(result)
+    duplicates = _report_duplicates(result.bags)
+    status = exit_status(result, duplicates)
     print(f'bag: {result.bag_dir}' if len(result.bags) < 2 else
           f'bags: {", ".join(str(b) for b in result.bags)} (the recorder was restarted)')
     if result.recorder_counts:
@@ -192,6 +219,22 @@ def run(args: argparse.Namespace) -> int:
         for bag in result.bags:
             _print_summary(bag, args.params, result.after_s if bag == result.bags[0] else 0.0)
     return status
+
+
+def _report_duplicates(bags: List[Path]) -> bool:
+    """Say (on stderr) which lockstep bags hold a tick twice; return True if any does."""
+    from leg_controller.bag.reader import BagError, describe_duplicates, duplicate_ticks
+    found = False
+    for bag in bags:
+        try:
+            duplicates = duplicate_ticks(bag)
+        except BagError:  # the summary says what is wrong with it
+            continue
+        if duplicates:
+            found = True
+            print(f'hexapod run: error: {bag}: {describe_duplicates(duplicates)}',
+                  file=sys.stderr)
+    return found
 
 
 def _print_summary(bag: Path, params_file: Any, after_s: float) -> None:

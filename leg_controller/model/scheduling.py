@@ -20,13 +20,14 @@ No rclpy here, so the rules a leg node follows are unit-tested without a ROS gra
   the states of tick k-1 of all its neighbours; states arrive in any order and early.
 - :class:`NeighbourWatch`: in ``realtime`` mode a neighbour not heard from for
   ``timeout_s`` is absent (its influences neutral) until it is heard from again.
+- :class:`PublisherWatch`: a neighbour's state topic with more than one publisher.
 - :func:`realtime_steps` and :class:`TickClock`: in ``realtime`` mode, how many ticks a
   leg computes at a timer callback (due by the clock, but never more than a few ahead of a
   present neighbour; a leg far behind joins its neighbours' tick numbering).
 """
 
 from collections import deque
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from typing import Deque, Dict, List, Mapping, Optional, Sequence, Tuple
 
 from leg_controller.model.controller import LegSnapshot
@@ -140,8 +141,47 @@ def realtime_steps(own_tick: int, due_ticks: int, neighbour_ticks: Sequence[int]
     return Pacing(join, max(0, min(due_ticks, allowed)), tuple(waiting))
 
 
+class TickConflict(ValueError):
+    """A lockstep neighbour's tick arrived a second time: two publishers on its topic.
+
+    In lockstep every leg publishes each tick exactly once on a reliable topic, so a second
+    state of a tick the receiver holds or has just used can only come from a second
+    publisher (another graph with the same domain and namespace, or a forger). Using either
+    copy would walk on another robot's messages, so the receiver stops.
+
+    Attributes:
+        role: the receiver's role of the neighbour (``caudal``, ...).
+        leg: the neighbour's leg.
+        tick: the tick that came twice.
+        differing: names of the :class:`LegSnapshot` fields in which the two copies differ
+            (empty: an identical duplicate).
+
+    """
+
+    def __init__(self, role: str, leg: str, tick: int, differing: Sequence[str]) -> None:
+        self.role, self.leg, self.tick = role, leg, int(tick)
+        self.differing = tuple(differing)
+        what = (f'conflicting with the first copy in {", ".join(self.differing)}'
+                if self.differing else 'an identical duplicate')
+        super().__init__(f'{role} neighbour {leg} sent tick {self.tick} twice ({what}): a '
+                         'second publisher on its state topic (another graph on this ROS '
+                         'domain and namespace?)')
+
+
+def differing_fields(first: LegSnapshot, second: LegSnapshot) -> List[str]:
+    """Return the names of the fields in which two snapshots differ (in field order)."""
+    return [f.name for f in fields(LegSnapshot)
+            if getattr(first, f.name) != getattr(second, f.name)]
+
+
 class LockstepInbox:
     """Neighbour states of a lockstep leg, buffered by tick until all of one tick are in.
+
+    A state of a tick the inbox holds already, or of the tick it handed out last for that
+    role (:meth:`take`), is a second copy: :meth:`refusal` calls it ``'duplicate'`` (equal
+    to the first) or ``'conflicting'``, and :meth:`offer` raises :class:`TickConflict`.
+    Older ticks are ``'stale'`` and only counted: they cannot be compared any more (and a
+    copy that old disturbs nothing).
 
     Args:
         roles: ``{role: neighbour leg}`` of the roles the receiver has a neighbour in.
@@ -160,41 +200,64 @@ class LockstepInbox:
             raise ValueError(f'max_ahead = {max_ahead} must be >= 0 (or None)')
         self._roles = dict(roles)
         self._by_role: Dict[str, Dict[int, LegSnapshot]] = {r: {} for r in self._roles}
+        self._last_taken: Dict[str, LegSnapshot] = {}
         self._max = max_buffered
         self._max_ahead = max_ahead
-        self.duplicates = 0
         self.stale = 0
         self.ahead = 0
+
+    def _first_copy(self, role: str, tick: int) -> Optional[LegSnapshot]:
+        """Return the state of ``tick`` of ``role`` held or handed out last, if any."""
+        held = self._by_role[role].get(tick)
+        if held is not None:
+            return held
+        last = self._last_taken.get(role)
+        return last if last is not None and last.tick == tick else None
 
     def refusal(self, role: str, snapshot: LegSnapshot, next_needed_tick: int) -> Optional[str]:
         """Return why :meth:`offer` would refuse the state, or None if it would keep it.
 
-        Reasons: ``'stale'`` (older than ``next_needed_tick``), ``'duplicate'`` (that
-        tick is held already), ``'ahead'`` (beyond ``max_ahead``).
+        Reasons: ``'duplicate'`` / ``'conflicting'`` (a second copy of a tick held or just
+        used, equal to / different from the first), ``'stale'`` (older than
+        ``next_needed_tick`` otherwise), ``'ahead'`` (beyond ``max_ahead``).
 
         Raises:
             ValueError: unknown role, or the state is of another leg than the role's.
 
         """
+        return self._judge(role, snapshot, next_needed_tick)[0]
+
+    def _judge(self, role: str, snapshot: LegSnapshot, next_needed_tick: int
+               ) -> Tuple[Optional[str], Optional[LegSnapshot]]:
+        """Return (the reason of :meth:`refusal`, the first copy of a second one)."""
         if role not in self._roles:
             raise ValueError(f'no neighbour in role {role!r}; roles: {sorted(self._roles)}')
         if snapshot.leg != self._roles[role]:
             raise ValueError(f'state of {snapshot.leg} offered as {role}, expected '
                              f'{self._roles[role]}')
+        first = self._first_copy(role, snapshot.tick)
+        if first is not None:
+            return ('conflicting' if differing_fields(first, snapshot) else 'duplicate'), first
         if snapshot.tick < next_needed_tick:
-            return 'stale'
+            return 'stale', None
         if self._max_ahead is not None and snapshot.tick > next_needed_tick + self._max_ahead:
-            return 'ahead'
-        if snapshot.tick in self._by_role[role]:
-            return 'duplicate'
-        return None
+            return 'ahead', None
+        return None, None
 
     def offer(self, role: str, snapshot: LegSnapshot, next_needed_tick: int) -> bool:
         """Store a neighbour's state; return False (and count it) when it is not needed.
 
         ``next_needed_tick`` is the tick the receiver needs next; older states are stale.
+
+        Raises:
+            TickConflict: a second copy of a tick held or just used (see the class).
+            OverflowError: more than ``max_buffered`` ticks held for the role.
+
         """
-        reason = self.refusal(role, snapshot, next_needed_tick)
+        reason, first = self._judge(role, snapshot, next_needed_tick)
+        if first is not None:
+            raise TickConflict(role, snapshot.leg, snapshot.tick,
+                               differing_fields(first, snapshot))
         if reason == 'stale':
             self.stale += 1
             return False
@@ -202,9 +265,6 @@ class LockstepInbox:
             self.ahead += 1
             return False
         box = self._by_role[role]
-        if reason == 'duplicate':
-            self.duplicates += 1
-            return False
         if len(box) >= self._max:
             raise OverflowError(f'{role} neighbour {snapshot.leg} is more than {self._max} '
                                 f'ticks ahead')
@@ -212,14 +272,55 @@ class LockstepInbox:
         return True
 
     def take(self, tick: int) -> Optional[Dict[str, LegSnapshot]]:
-        """Return and remove ``{role: state of tick}`` if every neighbour's is in, else None."""
+        """Return and remove ``{role: state of tick}`` if every neighbour's is in, else None.
+
+        The states handed out are kept (one per role) until the next take, so that a second
+        copy of them is still recognised.
+        """
         if any(tick not in box for box in self._by_role.values()):
             return None
-        return {role: box.pop(tick) for role, box in self._by_role.items()}
+        out = {role: box.pop(tick) for role, box in self._by_role.items()}
+        self._last_taken.update(out)
+        return out
 
     def buffered(self) -> Dict[str, int]:
         """Return the number of buffered states per role."""
         return {role: len(box) for role, box in self._by_role.items()}
+
+
+class PublisherWatch:
+    """Which neighbour state topics have more than one publisher, and when that changes.
+
+    Each neighbour's state topic has one publisher, the neighbour. A second one is another
+    graph on the same domain and namespace (or a forger): its states mix with the real ones.
+    A leg node counts the publishers of each neighbour topic at a low rate and reports the
+    starts and ends of such episodes (:meth:`update`).
+    """
+
+    def __init__(self, roles: Sequence[str]) -> None:
+        self._counts: Dict[str, int] = {role: 0 for role in roles}
+
+    def update(self, counts: Mapping[str, int]) -> List[Tuple[str, int, bool]]:
+        """Record the publisher counts ``{role: n}``; return the changes as (role, n, many).
+
+        A change is a role whose topic now has more than one publisher (``many`` True) or
+        has gone back to at most one (``many`` False); roles not in ``counts`` keep theirs.
+        """
+        changes = []
+        for role, n in counts.items():
+            before = self._counts[role]
+            self._counts[role] = int(n)
+            if (n > 1) != (before > 1):
+                changes.append((role, int(n), n > 1))
+        return changes
+
+    def counts(self) -> Dict[str, int]:
+        """Return the latest publisher count per role."""
+        return dict(self._counts)
+
+    def crowded(self) -> List[str]:
+        """Return the roles whose topic has more than one publisher now."""
+        return [role for role, n in self._counts.items() if n > 1]
 
 
 @dataclass

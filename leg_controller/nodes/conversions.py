@@ -101,12 +101,14 @@ def influence_to_msg(result: StepResult, senders: Mapping[str, str], stamp: Time
 
 
 def diagnostic_array(stamp: Time, name: str, hardware_id: str, warn: bool, message: str,
-                     values: Iterable[Tuple[str, str]]) -> DiagnosticArray:
-    """Return a ``/diagnostics`` message with one status (level WARN if ``warn``, else OK)."""
+                     values: Iterable[Tuple[str, str]], error: bool = False) -> DiagnosticArray:
+    """Return a ``/diagnostics`` message with one status (level ERROR if ``error``, else
+    WARN if ``warn``, else OK)."""
     status = DiagnosticStatus()
     status.name = name
     status.hardware_id = hardware_id
-    status.level = DiagnosticStatus.WARN if warn else DiagnosticStatus.OK
+    status.level = (DiagnosticStatus.ERROR if error else
+                    DiagnosticStatus.WARN if warn else DiagnosticStatus.OK)
     status.message = message
     status.values = [KeyValue(key=k, value=v) for k, v in values]
     arr = DiagnosticArray()

@@ -35,6 +35,15 @@ Modes (parameter ``mode``):
   ``/diagnostics`` (absolute, as ROS tools expect; the status's ``hardware_id`` is the
   node's full name).
 
+One publisher per neighbour topic: a second one (another graph on the same domain and
+namespace) is reported on ``/diagnostics`` (level WARN, ``<role>_publishers``) and logged when
+it appears and when it goes, in both modes. In lockstep a second copy of a neighbour's tick
+(:class:`~leg_controller.model.scheduling.TickConflict`) stops the leg: it logs an error
+naming the neighbour, the tick and what differed, reports it on ``/diagnostics`` (level
+ERROR) and the process exits with :data:`EXIT_TICK_CONFLICT`. In realtime the newest state
+is used and repeated ticks are normal (a waiting neighbour repeats its tick, a restarted one
+counts from 0 again), so there only the publisher count tells.
+
 Walking speed: ``geometry_msgs/Twist`` on ``cmd_vel`` (see
 :mod:`leg_controller.model.command` for the mapping and limits).
 """
@@ -63,7 +72,7 @@ from leg_controller.model.command import retraction_from_twist
 from leg_controller.model.controller import LegController, LegSnapshot, StepResult
 from leg_controller.model.params import check_value, ParameterError, Params, SPECS
 from leg_controller.model.scheduling import (
-    LockstepInbox, NeighbourWatch, realtime_steps, TickClock)
+    LockstepInbox, NeighbourWatch, PublisherWatch, realtime_steps, TickClock, TickConflict)
 from leg_controller.model.topology import LEGS, neighbours
 from leg_controller.node_params import leg_node_defaults, LEG_NODE_SPECS, read_only_names
 from leg_controller.nodes.conversions import (
@@ -76,23 +85,25 @@ from leg_controller.qos import (
     COMMAND_QOS, DIAGNOSTICS_QOS, INFLUENCE_QOS, LEG_STATE_QOS, REALTIME_NEIGHBOUR_QOS)
 from leg_controller.topics import CMD_VEL, DIAGNOSTICS, influence_topic, state_topic
 
+EXIT_TICK_CONFLICT = 3
+"""Exit status of a lockstep leg stopped by a second copy of a neighbour's tick."""
 FLUSH_TIMEOUT_S = 10.0
 """Longest wait at exit for the reliable subscribers to acknowledge (see ``flush``)."""
 READ_ONLY = read_only_names(LEG_NODE_SPECS)
 """Parameters fixed at start (their descriptors say ``read_only``)."""
-REJECTIONS = ('state_invalid', 'state_wrong_leg', 'state_stale_tick', 'state_duplicate_tick',
-              'state_tick_jump', 'cmd_vel_invalid')
+REJECTIONS = ('state_invalid', 'state_wrong_leg', 'state_stale_tick', 'state_tick_jump',
+              'cmd_vel_invalid')
 """Kinds of rejected messages, each counted on ``/diagnostics`` as ``rejected_<kind>``:
 a ``LegState`` that fails validation (a non-finite field, a phase other than STANCE or
 SWING, an unknown leg, a speed <= 0, a negative retracted distance, a position beyond
 :data:`~leg_controller.model.controller.POSITION_LIMIT_MM`, a tick beyond
 :data:`~leg_controller.model.controller.MAX_TICK`), one of another leg than the
-topic's, in lockstep one of a tick already passed, one of a tick already held, one more than
-one tick ahead (a lockstep neighbour cannot be further ahead); a ``Twist`` whose
+topic's, in lockstep one of a tick passed before the last one used, one more than one tick
+ahead (a lockstep neighbour cannot be further ahead); a ``Twist`` whose
 ``linear.x`` or ``angular.z`` is not finite. In realtime, old, repeated and far-ahead ticks
-are not refused (a restarted neighbour counts from 0 again)."""
-_TICK_REFUSALS = {'stale': 'state_stale_tick', 'duplicate': 'state_duplicate_tick',
-                  'ahead': 'state_tick_jump'}
+are not refused (a restarted neighbour counts from 0 again). A second copy of a held or
+just used tick is not a rejection: it stops a lockstep leg (see the module docstring)."""
+_TICK_REFUSALS = {'stale': 'state_stale_tick', 'ahead': 'state_tick_jump'}
 
 
 def _node_name(leg: str) -> str:
@@ -127,6 +138,9 @@ class LegControllerNode(Node):
         self._last_publish_s = 0.0
         self._ticks_skipped = 0
         self._waiting_for: List[str] = []
+        # why a lockstep leg stopped on a second copy of a neighbour's tick (None: it did not)
+        self.failure: Optional[str] = None
+        self._publisher_watch = PublisherWatch(list(self._roles))
 
         self._state_pub = self.create_publisher(LegState, state_topic(leg), LEG_STATE_QOS)
         self._influence_pub = self.create_publisher(Influence, influence_topic(leg),
@@ -316,18 +330,31 @@ class LegControllerNode(Node):
         if self._mode == 'realtime':
             self._watch.heard(role, snap, self._now_s(), stamp_to_s(msg.header.stamp))
             return
+        if self.failure is not None:
+            return
         needed = self._controller.state.tick
         refusal = self._inbox.refusal(role, snap, needed)
-        if refusal is not None:
+        if refusal in _TICK_REFUSALS:
             self._reject(_TICK_REFUSALS[refusal], f'{expected} sent tick {snap.tick} while '
                          f'tick {needed} is needed ({refusal})')
             return
         try:
             self._inbox.offer(role, snap, needed)
+        except TickConflict as exc:
+            self._stop_on_conflict(exc)
+            return
         except OverflowError as exc:
             self._reject('state_tick_jump', str(exc))
             return
         self._advance()
+
+    def _stop_on_conflict(self, exc: TickConflict) -> None:
+        """Lockstep: stop for good on a second copy of a neighbour's tick, saying why."""
+        self.failure = (f'{exc}; stopped at tick {self._controller.state.tick} (choose another '
+                        'ROS_DOMAIN_ID or namespace for one of the graphs)')
+        self.get_logger().error(self.failure)
+        self._publish_diagnostics()
+        self.stop()
 
     def _try_start(self) -> None:
         """Lockstep: publish tick 0 once every neighbour (and extra subscriber) is matched."""
@@ -422,10 +449,36 @@ class LegControllerNode(Node):
         self._speed_clamped = cmd.clamped
         self._controller.set_retraction_velocity(cmd.retraction_velocity_mm_s)
 
+    def _check_publishers(self) -> List[str]:
+        """Count the publishers of each neighbour topic; log the changes; return the crowded.
+
+        Called with the diagnostics (1 Hz), not per tick: a second graph is there for good.
+        """
+        changes = self._publisher_watch.update(
+            {role: sub.get_publisher_count() for role, sub in self._subs.items()})
+        for role, n, many in changes:
+            topic = self._subs[role].topic_name
+            if many:
+                names = sorted(f'{i.node_namespace.rstrip("/")}/{i.node_name}'
+                               for i in self.get_publishers_info_by_topic(topic))
+                self.get_logger().warning(
+                    f'{n} publishers on {topic}, the state topic of {role} neighbour '
+                    f'{self._roles[role]} ({", ".join(names)}): another graph on this ROS '
+                    'domain and namespace? Its states mix with the neighbour\'s')
+            else:
+                self.get_logger().info(f'{topic} has {n} publisher(s) again')
+        return self._publisher_watch.crowded()
+
     def _publish_diagnostics(self) -> None:
         now = self._now_s()
         absent = self._watch.absent() if self._mode == 'realtime' else []
-        if absent:
+        crowded = self._check_publishers()
+        if self.failure is not None:
+            message = self.failure
+        elif crowded:
+            message = 'more than one publisher on the state topic of ' + ', '.join(
+                f'{self._roles[r]} ({r})' for r in crowded)
+        elif absent:
             message = 'absent neighbour(s): ' + ', '.join(
                 f'{self._roles[r]} ({r})' for r in absent)
         else:
@@ -448,11 +501,13 @@ class LegControllerNode(Node):
             age = self._watch.age_s(role, now) if self._mode == 'realtime' else None
             values.append((f'{role}', leg))
             values.append((f'{role}_present', str(role not in absent).lower()))
+            values.append((f'{role}_publishers', str(self._publisher_watch.counts()[role])))
             if age is not None:
                 values.append((f'{role}_age_ms', f'{age * 1e3:.1f}'))
         self._diag_pub.publish(diagnostic_array(
             self.get_clock().now().to_msg(), f'leg_controller: leg_{self._leg}',
-            self.get_fully_qualified_name(), bool(absent), message, values))
+            self.get_fully_qualified_name(), bool(absent or crowded), message, values,
+            error=self.failure is not None))
 
 
 def leg_from_arguments(argv: Sequence[str]) -> Optional[str]:
@@ -550,7 +605,10 @@ def _ros_args_error(exc: Exception) -> str:
 
 
 def main(args: Optional[List[str]] = None) -> int:
-    """Run one leg node until Ctrl-C; exit 1 with a message on an invalid parameter."""
+    """Run one leg node until Ctrl-C; exit 1 with a message on an invalid parameter.
+
+    Exits :data:`EXIT_TICK_CONFLICT` when a lockstep neighbour's tick came twice.
+    """
     argv = list(sys.argv if args is None else args)
     # SIGINT and SIGTERM end the spin loop between callbacks (a KeyboardInterrupt raised
     # inside a callback of the C++ EventsExecutor would be reported as a callback failure).
@@ -575,7 +633,7 @@ def main(args: Optional[List[str]] = None) -> int:
             check_params_file(path, node)
         executor = make_executor(resolve_executor(options.executor, node.mode))
         executor.add_node(node)
-        while rclpy.ok() and not stop:
+        while rclpy.ok() and not stop and node.failure is None:
             executor.spin_once(timeout_sec=0.1)
         # Let reliable subscribers (the recorder) take the last messages before leaving.
         node.stop()
@@ -592,7 +650,7 @@ def main(args: Optional[List[str]] = None) -> int:
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()
-    return 0
+    return EXIT_TICK_CONFLICT if node is not None and node.failure is not None else 0
 
 
 if __name__ == '__main__':
