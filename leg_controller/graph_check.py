@@ -12,7 +12,7 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""Before a graph starts: is another one there already, on the same domain and namespace?
+"""Before a graph starts: look for another one on the same domain and namespace.
 
 Two graphs with the same ``ROS_DOMAIN_ID`` and namespace use the same topics: each leg
 would hear both copies of its neighbours and each recorder would store both graphs. So the
@@ -30,21 +30,25 @@ different legs (one host runs L1..L3, another R1..R3 and the recorder) do not co
 
 Discovery takes time: a new participant announces itself and the others answer within a
 few tens of milliseconds on one host, but a loaded machine can take longer, and nothing can
-tell "no other graph" from "not discovered yet" but waiting. So the look lasts
-``wait_s`` (:data:`CHECK_WAIT_S` by default; it ends early once a conflict is seen), spinning
-the graph's executor meanwhile (no sleeps). A graph killed with SIGKILL is still listed by
-participants that knew it until its DDS lease ends, but a new participant (as this check's)
-never hears from it, so a killed run does not block the next one.
+tell "no other graph" from "not discovered yet" but waiting. So the look lasts ``wait_s``
+(:data:`~leg_controller.bringup.CHECK_WAIT_S` by default; it ends :data:`SETTLE_S` after a
+conflict is seen, to name all there is), spinning the graph's executor meanwhile (no
+sleeps). A graph killed with SIGKILL is still listed by participants that knew it until its
+DDS lease ends, but a new participant (as this check's) never hears from it, so a killed run
+does not block the next one.
 """
 
 import os
-import time
 from pathlib import Path
+import time
 from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 from leg_controller.bringup import CHECK_WAIT_S, RunError
 from leg_controller.model.topology import LEGS
 from leg_controller.topics import resolve, state_topic
+
+SETTLE_S = 0.3
+"""After a first conflict is seen, look this much longer (s) to name everything found."""
 
 CLAIM_PREFIX = 'hexapod_claim_'
 """Start of the name of every bring-up's claim node."""
@@ -93,7 +97,7 @@ def conflicts(namespace: str, own: Tuple[int, int, int],
         own: ``(mask, start_ns, pid)`` of the bring-up's claim (:func:`claim_mask`).
         nodes: ``(name, namespace)`` of every node seen.
         publishers: ``{absolute state topic: [full node names of its publishers]}`` for
-            the legs the bring-up starts.
+            the legs the bring-up starts (listed only if not named as nodes already).
 
     """
     mask, start_ns, pid = own
@@ -113,9 +117,11 @@ def conflicts(namespace: str, own: Tuple[int, int, int],
                              f'{describe_claim(claim[0])})')
         elif name in wanted:
             found.append(full)
+    named = set(found)
     for topic, names in sorted(publishers.items()):
-        if names:
-            found.append(f'publishers on {topic}: {", ".join(sorted(names))}')
+        others = sorted(set(names) - named)  # publishers not named above already
+        if others:
+            found.append(f'publishers on {topic}: {", ".join(others)}')
     return found
 
 
@@ -164,13 +170,19 @@ def claim_graph(graph: Any, *, legs: Sequence[str] = LEGS, recorder: bool = True
         found[:] = _look(node, namespace, own)
         return bool(found)
 
-    if wait_s > 0.0 and graph.spin_until(look, wait_s, 'looking for another graph on this '
-                                         'domain and namespace', check=False):
+    what = 'looking for another graph on this domain and namespace'
+    if wait_s > 0.0 and graph.spin_until(look, wait_s, what, check=False):
+        # Discovery goes on: look a little longer, so that the message names all there is.
+        def keep_looking() -> bool:
+            look()
+            return False
+
+        graph.spin_until(keep_looking, min(wait_s, SETTLE_S), what, check=False)
         if created_dir is not None and created_dir.is_dir() and not any(created_dir.iterdir()):
             created_dir.rmdir()
         domain = graph.context.get_domain_id()
         raise GraphOccupied(
             f'another graph runs on ROS domain {domain}, namespace {namespace or "/"}: found '
-            + '; '.join(found) + '. Two graphs there would hear each other\'s legs and record '
-            'each other\'s states. Stop it, or choose another graph with --domain-id N '
+            + '; '.join(found) + ". Two graphs there would hear each other's legs and record "
+            "each other's states. Stop it, or choose another graph with --domain-id N "
             '(ROS_DOMAIN_ID) or --namespace NAME')

@@ -219,5 +219,8 @@ def test_exit_status_says_whether_anything_died():
     assert exit_status(RunResult(None, {}, False, events=[died],
                                  stopped_early='lockstep cannot advance')) == 3
     assert exit_status(RunResult(None, {}, True, events=[died])) == 130
-    for code in (0, 1, 2, 3, 130):  # and --help documents each
+    # a lockstep bag holding a tick twice (two graphs mixed) outranks a death
+    assert exit_status(RunResult(None, {}, False, events=[died],
+                                 stopped_early='lockstep cannot advance'), duplicates=True) == 5
+    for code in (0, 1, 2, 3, 4, 5, 130):  # and --help documents each
         assert f'\n  {code} ' in EXIT_STATUS

@@ -20,9 +20,9 @@ the leg publishes. Hypothesis draws the messages: each hostile one carries exact
 defect (a NaN or infinite field, a phase that is neither STANCE nor SWING, a leg name that is
 unknown or not the topic's, a position beyond ``POSITION_LIMIT_MM``, a tick beyond
 ``MAX_TICK``, a speed <= 0, a negative retracted distance, and in lockstep a tick that is
-stale (before the last one used) or more than one tick ahead); the honest ones are random but valid (any
-phase, positions anywhere within the limit, speeds up to 1e300 mm/s, and in realtime ticks
-that jump and go backwards).
+stale (before the last one used) or more than one tick ahead); the honest ones are random
+but valid (any phase, positions anywhere within the limit, speeds up to 1e300 mm/s, and in
+realtime ticks that jump and go backwards).
 
 Every spin of the executor runs inside the test, so an exception in a callback fails it.
 The number of examples is fixed (``EXAMPLES_*``), so the test time is bounded.

@@ -200,7 +200,8 @@ def test_the_check_finds_legs_recorder_publishers_and_an_earlier_starting_run_on
     assert conflicts('', own, nodes, {}) == ['/leg_L1', '/recorder']
     # a graph in another namespace, a monitor, other nodes: no conflict
     assert conflicts('/robot1', own, nodes, {}) == []
-    # any publisher on a state topic of a leg to be started
+    # any publisher on a state topic of a leg to be started (not named twice)
+    assert conflicts('', own, nodes, {'/legs/L1/state': ['/leg_L1']}) == ['/leg_L1', '/recorder']
     found = conflicts('/robot1', own, [], {'/robot1/legs/R2/state': ['/robot1/forger']})
     assert found == ['publishers on /robot1/legs/R2/state: /robot1/forger']
     # two runs starting at once: only the one that began later refuses

@@ -201,7 +201,7 @@ def run(args: argparse.Namespace) -> int:
               f'{len(result.events) - len(deaths)} restarted):')
         for event in result.events:
             conflict = event.code == EXIT_TICK_CONFLICT and event.name.startswith('leg_')
-            print(f'  {event.describe()}' + (': a neighbour\'s tick came twice (another graph '
+            print(f'  {event.describe()}' + (": a neighbour's tick came twice (another graph "
                                              'on this domain and namespace?)' if conflict else ''))
     if result.stopped_early:
         print(f'stopped early: {result.stopped_early}')

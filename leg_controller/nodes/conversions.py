@@ -102,8 +102,10 @@ def influence_to_msg(result: StepResult, senders: Mapping[str, str], stamp: Time
 
 def diagnostic_array(stamp: Time, name: str, hardware_id: str, warn: bool, message: str,
                      values: Iterable[Tuple[str, str]], error: bool = False) -> DiagnosticArray:
-    """Return a ``/diagnostics`` message with one status (level ERROR if ``error``, else
-    WARN if ``warn``, else OK)."""
+    """Return a ``/diagnostics`` message with one status: level ERROR, WARN or OK.
+
+    ERROR if ``error``, else WARN if ``warn``, else OK.
+    """
     status = DiagnosticStatus()
     status.name = name
     status.hardware_id = hardware_id

@@ -464,7 +464,7 @@ class LegControllerNode(Node):
                 self.get_logger().warning(
                     f'{n} publishers on {topic}, the state topic of {role} neighbour '
                     f'{self._roles[role]} ({", ".join(names)}): another graph on this ROS '
-                    'domain and namespace? Its states mix with the neighbour\'s')
+                    "domain and namespace? Its states mix with the neighbour's")
             else:
                 self.get_logger().info(f'{topic} has {n} publisher(s) again')
         return self._publisher_watch.crowded()
