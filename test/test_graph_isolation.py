@@ -20,7 +20,8 @@ namespace must exit 4 naming the domain, the nodes it found and the options to c
 another graph, having started nothing (its ``--out`` is not left behind); the same command
 with another ``--namespace`` (and no recorder, to be quick) runs to its end (exit 0) next
 to the first graph, which walks
-on undisturbed and ends with 130 on SIGINT.
+on undisturbed and ends with 130 on SIGINT. A lockstep leg process that gets a neighbour's
+tick twice exits with ``EXIT_TICK_CONFLICT`` and says why.
 """
 
 import os
@@ -32,6 +33,9 @@ import time
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
 
+from coordinator_msgs.msg import LegState
+from leg_controller.nodes.leg_node import EXIT_TICK_CONFLICT
+from leg_controller.qos import LEG_STATE_QOS
 from leg_controller.topics import state_topic
 
 
@@ -84,3 +88,38 @@ def test_a_second_run_on_the_same_domain_and_namespace_refuses_another_namespace
             first.send_signal(signal.SIGINT)
         out, err = first.communicate(timeout=60)
     assert first.returncode == 130, out + err
+
+
+def test_a_lockstep_leg_process_exits_3_naming_the_neighbour_that_sent_a_tick_twice(context):
+    leg = subprocess.Popen([sys.executable, '-m', 'leg_controller.nodes.leg_node', '--ros-args',
+                            '-p', 'leg:=L1', '-r', '__node:=leg_L1'],
+                           stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    peer = rclpy.create_node('isolation_peer', context=context)
+    ex = SingleThreadedExecutor(context=context)
+    ex.add_node(peer)
+    states = []
+    try:
+        pubs = {n: peer.create_publisher(LegState, state_topic(n), LEG_STATE_QOS)
+                for n in ('L2', 'R1')}
+        # L1 starts once its state topic has two subscribers (its two neighbours)
+        peer.create_subscription(LegState, state_topic('L1'), states.append, LEG_STATE_QOS)
+        peer.create_subscription(LegState, state_topic('L1'), lambda _m: None, LEG_STATE_QOS)
+        deadline = time.monotonic() + 60.0
+        while not (states and all(p.get_subscription_count() for p in pubs.values())) \
+                and leg.poll() is None and time.monotonic() < deadline:
+            ex.spin_once(timeout_sec=0.05)
+        assert states and states[0].tick == 0, 'the leg did not publish tick 0'
+        for _copy in range(2):  # the second one: another graph's L2 of the same tick
+            pubs['L2'].publish(LegState(leg='L2', tick=0, position=1.0,
+                                        retraction_velocity=50.0, protraction_velocity=100.0))
+        code = leg.wait(timeout=60)
+        out, err = leg.communicate(timeout=10)
+    finally:
+        if leg.poll() is None:
+            leg.kill()
+            leg.wait()
+        ex.shutdown()
+        peer.destroy_node()
+    assert code == EXIT_TICK_CONFLICT, out + err
+    assert ('caudal neighbour L2 sent tick 0 twice (an identical duplicate): a second publisher '
+            'on its state topic') in err
