@@ -158,6 +158,7 @@ def test_analyze_and_plot_a_bag(tmp_path, capsys):
     assert cli.main(['analyze', str(bag), '--after', '0.5', '--json', str(out)]) == 0
     doc = json.loads(out.read_text(encoding='utf-8'))
     assert doc.pop('source') == str(bag)
+    assert doc.pop('duplicate_ticks') == {}   # every tick once
     # The bag holds exactly the simulated run, so the numbers are those of the run itself.
     direct = metrics.compute_gait_metrics(traj, after_s=0.5, geometry=Params()).to_dict()
     assert doc == direct
@@ -185,4 +186,5 @@ def test_analyze_picks_the_namespace_of_a_bag_with_two_graphs(tmp_path, capsys):
         assert cli.main(['analyze', str(bag), '--namespace', ns, '--json', str(out)]) == 0
         doc = json.loads(out.read_text(encoding='utf-8'))
         doc.pop('source')
+        assert doc.pop('duplicate_ticks') == {}   # two graphs, but in different namespaces
         assert doc == metrics.compute_gait_metrics(run, geometry=Params()).to_dict()
