@@ -51,6 +51,14 @@ STARTUP_TIMEOUT_S = 60.0
 """Wall-clock limit for all nodes to discover each other."""
 RECORDER_TIMEOUT_S = 30.0
 """Wall-clock limit for the recorder to report its first status."""
+REMOTE_STARTUP_TIMEOUT_S = 600.0
+"""Wall-clock limit for the legs to connect when some of the graph runs on other hosts
+(they are started by hand there)."""
+REMOTE_QUIET_S = 1.0
+"""Realtime, recording only: after the duration, record until the legs (on other hosts)
+have been silent this long (s) ..."""
+REMOTE_END_GRACE_S = 30.0
+"""... but at most this much longer (s)."""
 STALL_TIMEOUT_S = 30.0
 """Lockstep: give up when no leg advanced for this long (wall clock)."""
 DRAIN_TIMEOUT_S = 30.0
@@ -165,21 +173,28 @@ class RunOptions:
     namespace: str = ''
     respawn: bool = False
     respawn_delay_s: float = 1.0
+    legs: Sequence[str] = LEGS
+    """The legs that run here (a graph spread over several hosts runs the others there)."""
+    remote_recorder: bool = False
+    """Another host records this graph: lockstep legs here wait for its recorder."""
 
 
 def leg_parameters(leg: str, opts: RunOptions) -> Dict[str, Any]:
     """Return the node parameters of ``leg`` that ``opts`` sets (the params file aside).
 
-    The legs wait in lockstep for the monitor (always there) and the recorder (if any) to
-    subscribe before tick 0.
+    The legs wait in lockstep for the monitor (always there) and the recorder (if any, here
+    or on another host, with that host's monitor) to subscribe before tick 0
+    (:func:`~leg_controller.multihost.start_subscribers`).
     """
+    from leg_controller.multihost import start_subscribers
+
     i = LEGS.index(leg)
-    extra = 1 + int(opts.record)
+    extra, influence = start_subscribers(opts.record, opts.remote_recorder)
     out: Dict[str, Any] = {
         'leg': leg, 'mode': opts.mode, 'rate_hz': float(opts.rate_hz),
         'initial_position': float(opts.initial_positions_mm[i]),
         'initial_phase': int(opts.initial_phases[i]),
-        'start_subscribers': extra, 'start_influence_subscribers': int(opts.record)}
+        'start_subscribers': extra, 'start_influence_subscribers': influence}
     if opts.mode == 'lockstep' and opts.ticks:
         out['max_ticks'] = int(opts.ticks)
     return out
@@ -384,11 +399,11 @@ class Graph:
 
     def start_legs(self, opts: RunOptions, in_process: bool = False,
                    **policy: Any) -> None:
-        """Start the six legs as :func:`leg_parameters` says, as processes or in-process.
+        """Start the legs ``opts.legs`` as :func:`leg_parameters` says, as processes or in-process.
 
         ``policy``: what an unasked exit of a leg process does (see :meth:`start`).
         """
-        for leg in LEGS:
+        for leg in opts.legs:
             params = leg_parameters(leg, opts)
             if not in_process:
                 file_args = (['--params-file', str(opts.params_file)]
@@ -425,12 +440,12 @@ class Graph:
         return self.add_node(name, rclpy.create_node(
             name, context=self.context, namespace=self.namespace or '/'))
 
-    def add_monitor(self) -> Any:
-        """Return the graph's :class:`~leg_controller.nodes.monitor.Monitor`."""
+    def add_monitor(self, legs: Sequence[str] = LEGS) -> Any:
+        """Return the graph's :class:`~leg_controller.nodes.monitor.Monitor` of ``legs``."""
         from leg_controller.nodes.monitor import Monitor
 
         return self.add_node('hexapod_monitor', Monitor(
-            context=self.context, namespace=self.namespace or '/'))
+            legs=legs, context=self.context, namespace=self.namespace or '/'))
 
     # ------------------------------------------------------------------------- watching
     def pids(self) -> Dict[str, int]:
@@ -683,11 +698,31 @@ def complete_options(opts: RunOptions, params: Params) -> RunOptions:
         if not ticks:
             raise RunError('realtime needs --duration S or --ticks N')
         duration_s = ticks / opts.rate_hz
+    check_hosts(opts)
     if len(opts.initial_positions_mm) != 6 or not all(
             np.isfinite(float(v)) for v in opts.initial_positions_mm):
         raise RunError('initial positions must be 6 finite numbers (mm), order L1 L2 L3 R1 R2 R3')
     return replace(opts, ticks=ticks, duration_s=duration_s,
                    namespace=normalise_namespace(opts.namespace))
+
+
+def check_hosts(opts: RunOptions) -> None:
+    """Check which legs run here and who records (a graph spread over several hosts).
+
+    Raises:
+        RunError: an unknown or repeated leg, nothing to run, or two recorders.
+
+    """
+    unknown = [leg for leg in opts.legs if leg not in LEGS]
+    if unknown or len(set(opts.legs)) != len(opts.legs):
+        raise RunError(f'legs {" ".join(opts.legs)}: each one of {" ".join(LEGS)}, once')
+    if not opts.legs and not opts.record:
+        raise RunError('no legs and no recorder: nothing to run here')
+    if opts.record and opts.remote_recorder:
+        raise RunError('--remote-recorder: another host records, so this one must not '
+                       '(add --no-recorder)')
+    if opts.single_process and not opts.legs:
+        raise RunError('--single-process runs legs in this process; there are none here')
 
 
 def next_bag_dir(first: Path, index: int) -> Path:
@@ -770,7 +805,8 @@ def run_graph(opts: RunOptions, *, stream: TextIO = sys.stderr,
     with Graph(namespace=opts.namespace, domain_id=opts.domain_id, env=child_env,
                executor=resolve_executor(opts.executor, opts.mode),
                on_wait=lambda what: progress.show(what + ' ...'), on_event=on_event) as graph:
-        monitor = graph.add_monitor()
+        from leg_controller.multihost import watched_legs
+        monitor = graph.add_monitor(watched_legs(opts.legs, opts.record))
         exact = opts.mode == 'lockstep'
 
         def recorded_everything() -> bool:
@@ -809,12 +845,14 @@ def run_graph(opts: RunOptions, *, stream: TextIO = sys.stderr,
                                         'waiting for the recorder'):
                     raise RunError('the recorder did not start (see its messages above)')
             graph.start_legs(opts, in_process=opts.single_process)
-            if not graph.spin_until(monitor.all_connected, STARTUP_TIMEOUT_S,
-                                    'waiting for the six legs'):
+            if spread_over_hosts(opts):
+                wait_for_remote_legs(graph, monitor, opts, progress)
+            elif not graph.spin_until(monitor.all_connected, STARTUP_TIMEOUT_S,
+                                      'waiting for the six legs'):
                 raise RunError(f'not all legs connected within {STARTUP_TIMEOUT_S:.0f} s: '
                                f'heard from {sorted(monitor.heard())} only')
             # Walking: a death is reported and survived from here on.
-            graph.set_policy([f'leg_{leg}' for leg in LEGS], **leg_policy)
+            graph.set_policy([f'leg_{leg}' for leg in opts.legs], **leg_policy)
             if opts.record:
                 graph.set_policy(['recorder'], on_exit='respawn_if_killed',
                                  respawn_delay_s=opts.respawn_delay_s,
@@ -839,6 +877,49 @@ def run_graph(opts: RunOptions, *, stream: TextIO = sys.stderr,
     return RunResult(out_dir, ticks, interrupted, counts,
                      summary_after_s(planned_duration_s(opts, dt)), list(graph.events),
                      bags, stopped_early)
+
+
+def spread_over_hosts(opts: RunOptions) -> bool:
+    """Return True when part of the graph (legs or the recorder) runs on other hosts."""
+    return tuple(opts.legs) != tuple(LEGS) or opts.remote_recorder
+
+
+def wait_for_remote_legs(graph: Graph, monitor: Any, opts: RunOptions,
+                         progress: '_Progress') -> None:
+    """Spin until the legs this host follows have started, saying what is still missing.
+
+    For a graph spread over several hosts (:func:`spread_over_hosts`): lockstep legs here
+    start only once their neighbours (and the recorder) on the other hosts are matched, so
+    every few seconds the progress line names the legs not yet discovered on any host, and
+    whether the recorder has subscribed. Waits :data:`REMOTE_STARTUP_TIMEOUT_S` at most.
+
+    Raises:
+        RunError: the time is up (naming what was still missing).
+
+    """
+    from leg_controller.multihost import waiting_description
+    from leg_controller.nodes.transport import discovery_range
+
+    scope = discovery_range(graph.env)
+    peers = graph.env.get('ROS_STATIC_PEERS', '')
+    domain = graph.env.get('ROS_DOMAIN_ID', '') or '0'
+    recorded = opts.record or opts.remote_recorder
+
+    def describe() -> str:
+        publishers = {leg: monitor.publishers_of(leg) for leg in LEGS}
+        recorder = (min(monitor.recorder_subscriptions(leg) for leg in opts.legs)
+                    if recorded and opts.legs else None)
+        return waiting_description(opts.legs, sorted(monitor.heard()), publishers, recorder,
+                                   scope, peers, domain)
+
+    def started() -> bool:
+        if progress.due():
+            progress.show(describe())
+        return bool(monitor.all_connected())
+
+    if not graph.spin_until(started, REMOTE_STARTUP_TIMEOUT_S):
+        raise RunError(f'the legs did not start within {REMOTE_STARTUP_TIMEOUT_S:.0f} s: '
+                       f'{describe()}')
 
 
 def summary_after_s(duration_s: float) -> float:
@@ -882,7 +963,9 @@ def _walk(graph: Graph, monitor: Any, opts: RunOptions, dt: float,
         low = monitor.min_tick()
         label = ''
         if progress.due():  # the label takes a while: only build it when it is shown
-            label = live_label(monitor, opts, dt)
+            label = live_label(monitor, opts, dt) if len(monitor.legs) == len(LEGS) else \
+                f'- (follows {" ".join(monitor.legs)})'
+
         if opts.mode == 'lockstep':
             dead = [e.name for e in graph.events if e.kind == 'died' and e.name != 'recorder']
             if dead:
@@ -903,5 +986,19 @@ def _walk(graph: Graph, monitor: Any, opts: RunOptions, dt: float,
                 progress.show(f't = {elapsed:.1f}/{opts.duration_s:g} s  ticks ~{low}  '
                               f'gait: {label}  absent: {monitor.absent_summary() or "none"}'
                               + (f'  down: {" ".join(lost)}' if lost else ''))
-            if elapsed >= float(opts.duration_s or 0.0):
+            if elapsed >= float(opts.duration_s or 0.0) and not _remote_legs_walk_on(
+                    monitor, opts, elapsed):
                 return ''
+
+
+def _remote_legs_walk_on(monitor: Any, opts: RunOptions, elapsed_s: float) -> bool:
+    """Realtime, a host that only records: True while the legs (elsewhere) still publish.
+
+    Such a host records from the moment it heard all six legs for ``--duration``, then on
+    until they have been silent for :data:`REMOTE_QUIET_S` (their hosts stopped them), but
+    at most :data:`REMOTE_END_GRACE_S` longer.
+    """
+    if opts.legs:
+        return False
+    return (monitor.silent_s() < REMOTE_QUIET_S
+            and elapsed_s < float(opts.duration_s or 0.0) + REMOTE_END_GRACE_S)

@@ -21,6 +21,8 @@ import sys
 from typing import Any, List
 
 from leg_controller.model.params import DEFAULT_INITIAL_POSITIONS_MM, ParameterError
+from leg_controller.model.topology import LEGS
+from leg_controller.multihost import discovery_environment
 
 # The exit codes of ``hexapod run`` (shown by --help; the README lists them too).
 EXIT_STATUS = """\
@@ -94,11 +96,35 @@ def _namespace(text: str) -> str:
         raise argparse.ArgumentTypeError(str(exc)) from None
 
 
+def _legs(text: str) -> Any:
+    from leg_controller.multihost import parse_legs
+    try:
+        return parse_legs(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+
+
+def _discovery(text: str) -> Any:
+    from leg_controller.multihost import parse_discovery
+    try:
+        return parse_discovery(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+
+
+MULTIHOST = """\
+several computers (one graph, same ROS_DOMAIN_ID; see the README):
+  host A: hexapod run --legs L1,L2,L3 --discovery subnet --ticks 4000 --out bags/walk
+  host B: hexapod run --legs R1,R2,R3 --discovery subnet --ticks 4000 --remote-recorder
+  or a host that only records: hexapod run --only-recorder --discovery subnet --ticks 4000
+"""
+
+
 def register(subparsers: Any) -> None:
     """Add ``hexapod run``."""
     p = subparsers.add_parser(
         'run', help='run the six leg nodes and the recorder, then summarise the gait',
-        formatter_class=argparse.RawDescriptionHelpFormatter, epilog=EXIT_STATUS,
+        formatter_class=argparse.RawDescriptionHelpFormatter, epilog=MULTIHOST + '\n' + EXIT_STATUS,
         description='Start six leg_node processes (or six nodes in one process) and the '
                     'recorder, walk, stop cleanly and print where the bag is and a summary. '
                     'A leg or recorder process that dies while walking is reported at once. '
@@ -129,7 +155,27 @@ def register(subparsers: Any) -> None:
                         'namespaces share a domain without hearing each other')
     p.add_argument('--single-process', action='store_true',
                    help='six nodes on one executor in this process instead of six processes')
-    p.add_argument('--no-record', action='store_true', help='do not start the recorder')
+    p.add_argument('--no-recorder', '--no-record', dest='no_record', action='store_true',
+                   help='start no recorder on this host (--no-record is the same)')
+    hosts = p.add_argument_group('several computers')
+    hosts.add_argument('--legs', type=_legs, metavar='L1,L2,...',
+                       help='start only these legs here (names from L1 L2 L3 R1 R2 R3; '
+                            'default all six); the others run on other hosts')
+    hosts.add_argument('--only-recorder', action='store_true',
+                       help='start no legs here, only the recorder of a graph whose legs run '
+                            'on other hosts; it records until all six legs reached --ticks '
+                            '(lockstep), or for --duration after it heard all six and until '
+                            'they fall silent (realtime)')
+    hosts.add_argument('--remote-recorder', action='store_true',
+                       help='another host records this graph (--only-recorder, or with its '
+                            'legs): no recorder here, and lockstep legs here wait for that '
+                            'recorder to subscribe before tick 0')
+    hosts.add_argument('--discovery', type=_discovery, metavar='localhost|subnet|peers=H;H',
+                       help='how the nodes find each other: localhost (this computer only; '
+                            'the default unless ROS_AUTOMATIC_DISCOVERY_RANGE is set), subnet '
+                            '(multicast on the local network), peers=HOST;HOST (this computer '
+                            'and these hosts by unicast); sets ROS_AUTOMATIC_DISCOVERY_RANGE '
+                            'and ROS_STATIC_PEERS')
     p.add_argument('--executor', choices=('auto', 'events', 'single'), default='auto',
                    help='rclpy executor of the legs (default auto: the C++ EventsExecutor '
                         'in lockstep, the SingleThreadedExecutor in realtime)')
@@ -156,14 +202,26 @@ def run(args: argparse.Namespace) -> int:
 
     if args.ticks is None and args.duration is None:
         args.duration = 20.0
+    if args.only_recorder and args.legs is not None:
+        print('hexapod run: --only-recorder starts no legs; drop --legs', file=sys.stderr)
+        return 2
+    if args.only_recorder and (args.no_record or args.remote_recorder):
+        print('hexapod run: --only-recorder records here; drop --no-recorder/--remote-recorder',
+              file=sys.stderr)
+        return 2
+    legs = () if args.only_recorder else (args.legs or LEGS)
+    record = not (args.no_record or args.remote_recorder)
     opts = RunOptions(params_file=args.params, mode=args.mode, ticks=args.ticks,
                       duration_s=args.duration, rate_hz=args.rate_hz,
                       initial_positions_mm=args.initial, initial_phases=args.initial_phase,
                       out_dir=args.out, domain_id=args.domain_id,
-                      single_process=args.single_process, record=not args.no_record,
+                      single_process=args.single_process, record=record, legs=legs,
+                      remote_recorder=args.remote_recorder,
                       executor=args.executor, namespace=args.namespace,
                       respawn=args.respawn, respawn_delay_s=args.respawn_delay)
     # This process's own participant (the monitor) discovers as its children do.
+    if args.discovery is not None:
+        _set_environment(discovery_environment(*args.discovery))
     os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     try:
         result = run_graph(opts)
@@ -181,6 +239,8 @@ def run(args: argparse.Namespace) -> int:
         print(f'stopped early: {result.stopped_early}')
     status = exit_status(result)
     if result.bag_dir is None:
+        print('bag: none on this host (' + ('another host records this graph)'
+                                            if args.remote_recorder else '--no-recorder)'))
         return status
     print(f'bag: {result.bag_dir}' if len(result.bags) < 2 else
           f'bags: {", ".join(str(b) for b in result.bags)} (the recorder was restarted)')
@@ -192,6 +252,15 @@ def run(args: argparse.Namespace) -> int:
         for bag in result.bags:
             _print_summary(bag, args.params, result.after_s if bag == result.bags[0] else 0.0)
     return status
+
+
+def _set_environment(changes: Any) -> None:
+    """Apply ``{name: value}`` to this process's environment (None: unset it)."""
+    for name, value in changes.items():
+        if value is None:
+            os.environ.pop(name, None)
+        else:
+            os.environ[name] = value
 
 
 def _print_summary(bag: Path, params_file: Any, after_s: float) -> None:

@@ -27,7 +27,7 @@ the legs ``leg_<ID>``) count.
 """
 
 import time
-from typing import Any, Dict, List, Optional, Set, Tuple
+from typing import Any, Dict, List, Optional, Sequence, Set, Tuple
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 import numpy as np
@@ -52,13 +52,19 @@ class Monitor(Node):
 
     Args:
         recorder_name: node name of the recorder whose status counts (same namespace).
+        legs: the legs whose state topics it subscribes to and answers for (default all
+            six; on a host that runs some legs of a graph spread over several computers,
+            those: see :mod:`leg_controller.multihost`).
         **kwargs: passed to ``rclpy.node.Node`` (e.g. ``namespace``, ``context``).
 
     """
 
-    def __init__(self, recorder_name: str = 'recorder', **kwargs: Any) -> None:
+    def __init__(self, recorder_name: str = 'recorder', legs: Sequence[str] = LEGS,
+                 **kwargs: Any) -> None:
         super().__init__('hexapod_monitor', **kwargs)
         ns = self.get_namespace()
+        self._legs = tuple(leg for leg in LEGS if leg in legs)
+        self._last_state_s = 0.0
         self._state_topics = {leg: resolve(state_topic(leg), ns) for leg in LEGS}
         self._influence_topics = {leg: resolve(influence_topic(leg), ns) for leg in LEGS}
         self._recorder_id = resolve(recorder_name, ns)
@@ -74,7 +80,7 @@ class Monitor(Node):
         polled = PolledCallbackGroup()
         self._subs = [self.create_subscription(LegState, state_topic(leg), self._on_state,
                                                LEG_STATE_QOS, callback_group=polled)
-                      for leg in LEGS]
+                      for leg in self._legs]
         self._poll_timer = self.create_timer(POLL_PERIOD_S, self.poll)
         self._diag = self.create_subscription(DiagnosticArray, DIAGNOSTICS,
                                               self._on_diagnostics, DIAGNOSTICS_QOS)
@@ -84,8 +90,9 @@ class Monitor(Node):
 
     def _on_state(self, msg: LegState) -> None:
         leg = msg.leg
-        if leg not in LEGS:
+        if leg not in self._legs:
             return
+        self._last_state_s = time.monotonic()
         self._count(self._state_topics[leg])
         tick = int(msg.tick)
         self._last_tick[leg] = max(tick, self._last_tick.get(leg, -1))
@@ -122,12 +129,29 @@ class Monitor(Node):
         """Return the legs heard from."""
         return set(self._last_tick)
 
+    @property
+    def legs(self) -> Tuple[str, ...]:
+        """Return the legs this monitor follows (:data:`LEGS` order)."""
+        return self._legs
+
     def all_connected(self) -> bool:
-        """Return True once every leg has published."""
-        return len(self._last_tick) == len(LEGS)
+        """Return True once every leg followed has published."""
+        return len(self._last_tick) == len(self._legs)
+
+    def silent_s(self) -> float:
+        """Return the seconds since the last state of a followed leg (inf before the first)."""
+        return time.monotonic() - self._last_state_s if self._last_state_s else float('inf')
+
+    def publishers_of(self, leg: str) -> int:
+        """Return how many publishers of ``leg``'s state topic are discovered (any host)."""
+        return self.count_publishers(self._state_topics[leg])
+
+    def recorder_subscriptions(self, leg: str) -> int:
+        """Return the discovered subscribers of ``leg``'s influence topic (recorders)."""
+        return self.count_subscribers(self._influence_topics[leg])
 
     def min_tick(self) -> int:
-        """Return the newest tick that every leg has reached (-1 before all started)."""
+        """Return the newest tick every leg followed has reached (-1 before all started)."""
         return min(self._last_tick.values()) if self.all_connected() else -1
 
     def ticks(self) -> Dict[str, int]:
@@ -187,7 +211,7 @@ class Monitor(Node):
         none), so the influence counts follow from the state counts.
         """
         out = dict(self._counts)
-        for leg in LEGS:
+        for leg in self._legs:
             n = self._counts.get(self._state_topics[leg], 0)
             if n:
                 out[self._influence_topics[leg]] = n - 1
