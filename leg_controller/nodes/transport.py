@@ -30,6 +30,11 @@ discovery by unicast to 127.0.0.1, no multicast: what LOCALHOST means) and tells
 ``SUBNET``, which leaves the transports to that profile. Peers that keep rmw's choice still
 talk to such a leg (over UDP).
 
+``LOCALHOST`` with ``ROS_STATIC_PEERS`` (``hexapod run --discovery peers=...``: this host and
+the named hosts by unicast) gets :data:`UDP_PEERS_PROFILE` instead: UDPv4 on every
+interface, discovery by unicast to 127.0.0.1, no multicast; rmw adds the static peers to
+the initial peers itself, whatever the range.
+
 Nothing is changed when the user configured Fast DDS themselves (a profiles file or
 ``FASTDDS_BUILTIN_TRANSPORTS``), for another rmw, or when discovery is off.
 """
@@ -80,6 +85,37 @@ UDP_LOCALHOST_PROFILE = """<?xml version="1.0" encoding="UTF-8" ?>
 per host can find each other, as with rmw_fastrtps' own LOCALHOST setting)."""
 
 
+UDP_PEERS_PROFILE = """<?xml version="1.0" encoding="UTF-8" ?>
+<dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
+  <profiles>
+    <transport_descriptors>
+      <transport_descriptor>
+        <transport_id>leg_controller_udp_peers</transport_id>
+        <type>UDPv4</type>
+        <maxInitialPeersRange>32</maxInitialPeersRange>
+      </transport_descriptor>
+    </transport_descriptors>
+    <participant profile_name="leg_controller_udp_peers" is_default_profile="true">
+      <rtps>
+        <builtin>
+          <metatrafficUnicastLocatorList>
+            <locator><udpv4><address>0.0.0.0</address></udpv4></locator>
+          </metatrafficUnicastLocatorList>
+          <initialPeersList>
+            <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
+          </initialPeersList>
+        </builtin>
+        <userTransports><transport_id>leg_controller_udp_peers</transport_id></userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
+      </rtps>
+    </participant>
+  </profiles>
+</dds>
+"""
+"""Fast DDS participant profile for this host plus static peers: UDPv4 on every interface,
+unicast discovery (no multicast), 127.0.0.1 as initial peer (rmw adds ROS_STATIC_PEERS)."""
+
+
 def discovery_range(environ: Mapping[str, str]) -> str:
     """Return the discovery range rcl will use: LOCALHOST, SUBNET, OFF or SYSTEM_DEFAULT.
 
@@ -92,14 +128,16 @@ def discovery_range(environ: Mapping[str, str]) -> str:
     return 'LOCALHOST' if environ.get('ROS_LOCALHOST_ONLY', '') == '1' else 'SUBNET'
 
 
-def transport_environment(kind: str, environ: Mapping[str, str],
-                          profile_path: str) -> Dict[str, Optional[str]]:
+def transport_environment(kind: str, environ: Mapping[str, str], profile_path: str,
+                          peers_profile_path: str = '') -> Dict[str, Optional[str]]:
     """Return the environment variables to set before ``rclpy.init`` for transport ``kind``.
 
     Args:
         kind: one of :data:`TRANSPORTS`.
         environ: the process environment as it is.
         profile_path: where :data:`UDP_LOCALHOST_PROFILE` is (or will be) stored.
+        peers_profile_path: where :data:`UDP_PEERS_PROFILE` is (default: in the directory
+            of ``profile_path``, named by :func:`profile_path`).
 
     Returns:
         ``{name: value}`` (value None: unset it), empty when nothing is to change (see the
@@ -120,6 +158,9 @@ def transport_environment(kind: str, environ: Mapping[str, str],
     if scope == 'OFF':
         return {}
     if scope == 'LOCALHOST':
+        if environ.get('ROS_STATIC_PEERS', '').strip():
+            profile_path = peers_profile_path or _profile_path(
+                os.path.dirname(profile_path), PEERS)
         changes: Dict[str, Optional[str]] = {
             'FASTRTPS_DEFAULT_PROFILES_FILE': profile_path,
             'ROS_AUTOMATIC_DISCOVERY_RANGE': 'SUBNET'}
@@ -129,14 +170,24 @@ def transport_environment(kind: str, environ: Mapping[str, str],
     return {'FASTDDS_BUILTIN_TRANSPORTS': 'UDPv4'}
 
 
-def profile_path(directory: str = '') -> str:
-    """Return the path of :data:`UDP_LOCALHOST_PROFILE` (named by its content) in ``directory``.
+LOCALHOST = 'udp_localhost'
+PEERS = 'udp_peers'
+PROFILES = {LOCALHOST: UDP_LOCALHOST_PROFILE, PEERS: UDP_PEERS_PROFILE}
+"""The leg's own Fast DDS profiles by kind."""
 
-    ``directory`` defaults to the system's temporary directory.
+
+def profile_path(directory: str = '', kind: str = LOCALHOST) -> str:
+    """Return the path of a profile (named by its content) in ``directory``.
+
+    ``kind``: ``udp_localhost`` (:data:`UDP_LOCALHOST_PROFILE`) or ``udp_peers``
+    (:data:`UDP_PEERS_PROFILE`). ``directory`` defaults to the system's temporary directory.
     """
-    digest = hashlib.sha256(UDP_LOCALHOST_PROFILE.encode()).hexdigest()[:12]
+    digest = hashlib.sha256(PROFILES[kind].encode()).hexdigest()[:12]
     return os.path.join(directory or tempfile.gettempdir(),
-                        f'leg_controller_fastdds_udp_localhost_{digest}.xml')
+                        f'leg_controller_fastdds_{kind}_{digest}.xml')
+
+
+_profile_path = profile_path  # transport_environment's argument of that name hides it
 
 
 def use_transport(kind: str) -> Dict[str, Optional[str]]:
@@ -145,12 +196,13 @@ def use_transport(kind: str) -> Dict[str, Optional[str]]:
     Writes the profile file when it is needed and missing (atomically: other processes may
     start at the same moment) and sets the variables of :func:`transport_environment`.
     """
-    path = profile_path()
-    changes = transport_environment(kind, os.environ, path)
-    if 'FASTRTPS_DEFAULT_PROFILES_FILE' in changes and not os.path.exists(path):
+    changes = transport_environment(kind, os.environ, profile_path())
+    path = changes.get('FASTRTPS_DEFAULT_PROFILES_FILE')
+    if path is not None and not os.path.exists(path):
+        content = PROFILES[PEERS if path == profile_path(kind=PEERS) else LOCALHOST]
         fd, tmp = tempfile.mkstemp(dir=os.path.dirname(path), suffix='.xml.tmp')
         with os.fdopen(fd, 'w') as f:
-            f.write(UDP_LOCALHOST_PROFILE)
+            f.write(content)
         os.replace(tmp, path)
     for name, value in changes.items():
         if value is None:
