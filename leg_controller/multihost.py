@@ -172,3 +172,43 @@ def waiting_description(here: Sequence[str], heard: Sequence[str],
         parts.append(f'(domain {domain}, discovery {where}; the other hosts need the same '
                      'domain and --discovery subnet or peers=...)')
     return '; '.join(parts) + ' ...'
+
+
+def _publishers(n: int) -> str:
+    return f'{n} publisher{"" if n == 1 else "s"} matched'
+
+
+def lockstep_waiting_message(started: bool, tick: int,
+                             neighbours: Sequence[Tuple[str, str, int, bool]],
+                             subscribers: Sequence[Tuple[str, int, int, str]]) -> str:
+    """Return what a lockstep leg is still waiting for, in one log line ('' if nothing).
+
+    Args:
+        started: whether the leg has published tick 0.
+        tick: the leg's own tick, the last it published (before the start: 0).
+        neighbours: per neighbour ``(leg, state topic, publishers matched, state in)``,
+            where ``state in`` says its state of ``tick`` (needed for the next) is held.
+        subscribers: per own topic the leg waits on before the start, ``(topic, matched,
+            wanted, who)``; ``who`` says whom the wanted ones are (e.g. ``'neighbours,
+            monitor, recorder'``).
+
+    """
+    if not started:
+        parts = [f'{topic} ({_publishers(n)})' for _leg, topic, n, _in in neighbours if n < 1]
+        subs = [f'{topic} has {matched} of {wanted} subscribers ({who})'
+                for topic, matched, wanted, who in subscribers if matched < wanted]
+        if not parts and not subs:
+            return ''
+        text = 'waiting to start (tick 0):'
+        if parts:
+            text += ' no publisher on ' + ', '.join(parts) + ';'
+        if subs:
+            text += ' ' + '; '.join(subs) + ';'
+        return text + ' a neighbour or the recorder on another host needs the same ' \
+            'ROS_DOMAIN_ID and discovery range (hexapod run --discovery)'
+    waiting = [f'{leg} on {topic} ({_publishers(n)})'
+               for leg, topic, n, held in neighbours if not held]
+    if not waiting:
+        return ''
+    return (f'at tick {tick}, waiting for the tick-{tick} state of '
+            + ', '.join(waiting) + ' (no progress for a while)')

@@ -124,7 +124,8 @@ def register(subparsers: Any) -> None:
     """Add ``hexapod run``."""
     p = subparsers.add_parser(
         'run', help='run the six leg nodes and the recorder, then summarise the gait',
-        formatter_class=argparse.RawDescriptionHelpFormatter, epilog=MULTIHOST + '\n' + EXIT_STATUS,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+        epilog=MULTIHOST + '\n' + EXIT_STATUS,
         description='Start six leg_node processes (or six nodes in one process) and the '
                     'recorder, walk, stop cleanly and print where the bag is and a summary. '
                     'A leg or recorder process that dies while walking is reported at once. '

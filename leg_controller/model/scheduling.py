@@ -217,6 +217,10 @@ class LockstepInbox:
             return None
         return {role: box.pop(tick) for role, box in self._by_role.items()}
 
+    def missing(self, tick: int) -> List[str]:
+        """Return the roles whose state of ``tick`` is not in yet (empty: :meth:`take` can)."""
+        return [role for role, box in self._by_role.items() if tick not in box]
+
     def buffered(self) -> Dict[str, int]:
         """Return the number of buffered states per role."""
         return {role: len(box) for role, box in self._by_role.items()}

@@ -65,6 +65,7 @@ from leg_controller.model.params import check_value, ParameterError, Params, SPE
 from leg_controller.model.scheduling import (
     LockstepInbox, NeighbourWatch, realtime_steps, TickClock)
 from leg_controller.model.topology import LEGS, neighbours
+from leg_controller.multihost import lockstep_waiting_message
 from leg_controller.node_params import leg_node_defaults, LEG_NODE_SPECS, read_only_names
 from leg_controller.nodes.conversions import (
     diagnostic_array, influence_to_msg, msg_to_snapshot, snapshot_to_msg, stamp_from_ns,
@@ -76,6 +77,8 @@ from leg_controller.qos import (
     COMMAND_QOS, DIAGNOSTICS_QOS, INFLUENCE_QOS, LEG_STATE_QOS, REALTIME_NEIGHBOUR_QOS)
 from leg_controller.topics import CMD_VEL, DIAGNOSTICS, influence_topic, state_topic
 
+WAIT_LOG_PERIOD_S = 5.0
+"""Lockstep: a leg that made no progress for this long logs what it still waits for (s)."""
 FLUSH_TIMEOUT_S = 10.0
 """Longest wait at exit for the reliable subscribers to acknowledge (see ``flush``)."""
 READ_ONLY = read_only_names(LEG_NODE_SPECS)
@@ -150,9 +153,12 @@ class LegControllerNode(Node):
         self._tick_clock = TickClock(1.0 / self._rate_hz, self._join_after)
         self._heartbeat_s = self._neighbour_timeout_s / 5.0
         self._watch = NeighbourWatch(self._roles, self._neighbour_timeout_s)
+        self._wait_log_timer = None
+        self._wait_log_tick = -1
         if self._mode == 'lockstep':
             self._tick_timer = None
             self._start_timer = self.create_timer(0.02, self._try_start)
+            self._wait_log_timer = self.create_timer(WAIT_LOG_PERIOD_S, self._log_waiting)
         else:
             self._start_timer = None
             self._tick_timer = self.create_timer(1.0 / self._rate_hz, self._on_tick)
@@ -244,7 +250,8 @@ class LegControllerNode(Node):
     def stop(self) -> None:
         """Stop ticking and publishing (the node stays valid until it is destroyed)."""
         self._stopped = True
-        for timer in (self._tick_timer, self._start_timer, self._diag_timer):
+        for timer in (self._tick_timer, self._start_timer, self._diag_timer,
+                      self._wait_log_timer):
             if timer is not None:
                 timer.cancel()
 
@@ -344,6 +351,26 @@ class LegControllerNode(Node):
         self._start_timer.cancel()
         self._publish(self._controller.state, None)
         self._advance()
+
+    def _log_waiting(self) -> None:
+        """Lockstep: log what this leg waits for, when it made no progress for a period."""
+        tick = self._controller.state.tick
+        if self._stopped or (self._max_ticks and tick >= self._max_ticks):
+            return
+        if self._started and tick != self._wait_log_tick:
+            self._wait_log_tick = tick  # it advanced during the last period
+            return
+        missing = set(self._inbox.missing(tick)) if self._started else set()
+        neighbours = [(self._roles[role], sub.topic_name, sub.get_publisher_count(),
+                       role not in missing) for role, sub in self._subs.items()]
+        subscribers = [
+            (self._state_pub.topic_name, self._state_pub.get_subscription_count(),
+             len(self._roles) + self._start_subscribers, 'neighbours, monitor(s), recorder'),
+            (self._influence_pub.topic_name, self._influence_pub.get_subscription_count(),
+             self._start_influence_subscribers, 'recorder')]
+        message = lockstep_waiting_message(self._started, tick, neighbours, subscribers)
+        if message:
+            self.get_logger().warning(message)
 
     def _advance(self) -> None:
         """Lockstep: compute every tick whose neighbour states are all in."""
