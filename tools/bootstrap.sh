@@ -35,6 +35,8 @@
 #                     leg_controller.sim.render needs; installed with apt-get when run as
 #                     root, else listed. Never fails the bootstrap: without them only the
 #                     rendering test is skipped (with the reason) and `render` says why.
+#   7. iproute2       optional: `ip` for the multi-host test's network namespaces (apt-get
+#                     as root, else listed; without it that test is skipped with the reason)
 # Environment: VENV (venv path), PYTHON (interpreter that creates it), BOOTSTRAP_FORCE=1
 # (ignore the stamps and redo every stage).
 
@@ -194,6 +196,20 @@ print(why if backend is None else "")' 2> /dev/null | tail -n 1)" || true
     log 'headless rendering works (EGL)'
   fi
   stamp_set render "$h_render"
+fi
+
+# Stage 7 (optional): iproute2's `ip`, with which test/test_graph_multihost.py builds
+# network namespaces (three "computers" on a bridge); without it that test is skipped.
+if ! command -v ip > /dev/null 2>&1; then
+  if [[ "$(id -u)" == 0 ]] && command -v apt-get > /dev/null 2>&1; then
+    log 'installing the Debian package iproute2 (the multi-host test needs ip netns)'
+    { DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends iproute2 \
+        || { apt-get update -q && DEBIAN_FRONTEND=noninteractive apt-get install -y -q \
+               --no-install-recommends iproute2; }; } > "$BUILD/iproute2.log" 2>&1 \
+      || log "could not install iproute2 (log: $BUILD/iproute2.log)"
+  else
+    log "the multi-host test needs 'ip' (Debian package iproute2, optional): it will be skipped"
+  fi
 fi
 
 log "ready: $VENV"
