@@ -14,11 +14,11 @@
 
 """One lockstep hexapod spread over three "computers": Linux network namespaces.
 
-The test builds its own network: a namespace holding a Linux bridge and three host
-namespaces, each joined to the bridge by a veth pair, with addresses that exist only inside
-those namespaces (10.77.0.1-3/24; each namespace also has its own loopback). Names carry
-this process's id and a random part, so parallel runs do not collide, and everything is
-removed at the end, also on failure (the processes left in a namespace are killed first).
+The test builds its own network (bench/netns.py): a namespace holding a Linux bridge and
+three host namespaces, each joined to the bridge by a veth pair, with addresses that exist
+only inside those namespaces (10.77.0.1-3/24). Names carry this process's id and a random
+part, so parallel runs do not collide, and everything is removed at the end, also on
+failure (the processes left in a namespace are killed first).
 Host 1 runs ``hexapod run --legs L1,L2,L3 --remote-recorder``, host 2 the right legs, host 3
 ``--only-recorder``; the bag must equal ``simulate()`` bit for bit (the helpers of
 test_graph_lockstep.py), with ``--discovery subnet`` and with ``--discovery peers=...``.
@@ -27,98 +27,28 @@ what they wait for. Without network namespaces (not root, no ``ip``, no CAP_NET_
 graph tests are skipped with the reason.
 """
 
-import os
 from pathlib import Path
-import secrets
-import shutil
 import signal
 import subprocess
 import sys
 import time
 from typing import Dict, List
 
-import numpy as np
 import pytest
 
-from leg_controller.model import Params, random_initial_positions
-from test_graph_lockstep import assert_bag_equals_simulation
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent / 'bench'))
+
+from leg_controller.model import Params, random_initial_positions  # noqa: E402,I100
+from netns import ip, Network, why_no_namespaces  # noqa: E402,I100,I201
+from test_graph_lockstep import assert_bag_equals_simulation  # noqa: E402,I100
 
 TICKS = 1000
-HOSTS = 3
-SUBNET = '10.77.0'
-
-
-def _ip(*args: str, check: bool = True) -> subprocess.CompletedProcess:
-    return subprocess.run(['ip', *args], capture_output=True, text=True, check=check,
-                          timeout=30)
-
-
-def _why_no_namespaces() -> str:
-    """Return why network namespaces cannot be used here ('' when they can)."""
-    if not sys.platform.startswith('linux'):
-        return 'network namespaces need Linux'
-    if shutil.which('ip') is None:
-        return "no 'ip' command (Debian package iproute2; tools/bootstrap.sh installs it)"
-    if os.geteuid() != 0:
-        return 'creating network namespaces needs root (CAP_NET_ADMIN)'
-    probe = f'lcprobe{os.getpid()}'
-    made = _ip('netns', 'add', probe, check=False)
-    if made.returncode != 0:
-        return f'ip netns add failed: {made.stderr.strip()}'
-    _ip('netns', 'del', probe, check=False)
-    return ''
-
-
-class Network:
-    """A bridge namespace and ``HOSTS`` host namespaces on it (see the module docstring)."""
-
-    def __init__(self) -> None:
-        self.prefix = f'lc{os.getpid() % 100000}{secrets.token_hex(2)}'
-        self.bridge = f'{self.prefix}br'
-        self.hosts = [f'{self.prefix}h{i}' for i in range(1, HOSTS + 1)]
-        self.addresses = [f'{SUBNET}.{i}' for i in range(1, HOSTS + 1)]
-
-    def create(self) -> None:
-        br = self.bridge
-        _ip('netns', 'add', br)
-        _ip('-n', br, 'link', 'add', 'br0', 'type', 'bridge')
-        # multicast (subnet discovery) reaches every port, snooping or not
-        _ip('-n', br, 'link', 'set', 'br0', 'type', 'bridge', 'mcast_snooping', '0')
-        _ip('-n', br, 'link', 'set', 'br0', 'up')
-        for i, (host, address) in enumerate(zip(self.hosts, self.addresses), 1):
-            _ip('netns', 'add', host)
-            outer, inner = f'{self.prefix}o{i}', f'{self.prefix}i{i}'  # <= 15 characters
-            _ip('link', 'add', inner, 'netns', host, 'type', 'veth', 'peer', 'name', outer,
-                'netns', br)
-            _ip('-n', br, 'link', 'set', outer, 'master', 'br0', 'up')
-            _ip('-n', host, 'link', 'set', 'lo', 'up')
-            _ip('-n', host, 'addr', 'add', f'{address}/24', 'dev', inner)
-            _ip('-n', host, 'link', 'set', inner, 'up')
-            _ip('-n', host, 'route', 'add', '224.0.0.0/4', 'dev', inner)
-
-    def remove(self) -> None:
-        """Kill what still runs in the namespaces, then delete them (veths go with them)."""
-        for ns in [*self.hosts, self.bridge]:
-            pids = _ip('netns', 'pids', ns, check=False).stdout.split()
-            for pid in pids:
-                try:
-                    os.kill(int(pid), signal.SIGKILL)
-                except (OSError, ValueError):
-                    pass
-            _ip('netns', 'del', ns, check=False)
-
-    def run(self, host: int, args: List[str]) -> subprocess.Popen:
-        """Start ``hexapod run ARGS`` in host namespace ``host`` (0-based)."""
-        return subprocess.Popen(
-            ['ip', 'netns', 'exec', self.hosts[host], sys.executable, '-m',
-             'leg_controller.cli', 'run', '--mode', 'lockstep', '--no-summary', *args],
-            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
 
 
 @pytest.fixture
 def network():
     """Yield a fresh :class:`Network`; remove it afterwards whatever happened."""
-    reason = _why_no_namespaces()
+    reason = why_no_namespaces()
     if reason:
         print(f'skipping the network-namespace tests: {reason}', file=sys.stderr)
         pytest.skip(reason)
@@ -128,7 +58,7 @@ def network():
         yield net
     finally:
         net.remove()
-    assert not [ns for ns in _ip('netns', 'list').stdout.split() if ns.startswith(net.prefix)]
+    assert not [ns for ns in ip('netns', 'list').stdout.split() if ns.startswith(net.prefix)]
 
 
 def _stop(procs: Dict[str, subprocess.Popen]) -> None:
@@ -144,10 +74,6 @@ def _stop(procs: Dict[str, subprocess.Popen]) -> None:
             proc.wait()
 
 
-def _peers(net: Network, host: int) -> str:
-    return 'peers=' + ';'.join(a for i, a in enumerate(net.addresses) if i != host)
-
-
 @pytest.mark.timeout(900)
 @pytest.mark.parametrize('discovery', ['subnet', 'peers'])
 def test_three_hosts_equal_simulator(network, tmp_path, discovery):
@@ -155,7 +81,7 @@ def test_three_hosts_equal_simulator(network, tmp_path, discovery):
     common = ['--ticks', str(TICKS), '--initial=' + ','.join(repr(float(v)) for v in x0)]
 
     def where(host: int) -> List[str]:
-        return ['--discovery', discovery if discovery == 'subnet' else _peers(network, host)]
+        return ['--discovery', discovery if discovery == 'subnet' else network.peers(host)]
 
     bag = tmp_path / 'bag'
     procs = {

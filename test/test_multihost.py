@@ -31,7 +31,7 @@ from leg_controller.nodes.transport import profile_path, transport_environment
 
 def test_parse_legs_orders_and_checks_names():
     assert parse_legs('r3, l1,R1') == ('L1', 'R1', 'R3')
-    with pytest.raises(ValueError, match="unknown leg.*X1.*allowed: L1 L2 L3 R1 R2 R3"):
+    with pytest.raises(ValueError, match='unknown leg.*X1.*allowed: L1 L2 L3 R1 R2 R3'):
         parse_legs('L1,X1')
     with pytest.raises(ValueError, match='named twice: L2'):
         parse_legs('L2,L2')
