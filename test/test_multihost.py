@@ -141,3 +141,49 @@ def test_no_record_is_an_alias_of_no_recorder():
     assert parser.parse_args(['run']).no_record is False
     args = parser.parse_args(['run', '--legs', 'R1,L1', '--discovery', 'peers=h1;h2'])
     assert args.legs == ('L1', 'R1') and args.discovery == ('peers', ('h1', 'h2'))
+
+
+@pytest.mark.timeout(120)
+def test_started_lockstep_leg_logs_the_neighbour_it_waits_for(context, capfd):
+    """L1 starts, gets L2's tick 0 but never R1's: its 5 s timer names R1 and its topic."""
+    import rclpy
+
+    from coordinator_msgs.msg import LegState
+    from leg_controller.bringup import spin_until
+    from leg_controller.model import Params
+    from leg_controller.model.controller import LegController
+    from leg_controller.nodes.conversions import snapshot_to_msg, stamp_from_ns
+    from leg_controller.nodes.leg_node import LegControllerNode, WAIT_LOG_PERIOD_S
+    from leg_controller.qos import LEG_STATE_QOS
+    from leg_controller.topics import state_topic
+    from rclpy.executors import SingleThreadedExecutor
+
+    node = LegControllerNode('L1', context=context)
+    peer = rclpy.create_node('fake_neighbours', context=context)
+    pubs = {leg: peer.create_publisher(LegState, state_topic(leg), LEG_STATE_QOS)
+            for leg in ('L2', 'R1')}
+    heard = []  # L1's states; two subscriptions stand for its two neighbours
+    subs = [peer.create_subscription(LegState, state_topic('L1'), heard.append, LEG_STATE_QOS)
+            for _ in range(2)]
+    ex = SingleThreadedExecutor(context=context)
+    ex.add_node(node)
+    ex.add_node(peer)
+    text = ['']
+
+    def logged(words: str) -> bool:
+        text[0] += capfd.readouterr().err
+        return words in text[0]
+
+    try:
+        # the leg starts (publishes tick 0) once its neighbours' topics are matched
+        assert spin_until(ex, lambda: len(heard) >= 2, 20.0) and len(subs) == 2
+        l2 = LegController('L2', Params(), -1.0, False).state
+        pubs['L2'].publish(snapshot_to_msg(l2, stamp_from_ns(0)))
+        wanted = ('at tick 0, waiting for the tick-0 state of R1 on /legs/R1/state '
+                  '(1 publisher matched)')
+        assert spin_until(ex, lambda: logged(wanted), 4 * WAIT_LOG_PERIOD_S), text[0][-2000:]
+        assert 'L2 on /legs/L2/state' not in text[0]  # its state is in: not waited for
+    finally:
+        ex.shutdown()
+        node.destroy_node()
+        peer.destroy_node()
