@@ -26,8 +26,10 @@ said it holds every message), then its own nodes and context.
 The parameters of a leg come from one place, :func:`leg_parameters`, rendered either as
 ``--ros-args -p`` arguments (:func:`ros_arguments`) or as rclpy ``parameter_overrides``
 (:func:`parameter_overrides`). :func:`run_graph`, behind ``hexapod run``, is a Graph with a
-monitor, the recorder and six legs, plus progress on a terminal. Nothing here changes the
-caller's options or ``os.environ``: children get their environment explicitly.
+monitor, the recorder and six legs (or those of them that run on this host, when the graph
+is spread over several: :mod:`leg_controller.multihost`), plus progress on a terminal.
+Nothing here changes the caller's options or ``os.environ``: children get their
+environment explicitly.
 """
 
 from dataclasses import dataclass, field
@@ -45,6 +47,7 @@ from leg_controller.model.metrics import GAIT_WINDOW_S, live_gait_window
 from leg_controller.model.params import (
     DEFAULT_INITIAL_POSITIONS_MM, Params, read_params_file, SPECS)
 from leg_controller.model.topology import LEGS
+from leg_controller.multihost import start_subscribers, waiting_description, watched_legs
 from leg_controller.topics import normalise_namespace
 
 STARTUP_TIMEOUT_S = 60.0
@@ -186,8 +189,6 @@ def leg_parameters(leg: str, opts: RunOptions) -> Dict[str, Any]:
     or on another host, with that host's monitor) to subscribe before tick 0
     (:func:`~leg_controller.multihost.start_subscribers`).
     """
-    from leg_controller.multihost import start_subscribers
-
     i = LEGS.index(leg)
     extra, influence = start_subscribers(opts.record, opts.remote_recorder)
     out: Dict[str, Any] = {
@@ -805,7 +806,6 @@ def run_graph(opts: RunOptions, *, stream: TextIO = sys.stderr,
     with Graph(namespace=opts.namespace, domain_id=opts.domain_id, env=child_env,
                executor=resolve_executor(opts.executor, opts.mode),
                on_wait=lambda what: progress.show(what + ' ...'), on_event=on_event) as graph:
-        from leg_controller.multihost import watched_legs
         monitor = graph.add_monitor(watched_legs(opts.legs, opts.record))
         exact = opts.mode == 'lockstep'
 
@@ -897,7 +897,6 @@ def wait_for_remote_legs(graph: Graph, monitor: Any, opts: RunOptions,
         RunError: the time is up (naming what was still missing).
 
     """
-    from leg_controller.multihost import waiting_description
     from leg_controller.nodes.transport import discovery_range
 
     scope = discovery_range(graph.env)
