@@ -19,6 +19,7 @@ from pathlib import Path
 import pytest
 
 from leg_controller.model import ParameterError, Params, SPECS
+from leg_controller.model.params import EXTENSION_KEYS
 
 CONFIG = Path(__file__).resolve().parent.parent / 'config' / 'stick_insect.yaml'
 
@@ -38,7 +39,9 @@ MODEL_MD_DEFAULTS = {
 
 def test_defaults_are_model_md_table():
     p = Params()
-    assert set(SPECS) == set(MODEL_MD_DEFAULTS)
+    assert set(SPECS) - set(EXTENSION_KEYS) == set(MODEL_MD_DEFAULTS)
+    # The extension beyond MODEL.md (sensory touch-down) is off by default.
+    assert p.touchdown_from_contact is False
     for name, value in MODEL_MD_DEFAULTS.items():
         assert getattr(p, name) == value, name
 

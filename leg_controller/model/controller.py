@@ -144,6 +144,7 @@ class LegController:
             retraction_velocity_mm_s=vr,
             protraction_velocity_mm_s=params.protraction_velocity_mm_s,
             pep_threshold_mm=params.pep_mm, aep_threshold_mm=params.aep_mm)
+        self._lift_off_mm = x0  # where the current or last swing began (mm)
 
     @staticmethod
     def _check_speed(vr: float) -> None:
@@ -203,8 +204,13 @@ class LegController:
                        speed_ratio=snap.retraction_velocity_mm_s / p.protraction_velocity_mm_s,
                        origin_mm=origin)
 
+    @property
+    def lift_off_mm(self) -> float:
+        """Return the position (mm) where the current or last swing began (tick 0: start)."""
+        return self._lift_off_mm
+
     def step(self, neighbour_states: Mapping[str, Optional[LegSnapshot]],
-             dt_s: Optional[float] = None) -> StepResult:
+             dt_s: Optional[float] = None, contact: Optional[bool] = None) -> StepResult:
         """Compute the next tick from the neighbours' states of the current tick.
 
         Args:
@@ -214,6 +220,12 @@ class LegController:
             dt_s: length of this tick in s; default ``params.dt_s`` (what the reference
                 simulator uses). A realtime node passes the time that really elapsed, so
                 that a late timer moves the leg as far as the wall clock says.
+            contact: this leg's foot touches the ground (as last reported), or ``None``
+                (unknown: no report, or a stale one). Used only with
+                ``params.touchdown_from_contact``: a swinging leg in contact touches down
+                once ``min_swing_progress`` of its swing is done
+                (:func:`~leg_controller.model.mechanisms.contact_touchdown`); unknown or
+                False is the AEP threshold alone.
 
         """
         if dt_s is not None and not (math.isfinite(dt_s) and dt_s >= 0.0):
@@ -228,9 +240,15 @@ class LegController:
                          self._senders('caudal', snaps['caudal']),
                          self._senders('contra', snaps['contra']))
         s = self._state
+        touchdown = None
+        if p.touchdown_from_contact and contact:
+            touchdown = mech.contact_touchdown(True, s.position_mm, self._lift_off_mm,
+                                               inf.aep_threshold_mm, p.min_swing_progress)
         swing = bool(mech.transition(s.swing, s.position_mm, s.retracted_mm,
                                      inf.pep_threshold_mm, inf.aep_threshold_mm,
-                                     p.min_stroke_mm, p.pep_limit_mm))
+                                     p.min_stroke_mm, p.pep_limit_mm, touchdown=touchdown))
+        self._lift_off_mm = float(mech.lift_off_position(s.swing, swing, s.position_mm,
+                                                         self._lift_off_mm))
         dt = p.dt_s if dt_s is None else float(dt_s)
         x, r = mech.move(swing, s.position_mm, s.retracted_mm,
                          s.retraction_velocity_mm_s * dt,

@@ -240,7 +240,7 @@ def effective_pep(pep_mm: float, m1_caudal: ArrayLike, m2_caudal: ArrayLike,
 
 def transition(swing: BoolLike, position_mm: ArrayLike, retracted_mm: ArrayLike,
                pep_eff_mm: ArrayLike, aep_eff_mm: ArrayLike, min_stroke_mm: float,
-               pep_limit_mm: float, *, out: Any = None) -> Any:
+               pep_limit_mm: float, *, touchdown: Any = None, out: Any = None) -> Any:
     """Return the new phase (True = swing) after the threshold comparison of Box 2.
 
     In stance: lift off when ``x < PEP'`` and the leg has retracted at least
@@ -254,6 +254,10 @@ def transition(swing: BoolLike, position_mm: ArrayLike, retracted_mm: ArrayLike,
     Computed as ``(x < PEP' & r >= min_stroke) | x < nextafter(pep_limit, inf)`` (for
     floats, ``x <= a`` is ``x < nextafter(a, inf)``) and ``(lift | swing) ^ (swing & land)``
     (``lift`` in stance, ``not land`` in swing).
+
+    ``touchdown``: optional extra touch-down condition (bool, broadcastable), what
+    :func:`contact_touchdown` gives; a swinging leg where it is True touches down whatever
+    its position. ``None`` (the default) is the threshold rule alone, unchanged.
     """
     # per-run limits (arrays, batch simulator) take np.nextafter: the same IEEE operation
     limit = (math.nextafter(pep_limit_mm, math.inf) if isinstance(pep_limit_mm, float)
@@ -261,8 +265,49 @@ def transition(swing: BoolLike, position_mm: ArrayLike, retracted_mm: ArrayLike,
     lift = ((position_mm < pep_eff_mm) & (retracted_mm >= min_stroke_mm)) | (
         position_mm < limit)
     land = position_mm > aep_eff_mm
+    if touchdown is not None:
+        land = land | touchdown
     swing = np.asarray(swing)
     return np.bitwise_xor(lift | swing, swing & land, out=out)
+
+
+def contact_touchdown(contact: BoolLike, position_mm: ArrayLike, lift_off_mm: ArrayLike,
+                      aep_eff_mm: ArrayLike, min_progress: ArrayLike) -> Any:
+    """Sensory touch-down (an extension of Box 2): True where ground contact ends a swing.
+
+    A swinging leg that lifted off at ``lift_off_mm`` and is at ``position_mm`` has done
+    the fraction ``(x - lift_off) / (AEP' - lift_off)`` of its swing (0 at lift-off, 1 at
+    the effective AEP ``aep_eff_mm``). Its foot's ``contact`` ends the swing once that
+    fraction is at least ``min_progress`` (in [0, 1]); earlier contact (the foot still
+    leaving the ground, or scraping it on the way up) is ignored. Written without a
+    division, ``x - lift_off >= min_progress * (AEP' - lift_off)``, so an AEP' at or
+    behind the lift-off point counts as done. Meaningful for swinging legs only: pass the
+    result to :func:`transition` as ``touchdown``, which applies it in swing.
+    """
+    done = (position_mm - lift_off_mm) >= min_progress * (aep_eff_mm - lift_off_mm)
+    return np.logical_and(contact, done)
+
+
+def lift_off_position(was_swing: BoolLike, swing: BoolLike, position_mm: ArrayLike,
+                      lift_off_mm: ArrayLike) -> Any:
+    """Return the lift-off position after a transition from ``was_swing`` to ``swing``.
+
+    Where a stance leg has just lifted off it is ``position_mm`` (its last stance position,
+    before it moves in the new phase), elsewhere ``lift_off_mm`` unchanged (a selection:
+    exact). A leg that starts in swing takes its initial position as lift-off point.
+    """
+    started = np.logical_and(swing, np.logical_not(was_swing))
+    return np.where(started, position_mm, lift_off_mm)
+
+
+def stance_contact_lost(swing: BoolLike, contact: BoolLike) -> Any:
+    """Return True where a stance leg's foot reports no ground contact (it should bear load).
+
+    A swinging foot may be in the air; a stance foot without contact has lost the ground
+    (stepped into a hole, slipped off, or the body tipped): reported, the oscillator is
+    not changed by it.
+    """
+    return np.logical_and(np.logical_not(swing), np.logical_not(contact))
 
 
 def move(swing: BoolLike, position_mm: ArrayLike, retracted_mm: ArrayLike,

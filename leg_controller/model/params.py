@@ -146,6 +146,13 @@ SPECS: Dict[str, Spec] = {
     'foot_lateral_mm': _fs((20.0, 20.0, 20.0), 'lateral foot distance from the body axis (mm), '
                            'front middle rear (stability)', 0.0, 1000.0, low_open=True),
     'com_x_mm': _f(-20.0, 'centre of mass on the body axis (mm, stability)', -1000.0, 1000.0),
+    'touchdown_from_contact': Spec('bool', False, 'sensory touch-down (beyond MODEL.md): a '
+                                   'swinging leg also ends its swing when its foot reports '
+                                   'ground contact, once min_swing_progress of the swing is '
+                                   'done'),
+    'min_swing_progress': _f(0.5, 'sensory touch-down: fraction of the swing (0 at lift-off, 1 '
+                             'at the AEP threshold) before which contact is ignored',
+                             0.0, 1.0),
     'update_order': Spec('str', 'synchronous', 'synchronous (graph) or sequential (Box 2 loop)',
                          choices=UPDATE_ORDERS, read_only=True),
 }
@@ -153,6 +160,13 @@ SPECS: Dict[str, Spec] = {
 
 ``dt_s`` and ``update_order`` are read-only: a running graph cannot change its time step or
 its update order consistently in all legs at once."""
+
+EXTENSION_KEYS: Tuple[str, ...] = ('touchdown_from_contact', 'min_swing_progress')
+"""Model parameters beyond docs/MODEL.md (the shared specification): sensory touch-down
+(:func:`leg_controller.model.mechanisms.contact_touchdown`). Off by default, so that the
+model is MODEL.md's unless asked otherwise; they are model parameters (not the leg node's)
+because they change the oscillator's transition and :func:`~leg_controller.model.simulate`
+applies them to given foot contacts too."""
 
 ParamValue = Union[float, int, bool, str, Tuple[float, ...], Tuple[str, ...]]
 
@@ -248,6 +262,8 @@ class Params:
     segment_origin_mm: Tuple[float, ...] = SPECS['segment_origin_mm'].default
     foot_lateral_mm: Tuple[float, ...] = SPECS['foot_lateral_mm'].default
     com_x_mm: float = SPECS['com_x_mm'].default
+    touchdown_from_contact: bool = SPECS['touchdown_from_contact'].default
+    min_swing_progress: float = SPECS['min_swing_progress'].default
     update_order: str = SPECS['update_order'].default
 
     def __post_init__(self) -> None:

@@ -144,11 +144,28 @@ def _as_starts(params: Any, initial_positions: Optional[npt.ArrayLike],
     return x0, swing0, batched
 
 
+def _as_contacts(contacts: npt.ArrayLike, steps: int, n: int,
+                 batched: bool) -> npt.NDArray[np.bool_]:
+    """Return ``contacts`` as a (steps, 6, N) bool block (the simulator's layout)."""
+    c = np.asarray(contacts)
+    if c.dtype.kind not in 'biu' or (c.dtype.kind != 'b' and not np.all((c == 0) | (c == 1))):
+        raise ParameterError('contacts must be booleans (or 0/1) per tick and leg')
+    if c.shape == (steps, NUM_LEGS):
+        return np.ascontiguousarray(np.broadcast_to(c.astype(bool)[:, :, None],
+                                                    (steps, NUM_LEGS, n)))
+    if batched and c.shape == (n, steps, NUM_LEGS):
+        return np.ascontiguousarray(np.moveaxis(c.astype(bool), 0, 2))
+    wanted = f'({steps}, 6)' + (f' or ({n}, {steps}, 6)' if batched else '')
+    raise ParameterError(f'contacts must have shape {wanted} (steps, leg order L1 L2 L3 R1 R2 '
+                         f'R3), got {c.shape}')
+
+
 @overload
 def simulate(params: Union[Params, Sequence[Params]], *, steps: int,
              initial_positions: Optional[npt.ArrayLike] = None,
              initial_phases: Optional[npt.ArrayLike] = None,
              batch: Optional[int] = None, seed: Optional[int] = None,
+             contacts: Optional[npt.ArrayLike] = None,
              summary: Literal[False] = False) -> Trajectory: ...
 
 
@@ -157,6 +174,7 @@ def simulate(params: Union[Params, Sequence[Params]], *, steps: int,
              initial_positions: Optional[npt.ArrayLike] = None,
              initial_phases: Optional[npt.ArrayLike] = None,
              batch: Optional[int] = None, seed: Optional[int] = None,
+             contacts: Optional[npt.ArrayLike] = None,
              summary: Literal[True]) -> FootfallBatch: ...
 
 
@@ -164,6 +182,7 @@ def simulate(params: Union[Params, Sequence[Params]], *, steps: int,
              initial_positions: Optional[npt.ArrayLike] = None,
              initial_phases: Optional[npt.ArrayLike] = None,
              batch: Optional[int] = None, seed: Optional[int] = None,
+             contacts: Optional[npt.ArrayLike] = None,
              summary: bool = False) -> Union[Trajectory, FootfallBatch]:
     """Run the model for ``steps`` ticks from given (or random) starts.
 
@@ -183,6 +202,12 @@ def simulate(params: Union[Params, Sequence[Params]], *, steps: int,
             touched down at the intrinsic AEP).
         batch: number of runs N (see above), or ``None``.
         seed: seed of the random starts.
+        contacts: optional foot contacts (sensory touch-down, used only where
+            ``touchdown_from_contact`` is on): True/1 where a foot reports ground contact,
+            shape (steps, 6) (for one run, or repeated for every run of a batch) or
+            (N, steps, 6); row ``k`` is what the feet reported with the state of tick ``k``
+            and is used by the update from tick ``k`` to ``k + 1`` (what a leg node holds
+            when it computes that tick). ``None``: no contact (the AEP threshold alone).
         summary: keep only the lift-off and touch-down ticks of every leg and run (memory
             grows with the number of steps, not ticks) and return a
             :class:`~leg_controller.model.gaitstats.FootfallBatch`.
@@ -210,6 +235,12 @@ def simulate(params: Union[Params, Sequence[Params]], *, steps: int,
     if per_run and n != p.runs:
         raise ParameterError(f'initial_positions have {n} rows for {p.runs} parameter sets')
     t = int(steps) + 1
+    touch = None if contacts is None else _as_contacts(contacts, int(steps), n, batched)
+    flag = p.touchdown_from_contact
+    if touch is not None and isinstance(flag, np.ndarray):  # per run: mask the others
+        touch &= flag.astype(bool)
+    if touch is not None and not np.any(flag):
+        touch = None  # touch-down from contact is off: the threshold rule alone
     # Internal layout (T, 6, N): a tick is one contiguous block and gathering a role's
     # senders is a copy of whole rows. The returned arrays are (N, T, 6) views of it. In
     # summary mode only two ticks are kept (previous and current, alternating).
@@ -268,6 +299,14 @@ def simulate(params: Union[Params, Sequence[Params]], *, steps: int,
 
     pep_limit = p.pep_limit_mm
     min_stroke = p.min_stroke_mm
+    min_progress = p.min_swing_progress
+    lift_off = np.ascontiguousarray(x0.T)  # where each leg's current swing began (mm)
+
+    def touchdown(k: int, x: Any, aep: Any) -> Any:
+        """Sensory touch-down of update ``k`` (None when off), as LegController.step."""
+        if touch is None:
+            return None
+        return mech.contact_touchdown(touch[k - 1], x, lift_off, aep, min_progress)
     if summary:
         events: List[npt.NDArray[np.int32]] = []  # per tick: leg * N + run of the changes
         for k in range(1, t):
@@ -278,7 +317,10 @@ def simulate(params: Union[Params, Sequence[Params]], *, steps: int,
                              out_pep=pep_th[b], out_aep=aep_th[b])
             swing = mech.transition(phase[a], x, r, inf.pep_threshold_mm,
                                     inf.aep_threshold_mm, min_stroke, pep_limit,
+                                    touchdown=touchdown(k, x, inf.aep_threshold_mm),
                                     out=phase[b])
+            if touch is not None:
+                lift_off = mech.lift_off_position(phase[a], swing, x, lift_off)
             mech.move(swing, x, r, vr_step, vp_step, out=(pos[b], r))
             events.append(np.flatnonzero(phase[b] != phase[a]).astype(np.int32))
         speed = np.mean(np.broadcast_to(col(vr), (NUM_LEGS, n)), axis=0)
@@ -292,7 +334,10 @@ def simulate(params: Union[Params, Sequence[Params]], *, steps: int,
                              out_pep=pep_th[k], out_aep=aep_th[k])
             swing = mech.transition(phase[k - 1], x, r, inf.pep_threshold_mm,
                                     inf.aep_threshold_mm, min_stroke, pep_limit,
+                                    touchdown=touchdown(k, x, inf.aep_threshold_mm),
                                     out=phase[k])
+            if touch is not None:
+                lift_off = mech.lift_off_position(phase[k - 1], swing, x, lift_off)
             mech.move(swing, x, r, vr_step, vp_step, out=(pos[k], r))
     else:
         x = pos[0].copy()
@@ -301,8 +346,12 @@ def simulate(params: Union[Params, Sequence[Params]], *, steps: int,
             for i in range(NUM_LEGS):
                 gather(x, swing, r)
                 inf = coordinate(p, receiver, rostral, caudal, contra)
+                td_i = None if touch is None else mech.contact_touchdown(
+                    touch[k - 1, i], x[i], lift_off[i], inf.aep_threshold_mm[i], min_progress)
                 s_i = mech.transition(swing[i], x[i], r[i], inf.pep_threshold_mm[i],
-                                      inf.aep_threshold_mm[i], min_stroke, pep_limit)
+                                      inf.aep_threshold_mm[i], min_stroke, pep_limit,
+                                      touchdown=td_i)
+                lift_off[i] = mech.lift_off_position(swing[i], s_i, x[i], lift_off[i])
                 x_i, r_i = mech.move(s_i, x[i], r[i], vr_step[i], vp_step)
                 swing[i] = s_i
                 x[i] = x_i
