@@ -113,8 +113,6 @@ def test_rule_is_bit_identical_on_scalars_and_arrays():
     was, now = rng.random(n) < 0.5, rng.random(n) < 0.5
     lift = mech.lift_off_position(was, now, x, lo)
     assert np.array_equal(lift, np.where(now & ~was, x, lo))
-    assert mech.stance_contact_lost(np.array([0, 0, 1, 1]), np.array([0, 1, 0, 1])).tolist() \
-        == [True, False, False, False]
 
 
 def test_one_controller_touches_down_at_half_its_swing_in_contact():

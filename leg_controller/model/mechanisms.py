@@ -300,16 +300,6 @@ def lift_off_position(was_swing: BoolLike, swing: BoolLike, position_mm: ArrayLi
     return np.where(started, position_mm, lift_off_mm)
 
 
-def stance_contact_lost(swing: BoolLike, contact: BoolLike) -> Any:
-    """Return True where a stance leg's foot reports no ground contact (it should bear load).
-
-    A swinging foot may be in the air; a stance foot without contact has lost the ground
-    (stepped into a hole, slipped off, or the body tipped): reported, the oscillator is
-    not changed by it.
-    """
-    return np.logical_and(np.logical_not(swing), np.logical_not(contact))
-
-
 def move(swing: BoolLike, position_mm: ArrayLike, retracted_mm: ArrayLike,
          retraction_step_mm: ArrayLike, protraction_step_mm: ArrayLike, *,
          out: Any = None) -> Tuple[Any, Any]:
