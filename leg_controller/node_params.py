@@ -71,6 +71,10 @@ LEG_NODE_OWN_SPECS: Dict[str, Spec] = {
                                         'of the influence topic (e.g. the recorder) before '
                                         'tick 0, so that no influence is lost', 0, 100,
                                         read_only=True),
+    'contact_timeout_s': Spec('float', 0.25, 'touchdown_from_contact: a foot contact report '
+                              '(hexapod/foot_contacts) older than this is stale, and the leg '
+                              'touches down at the AEP threshold alone until a fresh one '
+                              'arrives (s)', 0.001, 60.0, read_only=True),
     'min_speed_ratio': Spec('float', MIN_RATIO, 'cmd_vel: smallest commanded vr / vp',
                             0.001, 10.0),
     'max_speed_ratio': Spec('float', MAX_RATIO, 'cmd_vel: largest commanded vr / vp',

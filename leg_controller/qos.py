@@ -91,3 +91,7 @@ CLOCK_QOS = QoSProfile(
 )
 """``/clock``: only the newest time matters; reliable so that the recorder matches too
 (rclpy's time source subscribes best effort, which a reliable publisher serves)."""
+
+FOOT_CONTACTS_INPUT_QOS = SIM_STATE_QOS
+"""What a leg subscribes to ``hexapod/foot_contacts`` with: the simulator's profile, so that
+every report is taken, in order (the newest wins), and at most 10 wait behind a busy leg."""

@@ -145,6 +145,8 @@ class LegController:
             protraction_velocity_mm_s=params.protraction_velocity_mm_s,
             pep_threshold_mm=params.pep_mm, aep_threshold_mm=params.aep_mm)
         self._lift_off_mm = x0  # where the current or last swing began (mm)
+        self.contact_touchdowns = 0
+        """Swings ended by ground contact before the AEP threshold (sensory touch-down)."""
 
     @staticmethod
     def _check_speed(vr: float) -> None:
@@ -249,6 +251,9 @@ class LegController:
                                      p.min_stroke_mm, p.pep_limit_mm, touchdown=touchdown))
         self._lift_off_mm = float(mech.lift_off_position(s.swing, swing, s.position_mm,
                                                          self._lift_off_mm))
+        if touchdown is not None and s.swing and not swing and not (
+                s.position_mm > inf.aep_threshold_mm):
+            self.contact_touchdowns += 1  # the threshold alone would have kept it swinging
         dt = p.dt_s if dt_s is None else float(dt_s)
         x, r = mech.move(swing, s.position_mm, s.retracted_mm,
                          s.retraction_velocity_mm_s * dt,

@@ -37,6 +37,12 @@ Modes (parameter ``mode``):
 
 Walking speed: ``geometry_msgs/Twist`` on ``cmd_vel`` (see
 :mod:`leg_controller.model.command` for the mapping and limits).
+
+Foot contact: ``coordinator_msgs/FootContacts`` on ``hexapod/foot_contacts``; the leg uses
+its own entry (:mod:`leg_controller.model.contact`). With ``touchdown_from_contact`` a
+swinging leg in contact touches down once ``min_swing_progress`` of its swing is done; a
+report older than ``contact_timeout_s`` is stale and the leg falls back to the AEP
+threshold. A stance leg whose foot loses contact is counted and logged once per episode.
 """
 
 import argparse
@@ -58,8 +64,9 @@ from rclpy.parameter import Parameter
 from rclpy.signals import SignalHandlerOptions
 from rclpy.utilities import remove_ros_args
 
-from coordinator_msgs.msg import Influence, LegState
+from coordinator_msgs.msg import FootContacts, Influence, LegState
 from leg_controller.model.command import retraction_from_twist
+from leg_controller.model.contact import ContactWatch, own_contact
 from leg_controller.model.controller import LegController, LegSnapshot, StepResult
 from leg_controller.model.params import check_value, ParameterError, Params, SPECS
 from leg_controller.model.scheduling import (
@@ -73,15 +80,17 @@ from leg_controller.nodes.parameters import declare_table
 from leg_controller.nodes.polling import PolledCallbackGroup, take_pending
 from leg_controller.nodes.transport import TRANSPORTS, use_transport
 from leg_controller.qos import (
-    COMMAND_QOS, DIAGNOSTICS_QOS, INFLUENCE_QOS, LEG_STATE_QOS, REALTIME_NEIGHBOUR_QOS)
-from leg_controller.topics import CMD_VEL, DIAGNOSTICS, influence_topic, state_topic
+    COMMAND_QOS, DIAGNOSTICS_QOS, FOOT_CONTACTS_INPUT_QOS, INFLUENCE_QOS, LEG_STATE_QOS,
+    REALTIME_NEIGHBOUR_QOS)
+from leg_controller.topics import (
+    CMD_VEL, DIAGNOSTICS, FOOT_CONTACTS, influence_topic, state_topic)
 
 FLUSH_TIMEOUT_S = 10.0
 """Longest wait at exit for the reliable subscribers to acknowledge (see ``flush``)."""
 READ_ONLY = read_only_names(LEG_NODE_SPECS)
 """Parameters fixed at start (their descriptors say ``read_only``)."""
 REJECTIONS = ('state_invalid', 'state_wrong_leg', 'state_stale_tick', 'state_duplicate_tick',
-              'state_tick_jump', 'cmd_vel_invalid')
+              'state_tick_jump', 'cmd_vel_invalid', 'foot_contacts_invalid')
 """Kinds of rejected messages, each counted on ``/diagnostics`` as ``rejected_<kind>``:
 a ``LegState`` that fails validation (a non-finite field, a phase other than STANCE or
 SWING, an unknown leg, a speed <= 0, a negative retracted distance, a position beyond
@@ -89,7 +98,9 @@ SWING, an unknown leg, a speed <= 0, a negative retracted distance, a position b
 :data:`~leg_controller.model.controller.MAX_TICK`), one of another leg than the
 topic's, in lockstep one of a tick already passed, one of a tick already held, one more than
 one tick ahead (a lockstep neighbour cannot be further ahead); a ``Twist`` whose
-``linear.x`` or ``angular.z`` is not finite. In realtime, old, repeated and far-ahead ticks
+``linear.x`` or ``angular.z`` is not finite; a ``FootContacts`` whose arrays differ in length,
+that names an unknown leg or one twice, carries a non-finite or negative force, or has no
+entry for this leg. In realtime, old, repeated and far-ahead ticks
 are not refused (a restarted neighbour counts from 0 again)."""
 _TICK_REFUSALS = {'stale': 'state_stale_tick', 'duplicate': 'state_duplicate_tick',
                   'ahead': 'state_tick_jump'}
@@ -143,6 +154,10 @@ class LegControllerNode(Node):
                                            neighbour_qos, callback_group=group)
             for role, n in self._roles.items()}
         self._cmd_sub = self.create_subscription(Twist, CMD_VEL, self._on_cmd_vel, COMMAND_QOS)
+        self._contacts = ContactWatch(self._contact_timeout_s)
+        self._contacts_fresh = False
+        self._contact_sub = self.create_subscription(
+            FootContacts, FOOT_CONTACTS, self._on_foot_contacts, FOOT_CONTACTS_INPUT_QOS)
         self._inbox = LockstepInbox(self._roles, max_ahead=1)
         # realtime pacing: a neighbour more than join_after_s of ticks behind is joining (not
         # waited for); at most that many ticks are caught up after a pause
@@ -179,6 +194,7 @@ class LegControllerNode(Node):
         self._max_steps = int(values['max_steps_per_tick'])
         self._join_after_s = float(values['join_after_s'])
         self._neighbour_timeout_s = float(values['neighbour_timeout_s'])
+        self._contact_timeout_s = float(values['contact_timeout_s'])
         self._initial_position = float(values['initial_position'])
         self._initial_phase = int(values['initial_phase'])
         self._max_ticks = int(values['max_ticks'])
@@ -278,6 +294,11 @@ class LegControllerNode(Node):
         return dict(self._rejected)
 
     @property
+    def contacts(self) -> ContactWatch:
+        """Return this leg's foot-contact input (reports, staleness, contact losses)."""
+        return self._contacts
+
+    @property
     def bad_messages(self) -> int:
         """Return the number of rejected messages of all kinds."""
         return sum(self._rejected.values())
@@ -353,7 +374,7 @@ class LegControllerNode(Node):
             states = self._inbox.take(self._controller.state.tick)
             if states is None:
                 return
-            result = self._controller.step(states)
+            result = self._step(states)
             self._publish(result.state, result)
 
     def _now_s(self) -> float:
@@ -396,7 +417,7 @@ class LegControllerNode(Node):
             self._tick_clock.start(pacing.join_tick, now)
         self._waiting_for = [self._roles[present[i][0]] for i in pacing.waiting_for]
         for _ in range(pacing.steps):
-            result = self._controller.step(states)
+            result = self._step(states)
             self._publish(result.state, result)
             self._last_publish_s = now
         if pacing.steps == 0 and now - self._last_publish_s >= self._heartbeat_s:
@@ -406,6 +427,40 @@ class LegControllerNode(Node):
             self._last_publish_s = now
         if changes:
             self._publish_diagnostics()  # a change is reported at once, not within 1 s
+
+    def _on_foot_contacts(self, msg: FootContacts) -> None:
+        try:
+            contact, _force = own_contact(self._leg, msg.legs, msg.contact, msg.normal_force_n)
+        except ValueError as exc:
+            self._reject('foot_contacts_invalid', str(exc))
+            return
+        self._contacts.heard(contact, self._now_s())
+
+    def _contact(self) -> Optional[bool]:
+        """Return this leg's foot contact for a tick (None: no report, or a stale one)."""
+        if self._contacts.reports == 0:
+            return None  # no contact source at all: nothing to check, nothing to say
+        contact = self._contacts.contact(self._now_s())
+        fresh = contact is not None
+        if fresh != self._contacts_fresh:
+            self._contacts_fresh = fresh
+            if fresh:
+                self.get_logger().info('foot contacts arriving')
+            else:
+                self.get_logger().warning(
+                    f'no foot contact report for more than {self._contacts.timeout_s:g} s: '
+                    'touch-down at the AEP threshold alone until one arrives')
+        return contact
+
+    def _step(self, states: Dict[str, Optional[LegSnapshot]]) -> StepResult:
+        """Compute one tick with this leg's foot contact; report a stance contact loss."""
+        contact = self._contact()
+        s = self._controller.state
+        if self._contacts.observe(s.swing, contact):
+            self.get_logger().warning(
+                f'{self._leg} lost ground contact in stance at tick {s.tick} (position '
+                f'{s.position_mm:.2f} mm); counted on /diagnostics as stance_contact_losses')
+        return self._controller.step(states, contact=contact)
 
     def _on_cmd_vel(self, msg: Twist) -> None:
         try:
@@ -434,7 +489,12 @@ class LegControllerNode(Node):
         values = [('mode', self._mode), ('tick', str(s.tick)),
                   ('retraction_velocity_mm_s', f'{s.retraction_velocity_mm_s:.3f}'),
                   ('speed_limited', str(self._speed_clamped).lower()),
-                  ('bad_messages', str(self.bad_messages))]
+                  ('bad_messages', str(self.bad_messages)),
+                  ('touchdown_from_contact', str(self._params.touchdown_from_contact).lower()),
+                  ('foot_contacts', 'none' if self._contacts.reports == 0 else
+                   'fresh' if self._contacts.fresh(now) else 'stale'),
+                  ('contact_touchdowns', str(self._controller.contact_touchdowns)),
+                  ('stance_contact_losses', str(self._contacts.losses))]
         values += [(f'rejected_{kind}', str(n)) for kind, n in self._rejected.items()]
         if self._mode == 'realtime':
             values += [('waiting_for', ' '.join(self._waiting_for)),

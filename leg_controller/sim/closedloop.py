@@ -30,11 +30,12 @@ given them (``contacts=``) reproduces the legs' trajectory bit for bit: one rule
 """
 
 from dataclasses import dataclass
-from typing import Dict, List
+from typing import Any, Dict, List
 
 import numpy as np
 import numpy.typing as npt
 
+from leg_controller.kinematics.description import RobotDescription
 from leg_controller.kinematics.joints import JointCommander
 from leg_controller.model.contact import contact_lost, stance_loaded
 from leg_controller.model.controller import LegController, LegSnapshot
@@ -155,4 +156,42 @@ def swing_durations_s(trajectory: Trajectory) -> List[float]:
             later = down[down > tick]
             if later.size:
                 out.append(float(later[0] - tick) * trajectory.dt)
+    return out
+
+
+def contact_touchdowns(trajectory: Trajectory) -> int:
+    """Return how many swings of ``trajectory`` ended before their AEP threshold.
+
+    The threshold rule ends a swing only past ``AEP'`` (``x > AEP'`` in the last swing
+    state, the AEP' of the update that ends it), so any other touch-down was the contact's.
+    """
+    ph = trajectory.phase.astype(np.int8)
+    k, leg = np.nonzero(np.diff(ph, axis=0) == -1)  # update k -> k + 1 ended a swing
+    last = trajectory.position[k, leg]
+    return int(np.count_nonzero(~(last > trajectory.aep_threshold[k + 1, leg])))
+
+
+def closed_loop_numbers(run: ClosedLoopRun, description: RobotDescription, params: Params,
+                        *, after_s: float) -> Dict[str, Any]:
+    """Return the body numbers of a closed-loop walk (as the ablation's) and its swings.
+
+    ``after_s``: start of the measured part (s from the start of the walk) for the body
+    numbers and the overlaps (:func:`leg_controller.sim.ablation.run_numbers`); the swing
+    and contact numbers cover the whole walk.
+    """
+    from leg_controller.sim.ablation import run_numbers  # (it imports the model's tables)
+    out: Dict[str, Any] = run_numbers(run.trajectory, run.record, description, params,
+                                      after_s=after_s)
+    swings = swing_durations_s(run.trajectory)
+    stance = run.trajectory.phase[:-1] == 0
+    out.update({
+        'swings': len(swings),
+        'swing_mean_s': float(np.mean(swings)) if swings else float('nan'),
+        'swing_min_s': float(np.min(swings)) if swings else float('nan'),
+        'swing_max_s': float(np.max(swings)) if swings else float('nan'),
+        'contact_touchdowns': contact_touchdowns(run.trajectory),
+        'stance_contact_losses': int(run.stance_contact_losses.sum()),
+        'stance_ticks_without_contact': float(np.count_nonzero(stance & ~run.contacts))
+        / float(max(1, np.count_nonzero(stance))),
+    })
     return out
