@@ -12,7 +12,7 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""Hostile input on the wire: fuzzed ``LegState`` and ``Twist`` sent to a live leg node.
+"""Hostile input on the wire: fuzzed ``LegState``, ``Twist`` and ``FootContacts`` sent to a live leg node.
 
 One leg node (L2, three neighbours) runs in-process, in lockstep and in realtime mode; a
 peer node publishes on its neighbours' state topics and on ``cmd_vel``, and listens to what
@@ -23,6 +23,12 @@ unknown or not the topic's, a position beyond ``POSITION_LIMIT_MM``, a tick beyo
 stale, a duplicate or more than one tick ahead); the honest ones are random but valid (any
 phase, positions anywhere within the limit, speeds up to 1e300 mm/s, and in realtime ticks
 that jump and go backwards).
+
+``FootContacts`` (hexapod/foot_contacts): each hostile report has one defect (arrays of
+different lengths, an unknown or repeated leg name, a NaN, infinite or negative force, no
+entry for the leg); the honest ones name any subset of the legs that holds the node's, in
+any order, with any flags and forces from 0 to 1e300 N. The leg must reject exactly the
+hostile ones, take every honest one (its own entry) and not move.
 
 Every spin of the executor runs inside the test, so an exception in a callback fails it.
 The number of examples is fixed (``EXAMPLES_*``), so the test time is bounded.
@@ -58,12 +64,13 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
-from coordinator_msgs.msg import Influence, LegState
+from coordinator_msgs.msg import FootContacts, Influence, LegState
 from leg_controller import topics
 from leg_controller.model.controller import MAX_TICK, POSITION_LIMIT_MM
 from leg_controller.model.topology import LEGS, neighbours
 from leg_controller.nodes.leg_node import LegControllerNode, REJECTIONS
-from leg_controller.qos import COMMAND_QOS, DIAGNOSTICS_QOS, INFLUENCE_QOS, LEG_STATE_QOS
+from leg_controller.qos import (
+    COMMAND_QOS, DIAGNOSTICS_QOS, INFLUENCE_QOS, LEG_STATE_QOS, SIM_STATE_QOS)
 
 LEG = 'L2'
 ROLES = {role: leg for role, leg in neighbours(LEG).items() if leg is not None}
@@ -71,6 +78,7 @@ FLOAT_FIELDS = ('position', 'velocity', 'retraction_velocity', 'protraction_velo
                 'retracted_distance', 'pep_threshold', 'aep_threshold')
 EXAMPLES_LOCKSTEP = 150
 EXAMPLES_REALTIME = 100
+EXAMPLES_CONTACTS = 120
 WAIT_S = 5.0
 
 FINITE = st.floats(allow_nan=False, allow_infinity=False)
@@ -154,6 +162,56 @@ def hostile_state(draw, leg, tick, held_tick, lockstep=True):
     return kind, msg
 
 
+@st.composite
+def valid_contacts(draw, leg):
+    """Return a FootContacts report that ``leg`` accepts: its own entry among any others."""
+    others = draw(st.lists(st.sampled_from([x for x in LEGS if x != leg]), unique=True))
+    legs = draw(st.permutations(others + [leg]))
+    msg = FootContacts()
+    msg.legs = list(legs)
+    msg.contact = draw(st.lists(st.booleans(), min_size=len(legs), max_size=len(legs)))
+    msg.normal_force_n = draw(st.lists(st.floats(min_value=0.0, max_value=1e300),
+                                       min_size=len(legs), max_size=len(legs)))
+    return msg
+
+
+CONTACT_DEFECTS = ('length', 'unknown_leg', 'repeated_leg', 'non_finite', 'negative',
+                   'missing')
+
+
+@st.composite
+def hostile_contacts(draw, leg):
+    """Return a FootContacts report with exactly one defect (rejected as invalid)."""
+    defect = draw(st.sampled_from(CONTACT_DEFECTS))
+    msg = draw(valid_contacts(leg))
+    n = len(msg.legs)
+    i = draw(st.integers(0, n - 1))
+    if defect == 'length':
+        field = draw(st.sampled_from(['contact', 'normal_force_n']))
+        values = list(getattr(msg, field))
+        extra = draw(st.integers(1, 3))
+        grown = values + ([True] * extra if field == 'contact' else [1.0] * extra)
+        setattr(msg, field, grown if draw(st.booleans()) or n == 0 else values[:-1])
+    elif defect == 'unknown_leg':
+        msg.legs[i] = draw(st.text(st.characters(codec='utf-8', exclude_characters='\x00'),
+                                   max_size=12).filter(lambda s: s not in LEGS))
+    elif defect == 'repeated_leg':
+        msg.legs = list(msg.legs) + [msg.legs[i]]
+        msg.contact = list(msg.contact) + [True]
+        msg.normal_force_n = list(msg.normal_force_n) + [1.0]
+    elif defect == 'non_finite':
+        msg.normal_force_n[i] = draw(NON_FINITE)
+    elif defect == 'negative':
+        msg.normal_force_n[i] = draw(st.floats(max_value=0.0, exclude_max=True,
+                                               allow_infinity=False))
+    else:  # missing: the report has no entry for this leg
+        keep = [j for j, name in enumerate(msg.legs) if name != leg]
+        msg.legs = [msg.legs[j] for j in keep]
+        msg.contact = [msg.contact[j] for j in keep]
+        msg.normal_force_n = [msg.normal_force_n[j] for j in keep]
+    return msg
+
+
 def bad_twist():
     """Return a Twist whose linear.x or angular.z is not finite (the node must reject it)."""
     def build(x, z, which):
@@ -223,6 +281,8 @@ class Rig:
                                                       LEG_STATE_QOS)
                      for role, leg in ROLES.items()}
         self.cmd = self.peer.create_publisher(Twist, topics.CMD_VEL, COMMAND_QOS)
+        self.contacts = self.peer.create_publisher(FootContacts, topics.FOOT_CONTACTS,
+                                                   SIM_STATE_QOS)
         self.states = []
         self.influences = []
         self.diagnostics = []
@@ -244,7 +304,8 @@ class Rig:
                        durability=DurabilityPolicy.TRANSIENT_LOCAL)))
         assert spin_until(self.ex, lambda: all(p.get_subscription_count() > 0
                                                for p in self.pubs.values())
-                          and self.cmd.get_subscription_count() > 0)
+                          and self.cmd.get_subscription_count() > 0
+                          and self.contacts.get_subscription_count() > 0)
         self.checked = 0
         self.expected = {kind: 0 for kind in REJECTIONS}
 
@@ -500,3 +561,48 @@ def test_realtime_leg_rejects_hostile_states_and_stays_within_limits(realtime_ri
     assert any(getattr(inf, f'{honest[0]}_present') for inf in rig.influences)
     print(f'realtime: {len(examples)} examples, {sum(examples)} hostile messages, '
           f'rejected {node.rejected}')
+
+
+def test_leg_rejects_hostile_foot_contacts_and_takes_honest_ones(lockstep_rig):
+    rig = lockstep_rig
+    node = rig.node
+    assert spin_until(rig.ex, lambda: len(rig.states) == 1), 'the leg did not publish tick 0'
+    start = node.controller.state
+    examples = []
+    failures = []
+
+    @settings(max_examples=EXAMPLES_CONTACTS, deadline=None, database=None, derandomize=True,
+              phases=(Phase.explicit, Phase.generate),
+              suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+    @given(data=st.data())
+    @recorded(failures)
+    def one_batch(data):
+        hostile = data.draw(st.lists(hostile_contacts(LEG), min_size=1, max_size=8))
+        honest = data.draw(st.lists(valid_contacts(LEG), min_size=1, max_size=3))
+        before, reports = node.rejected, node.contacts.reports
+        for msg in hostile:
+            rig.contacts.publish(msg)
+        target = before['foot_contacts_invalid'] + len(hostile)
+        assert spin_until(rig.ex, lambda: node.rejected['foot_contacts_invalid'] >= target), \
+            'a hostile FootContacts was accepted (or lost)'
+        now = node.rejected
+        assert {k: now[k] - before[k] for k in REJECTIONS if now[k] != before[k]} == {
+            'foot_contacts_invalid': len(hostile)}
+        assert node.contacts.reports == reports  # none of them was taken
+        for msg in honest:
+            rig.contacts.publish(msg)
+        assert spin_until(rig.ex, lambda: node.contacts.reports == reports + len(honest)), \
+            'an honest FootContacts was rejected (or lost)'
+        assert node.rejected == now
+        last = honest[-1]
+        own = bool(last.contact[list(last.legs).index(LEG)])
+        clock_s = node.get_clock().now().nanoseconds * 1e-9
+        assert node.contacts.contact(clock_s) in (own, None)  # None: stale under load
+        rig.expected['foot_contacts_invalid'] += len(hostile)
+        examples.append(len(hostile))
+
+    run_reporting_first_failure(one_batch, failures)
+    assert len(examples) == EXAMPLES_CONTACTS
+    assert node.controller.state == start  # contacts alone never move a lockstep leg
+    rig.check_reported()
+    print(f'foot contacts: {len(examples)} examples, {sum(examples)} hostile reports')

@@ -31,6 +31,7 @@ from rclpy.parameter import Parameter
 import yaml
 
 from leg_controller.model import Params, SPECS
+from leg_controller.model.params import EXTENSION_KEYS
 from leg_controller.node_params import (
     BRIDGE_SPECS, LEG_NODE_OWN_SPECS, LEG_NODE_SPECS, markdown_table, NODE_KEYS,
     read_only_names, RECORDER_SPECS)
@@ -67,7 +68,7 @@ def non_default(name: str):
 
 def write_params_file(path: Path, bag: Path) -> dict:
     """Write every README parameter (node ones changed, model ones as in MODEL.md)."""
-    values = {name: non_default(name) for name in readme_parameters()}
+    values = {name: non_default(name) for name in readme_parameters() if name not in SPECS}
     values['output'] = str(bag)
     values.update({name: list(s.default) if s.kind == 'floats' else s.default
                    for name, s in SPECS.items()})
@@ -88,7 +89,10 @@ def test_the_readme_tables_are_the_node_tables():
     for specs in tables:
         table = markdown_table(specs)
         assert table in text, 'README.md: replace the parameter table with:\n' + table
-    assert set(readme_parameters()) == set().union(*tables)
+    # the model parameters beyond MODEL.md have a table of their own
+    extension = markdown_table(SPECS, names=EXTENSION_KEYS)
+    assert extension in text, 'README.md: replace the touch-down table with:\n' + extension
+    assert set(readme_parameters()) == set().union(*tables) | set(EXTENSION_KEYS)
 
 
 def test_node_keys_and_read_only_come_from_the_table():
