@@ -12,7 +12,7 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""Hostile input on the wire: fuzzed ``LegState``, ``Twist`` and ``FootContacts`` sent to a live leg node.
+"""Hostile input on the wire: fuzzed ``LegState``, ``Twist``, ``FootContacts`` to a live leg.
 
 One leg node (L2, three neighbours) runs in-process, in lockstep and in realtime mode; a
 peer node publishes on its neighbours' state topics and on ``cmd_vel``, and listens to what

@@ -22,11 +22,11 @@ leg computes each tick with a known contact. A LegController stepped with the sa
 """
 
 import pytest
+from rcl_interfaces.msg import Log
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
-from rcl_interfaces.msg import Log
 
 from coordinator_msgs.msg import FootContacts, LegState
 from leg_controller.bringup import spin_until
@@ -44,7 +44,7 @@ TIMEOUT_S = 0.2
 
 
 def neighbour(leg, tick):
-    """A neighbour standing still in mid-stance (its influences are constant)."""
+    """Return a neighbour standing still in mid-stance (its influences are constant)."""
     return LegSnapshot(leg=leg, tick=tick, swing=False, position_mm=0.0, retracted_mm=10.0,
                        retraction_velocity_mm_s=50.0, protraction_velocity_mm_s=100.0,
                        pep_threshold_mm=-10.0, aep_threshold_mm=10.0)

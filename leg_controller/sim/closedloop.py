@@ -182,16 +182,18 @@ def closed_loop_numbers(run: ClosedLoopRun, description: RobotDescription, param
     from leg_controller.sim.ablation import run_numbers  # (it imports the model's tables)
     out: Dict[str, Any] = run_numbers(run.trajectory, run.record, description, params,
                                       after_s=after_s)
-    swings = swing_durations_s(run.trajectory)
+    swings = np.asarray(swing_durations_s(run.trajectory), dtype=np.float64)
     stance = run.trajectory.phase[:-1] == 0
+    nan = float('nan')
+    stance_ticks = int(np.count_nonzero(stance))
     out.update({
-        'swings': len(swings),
-        'swing_mean_s': float(np.mean(swings)) if swings else float('nan'),
-        'swing_min_s': float(np.min(swings)) if swings else float('nan'),
-        'swing_max_s': float(np.max(swings)) if swings else float('nan'),
+        'swings': int(swings.size),
+        'swing_mean_s': float(np.mean(swings)) if swings.size else nan,
+        'swing_min_s': float(np.min(swings)) if swings.size else nan,
+        'swing_max_s': float(np.max(swings)) if swings.size else nan,
         'contact_touchdowns': contact_touchdowns(run.trajectory),
         'stance_contact_losses': int(run.stance_contact_losses.sum()),
         'stance_ticks_without_contact': float(np.count_nonzero(stance & ~run.contacts))
-        / float(max(1, np.count_nonzero(stance))),
+        / float(max(1, stance_ticks)),
     })
     return out
