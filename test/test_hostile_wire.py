@@ -86,6 +86,13 @@ NON_FINITE = st.sampled_from([math.nan, math.inf, -math.inf])
 SPEED = st.floats(min_value=0.0, max_value=1e300, exclude_min=True)
 
 
+def fuzz_settings(examples):
+    """Return the hypothesis settings of a fuzz test: ``examples`` fixed, derandomised."""
+    return settings(max_examples=examples, deadline=None, database=None, derandomize=True,
+                    phases=(Phase.explicit, Phase.generate),
+                    suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+
+
 def spin_until(ex, condition, timeout_s=WAIT_S):
     deadline = time.monotonic() + timeout_s
     while time.monotonic() < deadline and not condition():
@@ -472,9 +479,7 @@ def test_lockstep_leg_rejects_hostile_states_and_commands_without_changing(locks
     examples = []
     failures = []
 
-    @settings(max_examples=EXAMPLES_LOCKSTEP, deadline=None, database=None, derandomize=True,
-              phases=(Phase.explicit, Phase.generate),
-              suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+    @fuzz_settings(EXAMPLES_LOCKSTEP)
     @given(data=st.data())
     @recorded(failures)
     def one_tick(data):
@@ -524,9 +529,7 @@ def test_realtime_leg_rejects_hostile_states_and_stays_within_limits(realtime_ri
     examples = []
     failures = []
 
-    @settings(max_examples=EXAMPLES_REALTIME, deadline=None, database=None, derandomize=True,
-              phases=(Phase.explicit, Phase.generate),
-              suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+    @fuzz_settings(EXAMPLES_REALTIME)
     @given(data=st.data())
     @recorded(failures)
     def one_batch(data):
@@ -571,9 +574,7 @@ def test_leg_rejects_hostile_foot_contacts_and_takes_honest_ones(lockstep_rig):
     examples = []
     failures = []
 
-    @settings(max_examples=EXAMPLES_CONTACTS, deadline=None, database=None, derandomize=True,
-              phases=(Phase.explicit, Phase.generate),
-              suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+    @fuzz_settings(EXAMPLES_CONTACTS)
     @given(data=st.data())
     @recorded(failures)
     def one_batch(data):

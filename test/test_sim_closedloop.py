@@ -36,9 +36,11 @@ STEPS = 400  # 2 s
 
 
 def assert_same_trajectory(a, b):
-    for name in ('position', 'phase', 'pep_threshold', 'aep_threshold'):
-        bad = np.argwhere(getattr(a, name) != getattr(b, name))
-        assert bad.size == 0, f'{name} differs first at tick/leg {bad[0]}'
+    """Assert equal bytes (bit for bit) of every field of two trajectories."""
+    same = {name: np.ascontiguousarray(getattr(a, name)).tobytes()
+            == np.ascontiguousarray(getattr(b, name)).tobytes()
+            for name in ('position', 'phase', 'pep_threshold', 'aep_threshold')}
+    assert all(same.values()), f'differs: {same}'
 
 
 def test_off_the_closed_loop_is_the_open_loop_walk():

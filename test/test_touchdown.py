@@ -59,11 +59,11 @@ def run_controllers(params: Params, x0: np.ndarray, contacts: Optional[np.ndarra
 
 
 def assert_bit_equal(a: Trajectory, b: Trajectory) -> None:
-    for name in ('position', 'phase', 'pep_threshold', 'aep_threshold'):
-        u, v = getattr(a, name), getattr(b, name)
-        assert u.shape == v.shape, name
-        bad = np.argwhere(u != v)
-        assert bad.size == 0, f'{name} differs first at tick/leg {bad[0]}'
+    """Assert equal bytes (bit for bit: -0.0 differs from 0.0 here) of every field."""
+    same = {name: np.ascontiguousarray(getattr(a, name)).tobytes()
+            == np.ascontiguousarray(getattr(b, name)).tobytes()
+            for name in ('position', 'phase', 'pep_threshold', 'aep_threshold')}
+    assert all(same.values()), f'differs: {same}'
 
 
 def swing_ticks(trajectory: Trajectory) -> list:
