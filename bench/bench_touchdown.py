@@ -29,8 +29,8 @@ foot had no contact, and ``replay_equal``: ``simulate()`` given the contacts the
 reproduces their trajectory bit for bit. Deterministic (no random numbers); the wall time
 is reported but is not the point.
 
-Usage: ``python bench/bench_touchdown.py [--speeds 0.5] [--duration 10] [--smoke]
-[--out F]``. The JSON goes to stdout (and ``--out``), the table to stderr.
+Usage: ``python bench/bench_touchdown.py [--speeds 0.5] [--duration 10] [--quick]
+[--smoke] [--out F]``. The JSON goes to stdout (and ``--out``), the table to stderr.
 """
 
 import argparse
@@ -78,10 +78,12 @@ def main(argv: List[str]) -> int:
     parser.add_argument('--speeds', type=float, nargs='+', default=[0.5], help='vr / vp')
     parser.add_argument('--duration', type=float, default=10.0, help='walk (s)')
     parser.add_argument('--after', type=float, default=2.0, help='measure after (s)')
+    parser.add_argument('--quick', action='store_true', help='3 s walks, measured after 1 s')
     parser.add_argument('--smoke', action='store_true', help='1 s walks (tests)')
     parser.add_argument('--out', type=Path, default=None, help='also write the JSON here')
     args = parser.parse_args(argv)
-    duration, after = (1.0, 0.2) if args.smoke else (args.duration, args.after)
+    duration, after = ((1.0, 0.2) if args.smoke else (3.0, 1.0) if args.quick
+                       else (args.duration, args.after))
     steps = int(round(duration / Params().dt_s))
     rows = []
     for ratio in args.speeds:
