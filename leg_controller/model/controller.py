@@ -249,8 +249,8 @@ class LegController:
         swing = bool(mech.transition(s.swing, s.position_mm, s.retracted_mm,
                                      inf.pep_threshold_mm, inf.aep_threshold_mm,
                                      p.min_stroke_mm, p.pep_limit_mm, touchdown=touchdown))
-        self._lift_off_mm = float(mech.lift_off_position(s.swing, swing, s.position_mm,
-                                                         self._lift_off_mm))
+        self._lift_off_mm = mech.lift_off_position(s.swing, swing, s.position_mm,
+                                                   self._lift_off_mm)
         if touchdown is not None and s.swing and not swing and not (
                 s.position_mm > inf.aep_threshold_mm):
             self.contact_touchdowns += 1  # the threshold alone would have kept it swinging

@@ -296,6 +296,8 @@ def lift_off_position(was_swing: BoolLike, swing: BoolLike, position_mm: ArrayLi
     before it moves in the new phase), elsewhere ``lift_off_mm`` unchanged (a selection:
     exact). A leg that starts in swing takes its initial position as lift-off point.
     """
+    if type(swing) is bool and type(was_swing) is bool:  # one leg (a node): no arrays
+        return position_mm if swing and not was_swing else lift_off_mm
     started = np.logical_and(swing, np.logical_not(was_swing))
     return np.where(started, position_mm, lift_off_mm)
 
