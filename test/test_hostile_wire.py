@@ -276,7 +276,10 @@ class Rig:
     """The leg node, a peer with its neighbours' publishers and listeners, an executor."""
 
     def __init__(self, context, mode):
-        overrides = [Parameter('mode', value=mode)]
+        # touch-down from contact on, so that the leg hears hexapod/foot_contacts (no
+        # report arrives in the state tests: the contact is unknown, the threshold rules)
+        overrides = [Parameter('mode', value=mode),
+                     Parameter('touchdown_from_contact', value=True)]
         if mode == 'realtime':
             overrides.append(Parameter('rate_hz', value=100.0))
         self.node = LegControllerNode(LEG, parameter_overrides=overrides, context=context)

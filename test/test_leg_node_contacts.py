@@ -159,3 +159,22 @@ def test_stale_contacts_fall_back_to_the_aep_threshold(rig):
     assert rig.node.controller.contact_touchdowns == 0
     assert spin_until(rig.ex, lambda: rig.warnings('no foot contact report'))
     assert rig.node.contacts.losses == 0  # unknown contact is no loss
+
+
+def test_a_leg_without_touchdown_from_contact_does_not_hear_the_contacts(context):
+    def topics_of(node):
+        return [sub.topic_name for sub in node.subscriptions]
+
+    off = LegControllerNode(LEG, context=context)
+    on = LegControllerNode('R1', parameter_overrides=[
+        Parameter('touchdown_from_contact', value=True)], context=context)
+    try:
+        assert off.get_parameter('touchdown_from_contact').value is False
+        assert not any(t.endswith(FOOT_CONTACTS) for t in topics_of(off))
+        assert any(t.endswith(FOOT_CONTACTS) for t in topics_of(on))
+        # fixed at start, like the subscription
+        assert not on.set_parameters([Parameter('touchdown_from_contact', value=False)])[0] \
+            .successful
+    finally:
+        off.destroy_node()
+        on.destroy_node()

@@ -149,7 +149,8 @@ SPECS: Dict[str, Spec] = {
     'touchdown_from_contact': Spec('bool', False, 'sensory touch-down (beyond MODEL.md): a '
                                    'swinging leg also ends its swing when its foot reports '
                                    'ground contact, once min_swing_progress of the swing is '
-                                   'done'),
+                                   'done (a leg node subscribes to the contacts only then)',
+                                   read_only=True),
     'min_swing_progress': _f(0.5, 'sensory touch-down: fraction of the swing (0 at lift-off, 1 '
                              'at the AEP threshold) before which contact is ignored',
                              0.0, 1.0),
@@ -159,7 +160,9 @@ SPECS: Dict[str, Spec] = {
 """Every model parameter: kind, default, description, allowed range and read-only-ness.
 
 ``dt_s`` and ``update_order`` are read-only: a running graph cannot change its time step or
-its update order consistently in all legs at once."""
+its update order consistently in all legs at once. ``touchdown_from_contact`` is read-only
+too: a leg node subscribes to the foot contacts only when it is on (so that a leg without it
+spends nothing on them), and subscriptions are made at start."""
 
 EXTENSION_KEYS: Tuple[str, ...] = ('touchdown_from_contact', 'min_swing_progress')
 """Model parameters beyond docs/MODEL.md (the shared specification): sensory touch-down

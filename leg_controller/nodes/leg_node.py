@@ -38,9 +38,10 @@ Modes (parameter ``mode``):
 Walking speed: ``geometry_msgs/Twist`` on ``cmd_vel`` (see
 :mod:`leg_controller.model.command` for the mapping and limits).
 
-Foot contact: ``coordinator_msgs/FootContacts`` on ``hexapod/foot_contacts``; the leg uses
-its own entry (:mod:`leg_controller.model.contact`). With ``touchdown_from_contact`` a
-swinging leg in contact touches down once ``min_swing_progress`` of its swing is done; a
+Foot contact: with ``touchdown_from_contact`` (fixed at start) the leg subscribes to
+``coordinator_msgs/FootContacts`` on ``hexapod/foot_contacts`` and uses its own entry
+(:mod:`leg_controller.model.contact`): a swinging leg in contact touches down once
+``min_swing_progress`` of its swing is done; a
 report older than ``contact_timeout_s`` is stale and the leg falls back to the AEP
 threshold. A stance leg whose foot loses contact is counted and logged once per episode.
 """
@@ -156,8 +157,10 @@ class LegControllerNode(Node):
         self._cmd_sub = self.create_subscription(Twist, CMD_VEL, self._on_cmd_vel, COMMAND_QOS)
         self._contacts = ContactWatch(self._contact_timeout_s)
         self._contacts_fresh = False
-        self._contact_sub = self.create_subscription(
+        # Only a leg that uses them hears the contacts (the flag is fixed at start).
+        self._contact_sub = (self.create_subscription(
             FootContacts, FOOT_CONTACTS, self._on_foot_contacts, FOOT_CONTACTS_INPUT_QOS)
+            if self._params.touchdown_from_contact else None)
         self._inbox = LockstepInbox(self._roles, max_ahead=1)
         # realtime pacing: a neighbour more than join_after_s of ticks behind is joining (not
         # waited for); at most that many ticks are caught up after a pause
