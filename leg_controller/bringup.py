@@ -37,7 +37,7 @@ import signal
 import subprocess
 import sys
 import time
-from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, TextIO
+from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, TextIO, Tuple
 
 import numpy as np
 
@@ -63,13 +63,17 @@ CHECK_PERIOD_S = 0.1
 EXECUTABLES: Dict[str, str] = {
     'leg_node': 'leg_controller.nodes.leg_node',
     'recorder': 'leg_controller.nodes.recorder',
+    'hexapod_bridge': 'leg_controller.nodes.hexapod_bridge',
+    'hexapod_sim': 'leg_controller.nodes.hexapod_sim',
 }
 """Python module of each node executable a Graph starts by name (``python -m MODULE``)."""
 
-STOP_RANKS: Dict[str, int] = {'leg_node': 0, 'recorder': 100}
+STOP_RANKS: Dict[str, int] = {'leg_node': 0, 'hexapod_bridge': 10, 'hexapod_sim': 20,
+                              'recorder': 100}
 """Order of stopping (lowest first) per executable; others get :data:`DEFAULT_STOP_RANK`.
 
-The recorder stops last, so that it stores what the others published until they stopped.
+The recorder stops last, so that it stores what the others published until they stopped;
+the bridge and the simulator stop after the legs (their last states still become commands).
 """
 DEFAULT_STOP_RANK = 50
 DRAIN_RANK = STOP_RANKS['recorder']
@@ -165,6 +169,14 @@ class RunOptions:
     namespace: str = ''
     respawn: bool = False
     respawn_delay_s: float = 1.0
+    sim: bool = False
+    """Also start the bridge and the simulated body (:mod:`leg_controller.simrun`)."""
+    sim_time: bool = False
+    """With ``sim`` in realtime: the simulator publishes ``/clock``, legs and bridge follow."""
+    cmd_vel: Optional[Tuple[float, float]] = None
+    """Body velocity ``(linear.x m/s, angular.z rad/s)`` published on ``cmd_vel``."""
+    description_file: Optional[Path] = None
+    """Robot description of bridge, simulator and legs (None: the built-in hexapod)."""
 
 
 def leg_parameters(leg: str, opts: RunOptions) -> Dict[str, Any]:
@@ -182,6 +194,9 @@ def leg_parameters(leg: str, opts: RunOptions) -> Dict[str, Any]:
         'start_subscribers': extra, 'start_influence_subscribers': int(opts.record)}
     if opts.mode == 'lockstep' and opts.ticks:
         out['max_ticks'] = int(opts.ticks)
+    if opts.sim:
+        from leg_controller.simrun import with_sim_subscribers
+        out = with_sim_subscribers(opts, out)
     return out
 
 
@@ -739,6 +754,8 @@ def run_graph(opts: RunOptions, *, stream: TextIO = sys.stderr,
                 if name in LEG_NODE_SPECS and name not in SPECS:  # the model's: just checked
                     check(LEG_NODE_SPECS, name, value)
     opts = complete_options(opts, params)
+    from leg_controller import simrun
+    simrun.check_options(opts)
     if not (opts.respawn_delay_s >= 0.0 and np.isfinite(opts.respawn_delay_s)):
         raise RunError(f'respawn delay {opts.respawn_delay_s!r} s must be finite and >= 0')
     child_env = dict(os.environ if env is None else env)
@@ -772,12 +789,15 @@ def run_graph(opts: RunOptions, *, stream: TextIO = sys.stderr,
                on_wait=lambda what: progress.show(what + ' ...'), on_event=on_event) as graph:
         monitor = graph.add_monitor()
         exact = opts.mode == 'lockstep'
+        body = simrun.SimBody(graph, opts, params) if opts.sim else None
 
         def recorded_everything() -> bool:
             if exact and not interrupted and not graph.events:
                 # ticks 0..N of every state, 1..N of every influence
                 expected = {monitor.topic(leg): n + 1 for leg in LEGS}
                 expected.update({monitor.topic(leg, 'influence'): n for leg in LEGS})
+                if body is not None:
+                    expected.update(body.expected_counts(n))
                 return monitor.recorder_has(expected, quiet_s=0.0, settle_s=DRAIN_TIMEOUT_S)
             # Every message the monitor saw, then no change for a while (the monitor itself
             # may lag the recorder at high rates).
@@ -804,15 +824,22 @@ def run_graph(opts: RunOptions, *, stream: TextIO = sys.stderr,
                 custom['initial_positions_mm'] = ' '.join(
                     repr(float(v)) for v in opts.initial_positions_mm)
                 custom['namespace'] = opts.namespace
+                custom.update(simrun.custom_data(opts))
                 graph.start_recorder(out_dir, custom)
                 if not graph.spin_until(monitor.recorder_ready, RECORDER_TIMEOUT_S,
                                         'waiting for the recorder'):
                     raise RunError('the recorder did not start (see its messages above)')
+            if body is not None:
+                body.start(monitor)
             graph.start_legs(opts, in_process=opts.single_process)
+            if body is not None:
+                body.release()
             if not graph.spin_until(monitor.all_connected, STARTUP_TIMEOUT_S,
                                     'waiting for the six legs'):
                 raise RunError(f'not all legs connected within {STARTUP_TIMEOUT_S:.0f} s: '
                                f'heard from {sorted(monitor.heard())} only')
+            if body is not None:
+                body.started()
             # Walking: a death is reported and survived from here on.
             graph.set_policy([f'leg_{leg}' for leg in LEGS], **leg_policy)
             if opts.record:
@@ -822,6 +849,10 @@ def run_graph(opts: RunOptions, *, stream: TextIO = sys.stderr,
             if on_ready is not None:
                 on_ready(graph)
             stopped_early = _walk(graph, monitor, opts, dt, progress)
+            if body is not None and exact and not stopped_early \
+                    and not body.wait_last_command(n):
+                progress.say(f'hexapod run: the simulator stepped {body.watch.sim_ticks()} '
+                             f'of the {n + 1} commands (it lost some: see bench/README.md)')
             if stopped_early:
                 progress.say(f'hexapod run: {stopped_early}')
             else:

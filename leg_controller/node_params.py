@@ -34,7 +34,8 @@ from leg_controller.model.params import (
 from leg_controller.model.topology import LEGS
 from leg_controller.sim.settings import HEXAPOD_SIM_SPECS
 from leg_controller.topics import (
-    CMD_VEL, DIAGNOSTICS, JOINT_GROUP_COMMANDS, JOINT_TRAJECTORY, LEG_INFLUENCES, LEG_STATES)
+    CMD_VEL, DIAGNOSTICS, JOINT_GROUP_COMMANDS, JOINT_STATES, JOINT_TRAJECTORY, LEG_INFLUENCES,
+    LEG_STATES, ODOM)
 
 MODES = ('lockstep', 'realtime')
 """Values of the leg node's ``mode`` parameter."""
@@ -75,6 +76,8 @@ LEG_NODE_OWN_SPECS: Dict[str, Spec] = {
                             0.001, 10.0),
     'max_speed_ratio': Spec('float', MAX_RATIO, 'cmd_vel: largest commanded vr / vp',
                             0.001, 10.0),
+    'description_file': Spec('str', '', 'robot description YAML (config/hexapod.yaml format) '
+                             "giving cmd_vel robot units; '' = model units", read_only=True),
 }
 """The leg node's own parameters (those that are not the model's)."""
 
@@ -84,7 +87,8 @@ LEG_NODE_SPECS: Dict[str, Spec] = {**LEG_NODE_OWN_SPECS, **SPECS}
 RECORDER_SPECS: Dict[str, Spec] = {
     'output': Spec('str', '', "bag directory to create (must not exist or be empty); '' = "
                    'bags/<YYYYmmdd-HHMMSS> from the system clock', read_only=True),
-    'topics': Spec('strs', (LEG_STATES, LEG_INFLUENCES, CMD_VEL, DIAGNOSTICS, 'hexapod/**'),
+    'topics': Spec('strs', (LEG_STATES, LEG_INFLUENCES, CMD_VEL, DIAGNOSTICS, 'hexapod/**',
+                            JOINT_STATES, ODOM, JOINT_GROUP_COMMANDS, JOINT_TRAJECTORY),
                    "topic glob patterns to record ('*' within a name segment, '**' across "
                    'segments); relative ones are resolved in the namespace of the recorder, '
                    'as topic names are', read_only=True),

@@ -59,6 +59,16 @@ COMMAND_QOS = QoSProfile(
 )
 """``cmd_vel`` and other commands: the newest value wins."""
 
+LOCKSTEP_COMMAND_QOS = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST,
+    depth=LOCKSTEP_HISTORY_DEPTH,
+    reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.VOLATILE,
+)
+"""Joint commands of a lockstep bridge, and a simulator stepping once per command: every
+command counts, so the queue is as deep as a lockstep leg's (a simulator may lag the bridge
+by up to ``depth`` commands without losing one)."""
+
 DIAGNOSTICS_QOS = QoSProfile(
     history=HistoryPolicy.KEEP_LAST,
     depth=10,
@@ -91,3 +101,7 @@ CLOCK_QOS = QoSProfile(
 )
 """``/clock``: only the newest time matters; reliable so that the recorder matches too
 (rclpy's time source subscribes best effort, which a reliable publisher serves)."""
+
+LOCKSTEP_SIM_STATE_QOS = LEG_STATE_QOS
+"""What a simulator stepping once per command publishes with: deep, like a lockstep leg's
+state, because it steps in bursts when it catches up and the recorder must lose none."""

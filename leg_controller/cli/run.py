@@ -138,7 +138,40 @@ def register(subparsers: Any) -> None:
                    help='realtime: restart a leg process that dies (as ROS launch respawn)')
     p.add_argument('--respawn-delay', type=_non_negative_float, default=1.0, metavar='S',
                    help='wait S seconds before restarting a dead leg or recorder (default 1)')
+    add_sim_arguments(p)
     p.set_defaults(func=run)
+
+
+def _cmd_vel(text: str) -> List[float]:
+    try:
+        values = [float(v) for v in text.split(',')]
+    except ValueError:
+        values = []
+    if len(values) != 2 or not all(v == v and abs(v) != float('inf') for v in values):
+        raise argparse.ArgumentTypeError(
+            f'{text!r}: expected VX,WZ: 2 comma-separated finite numbers (m/s, rad/s)')
+    return values
+
+
+def add_sim_arguments(p: argparse.ArgumentParser) -> None:
+    """Add the options of the simulated body (``--sim`` ...)."""
+    g = p.add_argument_group('simulated body (MuJoCo)')
+    g.add_argument('--sim', action='store_true',
+                   help='also start hexapod_bridge and hexapod_sim: the legs walk the '
+                        'simulated hexapod; the bag holds joint_states, odom, foot contacts '
+                        'and the joint commands, and the summary adds the body. Lockstep '
+                        '(default): the simulator steps once per command (deterministic); '
+                        '--mode realtime: on its timer at --rate-hz')
+    g.add_argument('--sim-time', action='store_true',
+                   help='with --sim --mode realtime: the simulator publishes /clock and the '
+                        'legs and the bridge run on it (use_sim_time): a machine that cannot '
+                        'keep up walks slower, not worse')
+    g.add_argument('--cmd-vel', type=_cmd_vel, metavar='VX,WZ',
+                   help='with --sim: body velocity (m/s forward, rad/s left) published on '
+                        'cmd_vel as a geometry_msgs/Twist (default: vr of the params)')
+    g.add_argument('--description', type=Path, metavar='FILE',
+                   help='with --sim: robot description YAML of bridge, simulator and legs '
+                        '(default config/hexapod.yaml)')
 
 
 def exit_status(result: Any) -> int:
@@ -162,7 +195,10 @@ def run(args: argparse.Namespace) -> int:
                       out_dir=args.out, domain_id=args.domain_id,
                       single_process=args.single_process, record=not args.no_record,
                       executor=args.executor, namespace=args.namespace,
-                      respawn=args.respawn, respawn_delay_s=args.respawn_delay)
+                      respawn=args.respawn, respawn_delay_s=args.respawn_delay,
+                      sim=args.sim, sim_time=args.sim_time,
+                      cmd_vel=tuple(args.cmd_vel) if args.cmd_vel else None,
+                      description_file=args.description)
     # This process's own participant (the monitor) discovers as its children do.
     os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     try:
@@ -206,3 +242,10 @@ def _print_summary(bag: Path, params_file: Any, after_s: float) -> None:
         print(format_summary(gm, str(bag)))
     except Exception as exc:  # noqa: BLE001 - the run itself succeeded; say why not
         print(f'hexapod run: no summary of {bag}: {exc}', file=sys.stderr)
+    try:
+        from leg_controller.analysis.body import body_of_bag, format_body
+        body = body_of_bag(bag, params_file, after_s=after_s)
+        if body is not None:
+            print(format_body(body))
+    except Exception as exc:  # noqa: BLE001 - as above
+        print(f'hexapod run: no body summary of {bag}: {exc}', file=sys.stderr)

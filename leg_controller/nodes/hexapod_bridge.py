@@ -57,7 +57,8 @@ from leg_controller.model.topology import LEGS
 from leg_controller.node_params import BRIDGE_SPECS
 from leg_controller.nodes.conversions import diagnostic_array, msg_to_snapshot, stamp_to_s
 from leg_controller.nodes.parameters import check_changes, declare_table, run_node
-from leg_controller.qos import COMMAND_QOS, DIAGNOSTICS_QOS, LEG_STATE_QOS
+from leg_controller.qos import (
+    COMMAND_QOS, DIAGNOSTICS_QOS, LEG_STATE_QOS, LOCKSTEP_COMMAND_QOS)
 
 NODE_NAME = 'hexapod_bridge'
 
@@ -125,10 +126,11 @@ class HexapodBridgeNode(Node):
         self._missing: Tuple[str, ...] = ()
         self._clamped_reported = 0
 
+        command_qos = LOCKSTEP_COMMAND_QOS if self._mode == 'lockstep' else COMMAND_QOS
         self._group_pub = self.create_publisher(Float64MultiArray, topics.JOINT_GROUP_COMMANDS,
-                                                COMMAND_QOS)
+                                                command_qos)
         self._trajectory_pub = self.create_publisher(JointTrajectory, topics.JOINT_TRAJECTORY,
-                                                     COMMAND_QOS)
+                                                     command_qos)
         self._diag_pub = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS,
                                                DIAGNOSTICS_QOS)
         self._subs = [

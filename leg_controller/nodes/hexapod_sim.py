@@ -33,13 +33,18 @@ command) the physics advances by ``control_period_s`` and the node publishes
 ``coordinator_msgs/FootContacts`` on ``hexapod/foot_contacts``. With ``publish_clock`` the
 stamps are simulated time, published on ``/clock`` (``rosgraph_msgs/Clock``), and the
 timer ticks are paced at ``real_time_factor``: the other nodes run with ``use_sim_time``.
-Without it the stamps are the node clock's. The real-time factor achieved (simulated time
-advanced per second of the node's own clock) is reported on ``/diagnostics``.
+With ``step_on_command`` the stamps are simulated time too (as lockstep legs stamp
+``tick * dt_s``), without a ``/clock``; otherwise they are the node clock's. The
+real-time factor achieved (simulated time advanced per second of the node's own clock) is
+reported on ``/diagnostics``, with the number of command publishers matched
+(``command_publishers``) and the fewest subscribers of the three state topics
+(``state_subscribers``): a bring-up waits on those.
 
 ``step_on_command`` with lockstep legs and a lockstep bridge makes the whole walk
 deterministic: the sim waits for each command, so a slow machine only makes it slower
-(the legs, the bridge and this node then compute exactly what
-:func:`leg_controller.sim.openloop.run_open_loop` computes).
+(its command subscription and state publishers are then as deep as a lockstep leg's, so
+that none is lost while it lags; the legs, the bridge and this node then compute exactly
+what :func:`leg_controller.sim.openloop.run_open_loop` computes).
 """
 
 import math
@@ -64,7 +69,9 @@ from leg_controller.kinematics.description import (
 from leg_controller.model.params import check_value, ParameterError
 from leg_controller.nodes.conversions import diagnostic_array, stamp_from_ns
 from leg_controller.nodes.parameters import declare_table, run_node
-from leg_controller.qos import CLOCK_QOS, COMMAND_QOS, DIAGNOSTICS_QOS, SIM_STATE_QOS
+from leg_controller.qos import (
+    CLOCK_QOS, COMMAND_QOS, DIAGNOSTICS_QOS, LOCKSTEP_COMMAND_QOS, LOCKSTEP_SIM_STATE_QOS,
+    SIM_STATE_QOS)
 from leg_controller.sim.mjcf import BODY_NAME
 from leg_controller.sim.physics import BodyState, FootContactState, HexapodPhysics
 from leg_controller.sim.settings import HEXAPOD_SIM_SPECS
@@ -200,18 +207,22 @@ class HexapodSimNode(Node):
         self._odom_msg = Odometry()
         self._contact_msg = FootContacts()
 
-        self._joint_pub = self.create_publisher(JointState, topics.JOINT_STATES, SIM_STATE_QOS)
-        self._odom_pub = self.create_publisher(Odometry, topics.ODOM, SIM_STATE_QOS)
+        state_qos = (LOCKSTEP_SIM_STATE_QOS if self._values['step_on_command']
+                     else SIM_STATE_QOS)
+        self._joint_pub = self.create_publisher(JointState, topics.JOINT_STATES, state_qos)
+        self._odom_pub = self.create_publisher(Odometry, topics.ODOM, state_qos)
         self._contact_pub = self.create_publisher(FootContacts, topics.FOOT_CONTACTS,
-                                                  SIM_STATE_QOS)
+                                                  state_qos)
         self._diag_pub = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS,
                                                DIAGNOSTICS_QOS)
         self._clock_pub = (self.create_publisher(Clock, topics.CLOCK, CLOCK_QOS)
                            if self._publish_clock else None)
+        command_qos = (LOCKSTEP_COMMAND_QOS if self._values['step_on_command']
+                       else COMMAND_QOS)
         self._group_sub = self.create_subscription(
-            Float64MultiArray, topics.JOINT_GROUP_COMMANDS, self._on_group_command, COMMAND_QOS)
+            Float64MultiArray, topics.JOINT_GROUP_COMMANDS, self._on_group_command, command_qos)
         self._trajectory_sub = self.create_subscription(
-            JointTrajectory, topics.JOINT_TRAJECTORY, self._on_trajectory, COMMAND_QOS)
+            JointTrajectory, topics.JOINT_TRAJECTORY, self._on_trajectory, command_qos)
         pace = float(self._values['real_time_factor']) if self._publish_clock else 1.0
         self._step_on_command = bool(self._values['step_on_command'])
         self._rtf_aim = math.nan if self._step_on_command else pace
@@ -267,8 +278,14 @@ class HexapodSimNode(Node):
         """Return the number of command messages applied."""
         return self._commands
 
+    def state_subscriber_count(self) -> int:
+        """Return the fewest subscriptions any of the three state publishers is matched with."""
+        return min(self._joint_pub.get_subscription_count(),
+                   self._odom_pub.get_subscription_count(),
+                   self._contact_pub.get_subscription_count())
+
     def _stamp(self) -> Time:
-        if self._publish_clock:
+        if self._publish_clock or self._step_on_command:
             return stamp_from_ns(self._physics.steps * int(round(
                 self._physics.timestep_s * 1e9)))
         return self.get_clock().now().to_msg()
@@ -335,7 +352,9 @@ class HexapodSimNode(Node):
                   ('bad_commands', str(self._bad_commands)),
                   ('last_bad_command', self._last_bad),
                   ('clipped_targets', str(self._clipped)),
-                  ('feet_in_contact', str(int(contacts.contact.sum())))]
+                  ('feet_in_contact', str(int(contacts.contact.sum()))),
+                  ('command_publishers', str(self.command_publisher_count())),
+                  ('state_subscribers', str(self.state_subscriber_count()))]
         self._diag_pub.publish(diagnostic_array(
             self._stamp(), 'leg_controller: hexapod_sim', self.get_fully_qualified_name(),
             slow, message, values))
