@@ -168,6 +168,20 @@ def test_analyze_and_plot_a_bag(tmp_path, capsys):
     assert 'vr/vp = 0.4' in capsys.readouterr().out
 
 
+def test_a_bag_without_body_topics_has_no_body(tmp_path, capsys):
+    """Leg states only (no joint_states, odom, foot contacts): no "body" key, no error."""
+    import coordinator_msgs.msg  # noqa: F401  (built by the bootstrap: a failure is a bug)
+    from leg_controller.analysis.body import body_of_bag, NO_BODY
+    traj = summary.simulate_run(Params(), steps=300, seed=3)
+    bag = tmp_path / 'legs_only'
+    write_trajectory_bag(bag, traj, 0.5)
+    out = tmp_path / 'legs_only.json'
+    assert cli.main(['analyze', str(bag), '--json', str(out)]) == 0
+    assert 'body' not in json.loads(out.read_text(encoding='utf-8'))
+    assert NO_BODY in capsys.readouterr().out
+    assert body_of_bag(bag) is None
+
+
 def test_analyze_picks_the_namespace_of_a_bag_with_two_graphs(tmp_path, capsys):
     import coordinator_msgs.msg  # noqa: F401  (built by the bootstrap: a failure is a bug)
     params = Params().replace(retraction_ratio=0.4)

@@ -58,11 +58,19 @@ def _analyze(args: argparse.Namespace) -> int:
                                       min_ticks=int(args.min_ticks),
                                       window_s=float(args.window), geometry=params)
     print(summary.format_summary(gm, source))
+    data = summary.metrics_json(gm, source)
+    if getattr(args, 'bag', None):
+        from leg_controller.analysis.body import body_of_bag, format_body, json_safe, NO_BODY
+        body = body_of_bag(args.bag, args.params, after_s=float(args.after),
+                           namespace=getattr(args, 'namespace', None))
+        print(format_body(body) if body is not None else NO_BODY)
+        if body is not None:
+            data['body'] = json_safe(body)
     if args.json:
         out = Path(args.json)
         out.parent.mkdir(parents=True, exist_ok=True)
         with open(out, 'w', encoding='utf-8') as handle:
-            json.dump(summary.metrics_json(gm, source), handle, indent=1, allow_nan=False)
+            json.dump(data, handle, indent=1, allow_nan=False)
             handle.write('\n')
         print(f'wrote {out}')
     return 0
