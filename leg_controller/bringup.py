@@ -929,6 +929,8 @@ def _walk(graph: Graph, monitor: Any, opts: RunOptions, dt: float,
                 raise RunError(f'lockstep stalled at tick {low}: a leg stopped answering')
         else:
             elapsed = time.monotonic() - t_start
+            if opts.sim_time:  # the legs tick on the simulator's clock: simulated seconds
+                elapsed = max(monitor.ticks().values(), default=0) / opts.rate_hz
             if label:
                 lost = graph.lost()
                 progress.show(f't = {elapsed:.1f}/{opts.duration_s:g} s  ticks ~{low}  '

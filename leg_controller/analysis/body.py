@@ -42,7 +42,8 @@ from leg_controller.model.params import Params
 from leg_controller.model.topology import LEGS
 from leg_controller.sim.body_metrics import (
     body_metrics, BodySeries, commanded_speed_mm_s, feet_from_joints)
-from leg_controller.topics import CMD_VEL, FOOT_CONTACTS, JOINT_STATES, ODOM, resolve
+from leg_controller.topics import (
+    CMD_VEL, FOOT_CONTACTS, JOINT_STATES, ODOM, resolve, state_topic)
 
 JOINT_STATE_TYPE = 'sensor_msgs/msg/JointState'
 ODOMETRY_TYPE = 'nav_msgs/msg/Odometry'
@@ -73,12 +74,31 @@ def bag_description(bag: Any) -> Tuple[RobotDescription, str]:
     return default_description(), 'built-in default robot'
 
 
+def walking_window_ns(bag: Any, namespace: str) -> Optional[Tuple[int, int]]:
+    """Return the stamps (ns) from which to which all six legs walked (None: no legs).
+
+    From the latest first state of a leg to the earliest last one: the simulator runs
+    before the legs start and after they stop (realtime), standing; that is not walking.
+    """
+    topics = [resolve(state_topic(leg), namespace) for leg in LEGS]
+    if not all(t in bag.topics and bag.counts.get(t, 0) for t in topics):
+        return None
+    first: Dict[str, int] = {}
+    last: Dict[str, int] = {}
+    for m in bag.messages(topics, log_time_order=False):
+        t = _stamp_ns(m.message)
+        first[m.topic] = min(t, first.get(m.topic, t))
+        last[m.topic] = max(t, last.get(m.topic, t))
+    return max(first.values()), min(last.values())
+
+
 def body_series_from_bag(bag: Any, namespace: Optional[str] = None,
                          description: Optional[RobotDescription] = None
                          ) -> Optional[BodySeries]:
     """Return the body of ``bag`` (path or Bag) as a BodySeries, or None without one.
 
-    Samples: the stamps that all three topics have (times relative to the first, s).
+    Samples: the stamps that all three topics have, within the legs' walking window
+    (:func:`walking_window_ns`) when the bag has leg states; times relative to the first.
 
     Raises:
         ValueError: a topic of another type, joint names the description does not know,
@@ -122,6 +142,9 @@ def body_series_from_bag(bag: Any, namespace: Optional[str] = None,
         position = list(m.message.position)
         joints[_stamp_ns(m.message)] = [float(position[c]) for c in columns]
     stamps = sorted(set(poses) & set(contacts) & set(joints))
+    window = walking_window_ns(b, ns)
+    if window is not None:
+        stamps = [t for t in stamps if window[0] <= t <= window[1]]
     if len(stamps) < 2:
         raise ValueError(f'{b.path}: fewer than 2 samples with joint states, odometry and '
                          f'foot contacts of the same stamp ({len(stamps)})')

@@ -165,7 +165,7 @@ def add_sim_arguments(p: argparse.ArgumentParser) -> None:
     g.add_argument('--sim-time', action='store_true',
                    help='with --sim --mode realtime: the simulator publishes /clock and the '
                         'legs and the bridge run on it (use_sim_time): a machine that cannot '
-                        'keep up walks slower, not worse')
+                        'keep up walks slower, not worse; --duration is then simulated time')
     g.add_argument('--cmd-vel', type=_cmd_vel, metavar='VX,WZ',
                    help='with --sim: body velocity (m/s forward, rad/s left) published on '
                         'cmd_vel as a geometry_msgs/Twist (default: vr of the params)')
