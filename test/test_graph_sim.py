@@ -26,7 +26,6 @@ speed bound (80 % of ``stride_scale * vr``) and no fall are the task's.
 """
 
 import json
-from pathlib import Path
 import subprocess
 import sys
 

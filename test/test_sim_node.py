@@ -194,6 +194,33 @@ def test_simulated_time_on_clock(graph) -> None:
     assert probe.spin_until(rtf_reported, timeout_s=5.0)
 
 
+def test_step_on_command_stamps_simulated_time_and_reports_its_peers(graph) -> None:
+    """One tick per command, stamped (k + 1) control periods; peers on /diagnostics.
+
+    The probe has two command publishers and one subscription on each state topic; a
+    bring-up waits on these two counts before the legs start.
+    """
+    sim, probe = graph(step_on_command=True, diagnostics_period_s=0.2)
+    targets = sim.physics.joint_targets_rad().tolist()
+    for _ in range(3):
+        probe.group.publish(Float64MultiArray(data=targets))
+    assert probe.spin_until(lambda: all(len(probe.got[k]) >= 3
+                                        for k in ('odom', 'joints', 'contacts')))
+    period_ns = int(round(HEXAPOD_SIM_SPECS['control_period_s'].default * 1e9))
+    for got in ('odom', 'joints', 'contacts'):
+        stamps = [m.header.stamp.sec * 10**9 + m.header.stamp.nanosec for m in probe.got[got]]
+        assert stamps == [k * period_ns for k in (1, 2, 3)], got
+    assert not probe.got['clock']
+
+    def peers_reported():
+        for arr in probe.got['diag']:
+            values = {kv.key: kv.value for kv in arr.status[0].values}
+            if (values.get('command_publishers'), values.get('state_subscribers')) == ('2', '1'):
+                return True
+        return False
+    assert probe.spin_until(peers_reported, timeout_s=5.0)
+
+
 def test_parameters_from_the_table(graph, context) -> None:
     sim, _probe = graph()
     for name, spec in HEXAPOD_SIM_SPECS.items():
