@@ -59,15 +59,25 @@ COMMAND_QOS = QoSProfile(
 )
 """``cmd_vel`` and other commands: the newest value wins."""
 
+LOCKSTEP_BODY_DEPTH = 10000
+"""Queue depth between lockstep legs, a lockstep bridge and a simulator stepping once per
+command (50 s of walking at 5 ms): the legs do not wait for the body, so on a loaded
+machine the bridge and the simulator fall behind them (by up to 630 ticks in a 20 s walk
+at load average 18, bench/README.md); a queue this deep loses nothing meanwhile."""
+
 LOCKSTEP_COMMAND_QOS = QoSProfile(
     history=HistoryPolicy.KEEP_LAST,
-    depth=LOCKSTEP_HISTORY_DEPTH,
+    depth=LOCKSTEP_BODY_DEPTH,
     reliability=ReliabilityPolicy.RELIABLE,
     durability=DurabilityPolicy.VOLATILE,
 )
 """Joint commands of a lockstep bridge, and a simulator stepping once per command: every
-command counts, so the queue is as deep as a lockstep leg's (a simulator may lag the bridge
-by up to ``depth`` commands without losing one)."""
+command counts (the simulator may lag the bridge by up to ``depth`` commands)."""
+
+LOCKSTEP_BRIDGE_STATE_QOS = LOCKSTEP_COMMAND_QOS
+"""What a lockstep bridge subscribes to the leg states with: every tick makes a command,
+and the bridge may lag the legs by up to ``depth`` ticks (the legs' own writers keep
+:data:`LOCKSTEP_HISTORY_DEPTH`, plenty for a reader that acknowledges on receipt)."""
 
 DIAGNOSTICS_QOS = QoSProfile(
     history=HistoryPolicy.KEEP_LAST,

@@ -58,7 +58,7 @@ from leg_controller.node_params import BRIDGE_SPECS
 from leg_controller.nodes.conversions import diagnostic_array, msg_to_snapshot, stamp_to_s
 from leg_controller.nodes.parameters import check_changes, declare_table, run_node
 from leg_controller.qos import (
-    COMMAND_QOS, DIAGNOSTICS_QOS, LEG_STATE_QOS, LOCKSTEP_COMMAND_QOS)
+    COMMAND_QOS, DIAGNOSTICS_QOS, LEG_STATE_QOS, LOCKSTEP_BRIDGE_STATE_QOS, LOCKSTEP_COMMAND_QOS)
 
 NODE_NAME = 'hexapod_bridge'
 
@@ -133,10 +133,11 @@ class HexapodBridgeNode(Node):
                                                      command_qos)
         self._diag_pub = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS,
                                                DIAGNOSTICS_QOS)
+        state_qos = LOCKSTEP_BRIDGE_STATE_QOS if self._mode == 'lockstep' else LEG_STATE_QOS
         self._subs = [
             self.create_subscription(LegState, topics.state_topic(leg),
                                      lambda msg, leg=leg: self._on_state(leg, msg),
-                                     LEG_STATE_QOS)
+                                     state_qos)
             for leg in LEGS]
         self._tick_timer = (self.create_timer(1.0 / self._rate_hz, self._on_tick)
                             if self._mode == 'realtime' else None)

@@ -42,8 +42,8 @@ reported on ``/diagnostics``, with the number of command publishers matched
 
 ``step_on_command`` with lockstep legs and a lockstep bridge makes the whole walk
 deterministic: the sim waits for each command, so a slow machine only makes it slower
-(its command subscription and state publishers are then as deep as a lockstep leg's, so
-that none is lost while it lags; the legs, the bridge and this node then compute exactly
+(its command subscription and state publishers are then deep, so that none is lost while
+it lags; the legs, the bridge and this node then compute exactly
 what :func:`leg_controller.sim.openloop.run_open_loop` computes).
 """
 
