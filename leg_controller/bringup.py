@@ -26,7 +26,8 @@ said it holds every message), then its own nodes and context.
 The parameters of a leg come from one place, :func:`leg_parameters`, rendered either as
 ``--ros-args -p`` arguments (:func:`ros_arguments`) or as rclpy ``parameter_overrides``
 (:func:`parameter_overrides`). :func:`run_graph`, behind ``hexapod run``, is a Graph with a
-monitor, the recorder and six legs, plus progress on a terminal. Nothing here changes the
+monitor, the recorder and six legs (with ``sim``, also the bridge and the simulated body:
+:mod:`leg_controller.simrun`), plus progress on a terminal. Nothing here changes the
 caller's options or ``os.environ``: children get their environment explicitly.
 """
 
@@ -744,6 +745,9 @@ def run_graph(opts: RunOptions, *, stream: TextIO = sys.stderr,
     by a signal is started again, into the next bag (:func:`next_bag_dir`); every bag of a
     killed recorder is recovered (:func:`recover_bag`) before this returns. A recorder that
     exits by itself (e.g. its disk is full: it closes its bag and says so) ends the run.
+    With ``opts.sim`` the simulator and the bridge start before the legs and the run waits
+    for the simulator's last step (:class:`leg_controller.simrun.SimBody`); either of them
+    dying ends the run.
     """
     params = Params.from_yaml(opts.params_file) if opts.params_file else Params()
     if opts.params_file:  # every leg's own section too, before anything starts
@@ -852,7 +856,7 @@ def run_graph(opts: RunOptions, *, stream: TextIO = sys.stderr,
             if body is not None and exact and not stopped_early \
                     and not body.wait_last_command(n):
                 progress.say(f'hexapod run: the simulator stepped {body.watch.sim_ticks()} '
-                             f'of the {n + 1} commands (it lost some: see bench/README.md)')
+                             f'of the {n + 1} commands; the body numbers cover those')
             if stopped_early:
                 progress.say(f'hexapod run: {stopped_early}')
             else:
