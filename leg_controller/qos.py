@@ -62,8 +62,8 @@ COMMAND_QOS = QoSProfile(
 LOCKSTEP_BODY_DEPTH = 10000
 """Queue depth between lockstep legs, a lockstep bridge and a simulator stepping once per
 command (50 s of walking at 5 ms): the legs do not wait for the body, so on a loaded
-machine the bridge and the simulator fall behind them (by up to 630 ticks in a 20 s walk
-at load average 18, bench/README.md); a queue this deep loses nothing meanwhile."""
+machine the bridge and the simulator fall behind them (measured: bench/README.md); a queue
+this deep loses nothing meanwhile."""
 
 LOCKSTEP_COMMAND_QOS = QoSProfile(
     history=HistoryPolicy.KEEP_LAST,
