@@ -27,9 +27,10 @@ The parameters of a leg come from one place, :func:`leg_parameters`, rendered ei
 ``--ros-args -p`` arguments (:func:`ros_arguments`) or as rclpy ``parameter_overrides``
 (:func:`parameter_overrides`). :func:`run_graph`, behind ``hexapod run``, is a Graph with a
 monitor, the recorder and six legs (or those of them that run on this host, when the graph
-is spread over several: :mod:`leg_controller.multihost`), plus progress on a terminal.
-Nothing here changes the caller's options or ``os.environ``: children get their
-environment explicitly.
+is spread over several: :mod:`leg_controller.multihost`; with ``sim``, also the bridge and
+the simulated body: :mod:`leg_controller.simrun`), plus progress on a terminal. Nothing
+here changes the caller's options or ``os.environ``: children get their environment
+explicitly.
 """
 
 from dataclasses import dataclass, field
@@ -39,7 +40,7 @@ import signal
 import subprocess
 import sys
 import time
-from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, TextIO
+from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, TextIO, Tuple
 
 import numpy as np
 
@@ -77,13 +78,17 @@ starts anything (s; :func:`leg_controller.graph_check.claim_graph` says why it m
 EXECUTABLES: Dict[str, str] = {
     'leg_node': 'leg_controller.nodes.leg_node',
     'recorder': 'leg_controller.nodes.recorder',
+    'hexapod_bridge': 'leg_controller.nodes.hexapod_bridge',
+    'hexapod_sim': 'leg_controller.nodes.hexapod_sim',
 }
 """Python module of each node executable a Graph starts by name (``python -m MODULE``)."""
 
-STOP_RANKS: Dict[str, int] = {'leg_node': 0, 'recorder': 100}
+STOP_RANKS: Dict[str, int] = {'leg_node': 0, 'hexapod_bridge': 10, 'hexapod_sim': 20,
+                              'recorder': 100}
 """Order of stopping (lowest first) per executable; others get :data:`DEFAULT_STOP_RANK`.
 
-The recorder stops last, so that it stores what the others published until they stopped.
+The recorder stops last, so that it stores what the others published until they stopped;
+the bridge and the simulator stop after the legs (their last states still become commands).
 """
 DEFAULT_STOP_RANK = 50
 DRAIN_RANK = STOP_RANKS['recorder']
@@ -185,6 +190,15 @@ class RunOptions:
     remote_recorder: bool = False
     """Another host records this graph: lockstep legs here wait for its recorder."""
 
+    sim: bool = False
+    """Also start the bridge and the simulated body (:mod:`leg_controller.simrun`)."""
+    sim_time: bool = False
+    """With ``sim`` in realtime: the simulator publishes ``/clock``, legs and bridge follow."""
+    cmd_vel: Optional[Tuple[float, float]] = None
+    """Body velocity ``(linear.x m/s, angular.z rad/s)`` published on ``cmd_vel``."""
+    description_file: Optional[Path] = None
+    """Robot description of bridge, simulator and legs (None: the built-in hexapod)."""
+
 
 def leg_parameters(leg: str, opts: RunOptions) -> Dict[str, Any]:
     """Return the node parameters of ``leg`` that ``opts`` sets (the params file aside).
@@ -202,6 +216,9 @@ def leg_parameters(leg: str, opts: RunOptions) -> Dict[str, Any]:
         'start_subscribers': extra, 'start_influence_subscribers': influence}
     if opts.mode == 'lockstep' and opts.ticks:
         out['max_ticks'] = int(opts.ticks)
+    if opts.sim:
+        from leg_controller.simrun import with_sim_subscribers
+        out = with_sim_subscribers(opts, out)
     return out
 
 
@@ -775,6 +792,9 @@ def run_graph(opts: RunOptions, *, stream: TextIO = sys.stderr,
     by a signal is started again, into the next bag (:func:`next_bag_dir`); every bag of a
     killed recorder is recovered (:func:`recover_bag`) before this returns. A recorder that
     exits by itself (e.g. its disk is full: it closes its bag and says so) ends the run.
+    With ``opts.sim`` the simulator and the bridge start before the legs and the run waits
+    for the simulator's last step (:class:`leg_controller.simrun.SimBody`); either of them
+    dying ends the run.
     """
     params = Params.from_yaml(opts.params_file) if opts.params_file else Params()
     if opts.params_file:  # every leg's own section too, before anything starts
@@ -785,6 +805,8 @@ def run_graph(opts: RunOptions, *, stream: TextIO = sys.stderr,
                 if name in LEG_NODE_SPECS and name not in SPECS:  # the model's: just checked
                     check(LEG_NODE_SPECS, name, value)
     opts = complete_options(opts, params)
+    from leg_controller import simrun
+    simrun.check_options(opts)
     if not (opts.respawn_delay_s >= 0.0 and np.isfinite(opts.respawn_delay_s)):
         raise RunError(f'respawn delay {opts.respawn_delay_s!r} s must be finite and >= 0')
     child_env = dict(os.environ if env is None else env)
@@ -821,12 +843,15 @@ def run_graph(opts: RunOptions, *, stream: TextIO = sys.stderr,
                     created_dir=out_dir)
         monitor = graph.add_monitor(watched_legs(opts.legs, opts.record))
         exact = opts.mode == 'lockstep'
+        body = simrun.SimBody(graph, opts, params) if opts.sim else None
 
         def recorded_everything() -> bool:
             if exact and not interrupted and not graph.events:
                 # ticks 0..N of every state, 1..N of every influence
                 expected = {monitor.topic(leg): n + 1 for leg in LEGS}
                 expected.update({monitor.topic(leg, 'influence'): n for leg in LEGS})
+                if body is not None:
+                    expected.update(body.expected_counts(n))
                 return monitor.recorder_has(expected, quiet_s=0.0, settle_s=DRAIN_TIMEOUT_S)
             # Every message the monitor saw, then no change for a while (the monitor itself
             # may lag the recorder at high rates).
@@ -853,17 +878,24 @@ def run_graph(opts: RunOptions, *, stream: TextIO = sys.stderr,
                 custom['initial_positions_mm'] = ' '.join(
                     repr(float(v)) for v in opts.initial_positions_mm)
                 custom['namespace'] = opts.namespace
+                custom.update(simrun.custom_data(opts))
                 graph.start_recorder(out_dir, custom)
                 if not graph.spin_until(monitor.recorder_ready, RECORDER_TIMEOUT_S,
                                         'waiting for the recorder'):
                     raise RunError('the recorder did not start (see its messages above)')
+            if body is not None:
+                body.start(monitor)
             graph.start_legs(opts, in_process=opts.single_process)
+            if body is not None:
+                body.release()
             if spread_over_hosts(opts):
                 wait_for_remote_legs(graph, monitor, opts, progress)
             elif not graph.spin_until(monitor.all_connected, STARTUP_TIMEOUT_S,
                                       'waiting for the six legs'):
                 raise RunError(f'not all legs connected within {STARTUP_TIMEOUT_S:.0f} s: '
                                f'heard from {sorted(monitor.heard())} only')
+            if body is not None:
+                body.started()
             # Walking: a death is reported and survived from here on.
             graph.set_policy([f'leg_{leg}' for leg in opts.legs], **leg_policy)
             if opts.record:
@@ -873,6 +905,10 @@ def run_graph(opts: RunOptions, *, stream: TextIO = sys.stderr,
             if on_ready is not None:
                 on_ready(graph)
             stopped_early = _walk(graph, monitor, opts, dt, progress)
+            if body is not None and exact and not stopped_early \
+                    and not body.wait_last_command(n):
+                progress.say(f'hexapod run: the simulator stepped {body.watch.sim_ticks()} '
+                             f'of the {n + 1} commands; the body numbers cover those')
             if stopped_early:
                 progress.say(f'hexapod run: {stopped_early}')
             else:
@@ -993,6 +1029,8 @@ def _walk(graph: Graph, monitor: Any, opts: RunOptions, dt: float,
                 raise RunError(f'lockstep stalled at tick {low}: a leg stopped answering')
         else:
             elapsed = time.monotonic() - t_start
+            if opts.sim_time:  # the legs tick on the simulator's clock: simulated seconds
+                elapsed = max(monitor.ticks().values(), default=0) / opts.rate_hz
             if label:
                 lost = graph.lost()
                 progress.show(f't = {elapsed:.1f}/{opts.duration_s:g} s  ticks ~{low}  '

@@ -59,6 +59,26 @@ COMMAND_QOS = QoSProfile(
 )
 """``cmd_vel`` and other commands: the newest value wins."""
 
+LOCKSTEP_BODY_DEPTH = 10000
+"""Queue depth between lockstep legs, a lockstep bridge and a simulator stepping once per
+command (50 s of walking at 5 ms): the legs do not wait for the body, so on a loaded
+machine the bridge and the simulator fall behind them (measured: bench/README.md); a queue
+this deep loses nothing meanwhile."""
+
+LOCKSTEP_COMMAND_QOS = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST,
+    depth=LOCKSTEP_BODY_DEPTH,
+    reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.VOLATILE,
+)
+"""Joint commands of a lockstep bridge, and a simulator stepping once per command: every
+command counts (the simulator may lag the bridge by up to ``depth`` commands)."""
+
+LOCKSTEP_BRIDGE_STATE_QOS = LOCKSTEP_COMMAND_QOS
+"""What a lockstep bridge subscribes to the leg states with: every tick makes a command,
+and the bridge may lag the legs by up to ``depth`` ticks (the legs' own writers keep
+:data:`LOCKSTEP_HISTORY_DEPTH`, plenty for a reader that acknowledges on receipt)."""
+
 DIAGNOSTICS_QOS = QoSProfile(
     history=HistoryPolicy.KEEP_LAST,
     depth=10,
@@ -95,3 +115,7 @@ CLOCK_QOS = QoSProfile(
 FOOT_CONTACTS_INPUT_QOS = SIM_STATE_QOS
 """What a leg subscribes to ``hexapod/foot_contacts`` with: the simulator's profile, so that
 every report is taken, in order (the newest wins), and at most 10 wait behind a busy leg."""
+
+LOCKSTEP_SIM_STATE_QOS = LEG_STATE_QOS
+"""What a simulator stepping once per command publishes with: deep, like a lockstep leg's
+state, because it steps in bursts when it catches up and the recorder must lose none."""

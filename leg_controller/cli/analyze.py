@@ -73,6 +73,13 @@ def _analyze(args: argparse.Namespace) -> int:
     doc = summary.metrics_json(gm, source)
     if duplicates is not None:
         doc['duplicate_ticks'] = {}
+    if getattr(args, 'bag', None):
+        from leg_controller.analysis.body import body_of_bag, format_body, json_safe, NO_BODY
+        body = body_of_bag(args.bag, args.params, after_s=float(args.after),
+                           namespace=getattr(args, 'namespace', None))
+        print(format_body(body) if body is not None else NO_BODY)
+        if body is not None:
+            doc['body'] = json_safe(body)
     _write_json(args.json, doc)
     return 0
 
