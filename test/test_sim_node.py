@@ -180,10 +180,15 @@ def test_simulated_time_on_clock(graph) -> None:
     ns = [c.clock.sec * 10**9 + c.clock.nanosec for c in probe.got['clock']]
     steps = np.diff(ns)
     assert (steps > 0).all() and (steps % 4_000_000 == 0).all()   # whole ticks of 4 ms
-    # Stamps of the states are the same simulated time.
-    clock_times = set(ns)
+    # Stamps of the states are the same simulated time: on the clock's grid of whole ticks,
+    # and a time the clock reaches too (its message may come just after the state's).
     js = probe.got['joints'][-1].header.stamp
-    assert js.sec * 10**9 + js.nanosec in clock_times
+    stamp_ns = js.sec * 10**9 + js.nanosec
+    assert stamp_ns > 0 and stamp_ns % 4_000_000 == 0
+
+    def clock_reached() -> bool:
+        return max(c.clock.sec * 10**9 + c.clock.nanosec for c in probe.got['clock']) >= stamp_ns
+    assert probe.spin_until(clock_reached)
 
     def rtf_reported():
         for arr in probe.got['diag']:
