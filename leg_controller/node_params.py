@@ -27,6 +27,7 @@ Pure Python, no rclpy.
 from typing import AbstractSet, Any, Dict, FrozenSet, Iterable, Mapping, Optional
 
 from leg_controller.kinematics.bridge import BRIDGE_MODES
+from leg_controller.kinematics.heading import DEFAULT_GAIN_PER_S, DEFAULT_MAX_CORRECTION_RAD_S
 from leg_controller.model.command import MAX_RATIO, MIN_RATIO
 from leg_controller.model.controller import MAX_TICK, POSITION_LIMIT_MM
 from leg_controller.model.params import (
@@ -34,7 +35,8 @@ from leg_controller.model.params import (
 from leg_controller.model.topology import LEGS
 from leg_controller.sim.settings import HEXAPOD_SIM_SPECS
 from leg_controller.topics import (
-    CMD_VEL, DIAGNOSTICS, JOINT_GROUP_COMMANDS, JOINT_TRAJECTORY, LEG_INFLUENCES, LEG_STATES)
+    CMD_VEL, DIAGNOSTICS, HEADING_HOLD_CMD_VEL, JOINT_GROUP_COMMANDS, JOINT_TRAJECTORY,
+    LEG_INFLUENCES, LEG_STATES, ODOM)
 
 MODES = ('lockstep', 'realtime')
 """Values of the leg node's ``mode`` parameter."""
@@ -75,6 +77,10 @@ LEG_NODE_OWN_SPECS: Dict[str, Spec] = {
                             0.001, 10.0),
     'max_speed_ratio': Spec('float', MAX_RATIO, 'cmd_vel: largest commanded vr / vp',
                             0.001, 10.0),
+    'description_file': Spec('str', '', 'cmd_vel: robot description YAML (config/hexapod.yaml '
+                             "format); '' = cmd_vel in model units (vr = 1000 * linear.x "
+                             'mm/s); a file = the robot\'s body velocity (vr = 1000 * linear.x '
+                             '/ stride_scale, turning from its neutral feet)', read_only=True),
 }
 """The leg node's own parameters (those that are not the model's)."""
 
@@ -118,9 +124,19 @@ BRIDGE_SPECS: Dict[str, Spec] = {
                                    + JOINT_GROUP_COMMANDS),
     'publish_trajectory': Spec('bool', False, 'publish trajectory_msgs/JointTrajectory on '
                                + JOINT_TRAJECTORY),
+    'heading_hold': Spec('bool', False, 'feed the odometry yaw (' + ODOM + ') back into the '
+                         'turning rate: take the body velocity command on '
+                         + HEADING_HOLD_CMD_VEL + ' and publish it, angular.z corrected, on '
+                         + CMD_VEL, read_only=True),
+    'heading_hold_gain_per_s': Spec('float', DEFAULT_GAIN_PER_S, 'heading hold: rad/s of '
+                                    'turning added per rad of heading error (1/s)',
+                                    0.0, 100.0),
+    'heading_hold_max_rad_s': Spec('float', DEFAULT_MAX_CORRECTION_RAD_S, 'heading hold: '
+                                   'largest turning rate added (rad/s)', 0.0, 10.0,
+                                   low_open=True),
 }
-"""Every parameter of the ``hexapod_bridge`` node (the two ``publish_*`` switches may change
-at run time)."""
+"""Every parameter of the ``hexapod_bridge`` node (the two ``publish_*`` switches and the heading
+hold's gain and limit may change at run time)."""
 
 NODE_TABLES: Dict[str, Mapping[str, Spec]] = {'leg_node': LEG_NODE_SPECS,
                                               'recorder': RECORDER_SPECS,

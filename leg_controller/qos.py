@@ -83,6 +83,15 @@ SIM_STATE_QOS = QoSProfile(
 )
 """What the simulator publishes each tick: ``/joint_states``, ``/odom``, foot contacts."""
 
+ODOMETRY_INPUT_QOS = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST,
+    depth=1,
+    reliability=ReliabilityPolicy.BEST_EFFORT,
+    durability=DurabilityPolicy.VOLATILE,
+)
+"""What the bridge's heading hold reads ``odom`` with: the newest pose only; best effort, so
+that it matches a reliable (the simulator's) and a best-effort (many robots') publisher."""
+
 CLOCK_QOS = QoSProfile(
     history=HistoryPolicy.KEEP_LAST,
     depth=1,

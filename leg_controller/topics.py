@@ -49,6 +49,10 @@ ODOM = 'odom'
 FOOT_CONTACTS = 'hexapod/foot_contacts'
 """``coordinator_msgs/FootContacts``: ground contact and normal force of each foot."""
 
+HEADING_HOLD_CMD_VEL = 'hexapod/heading_hold/cmd_vel'
+"""``geometry_msgs/Twist``: the body velocity asked for while the bridge's heading hold is on
+(the bridge publishes it with the corrected ``angular.z`` on :data:`CMD_VEL`)."""
+
 
 def state_topic(leg: str) -> str:
     """Return the (relative) ``LegState`` topic of ``leg``: ``legs/<ID>/state``."""

@@ -34,13 +34,23 @@ Foot targets, inverse kinematics, joint limits and the joint speed limit are com
 keeps its last foot target). ``/diagnostics`` reports missing legs, clamped targets,
 speed-limited joints, ignored states and the command latency p50/p99. Parameters:
 :data:`leg_controller.node_params.BRIDGE_SPECS`.
+
+Heading hold (``heading_hold:=true``, off by default): the body velocity command comes in on
+``hexapod/heading_hold/cmd_vel`` (``geometry_msgs/Twist``); on each ``odom`` message
+(``nav_msgs/Odometry``) the bridge feeds the odometry yaw through
+:class:`leg_controller.kinematics.heading.HeadingHold` and publishes the command with the
+corrected ``angular.z`` on ``cmd_vel``, where the legs take it. Nothing is published before
+the first command; the last command stays in force.
 """
 
+import math
 import sys
 from typing import Any, List, Optional, Sequence, Tuple
 
 from builtin_interfaces.msg import Duration as DurationMsg
 from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import Twist
+from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -52,12 +62,14 @@ from leg_controller import topics
 from leg_controller.kinematics.bridge import BridgeCore, BridgeTick
 from leg_controller.kinematics.description import (
     default_description, DescriptionError, load_description)
+from leg_controller.kinematics.heading import HeadingHold, HeadingHoldOutput
 from leg_controller.model.params import ParameterError
 from leg_controller.model.topology import LEGS
 from leg_controller.node_params import BRIDGE_SPECS
 from leg_controller.nodes.conversions import diagnostic_array, msg_to_snapshot, stamp_to_s
 from leg_controller.nodes.parameters import check_changes, declare_table, run_node
-from leg_controller.qos import COMMAND_QOS, DIAGNOSTICS_QOS, LEG_STATE_QOS
+from leg_controller.qos import COMMAND_QOS, DIAGNOSTICS_QOS, LEG_STATE_QOS, ODOMETRY_INPUT_QOS
+from leg_controller.sim.body_metrics import roll_pitch_yaw_rad
 
 NODE_NAME = 'hexapod_bridge'
 
@@ -138,6 +150,20 @@ class HexapodBridgeNode(Node):
             for leg in LEGS]
         self._tick_timer = (self.create_timer(1.0 / self._rate_hz, self._on_tick)
                             if self._mode == 'realtime' else None)
+        self._hold: Optional[HeadingHold] = None
+        self._hold_request: Optional[Twist] = None
+        self._hold_last: Optional[HeadingHoldOutput] = None
+        self._hold_limited = 0
+        self._hold_bad = {'commands': 0, 'odometry': 0}
+        if values['heading_hold']:
+            self._hold = HeadingHold(values['heading_hold_gain_per_s'],
+                                     values['heading_hold_max_rad_s'])
+            self._cmd_vel_pub = self.create_publisher(Twist, topics.CMD_VEL, COMMAND_QOS)
+            self._hold_subs = [
+                self.create_subscription(Twist, topics.HEADING_HOLD_CMD_VEL,
+                                         self._on_hold_command, COMMAND_QOS),
+                self.create_subscription(Odometry, topics.ODOM, self._on_odometry,
+                                         ODOMETRY_INPUT_QOS)]
         self._diag_timer = self.create_timer(1.0, self._publish_diagnostics)
         self.add_on_set_parameters_callback(self._check_parameters)
         self.add_post_set_parameters_callback(self._apply_parameters)
@@ -158,6 +184,10 @@ class HexapodBridgeNode(Node):
                 self._publish_group = bool(p.value)
             elif p.name == 'publish_trajectory':
                 self._publish_trajectory = bool(p.value)
+        if self._hold is not None and {p.name for p in params} & {
+                'heading_hold_gain_per_s', 'heading_hold_max_rad_s'}:
+            self._hold.set_gains(self.get_parameter('heading_hold_gain_per_s').value,
+                                 self.get_parameter('heading_hold_max_rad_s').value)
 
     # ------------------------------------------------------------------ properties
     @property
@@ -205,6 +235,45 @@ class HexapodBridgeNode(Node):
 
     def _on_tick(self) -> None:
         self._publish(self._core.tick(self._now_s()))
+
+    @property
+    def heading_hold(self) -> Optional[HeadingHold]:
+        """Return the heading hold (None when ``heading_hold`` is off)."""
+        return self._hold
+
+    def _on_hold_command(self, msg: Twist) -> None:
+        values = (msg.linear.x, msg.linear.y, msg.linear.z, msg.angular.x, msg.angular.y,
+                  msg.angular.z)
+        if not all(math.isfinite(v) for v in values):
+            self._hold_bad['commands'] += 1
+            self.get_logger().warning(f'ignored a {topics.HEADING_HOLD_CMD_VEL} command that '
+                                      'is not finite', throttle_duration_sec=5.0)
+            return
+        self._hold_request = msg
+
+    def _on_odometry(self, msg: Odometry) -> None:
+        if self._hold is None or self._hold_request is None:
+            return
+        q = msg.pose.pose.orientation
+        wxyz = [q.w, q.x, q.y, q.z]
+        try:
+            if not (all(math.isfinite(v) for v in wxyz) and any(v != 0.0 for v in wxyz)):
+                raise ValueError(f'orientation {wxyz} is not a finite non-zero quaternion')
+            yaw = float(roll_pitch_yaw_rad(wxyz)[2])
+            out = self._hold.update(yaw, stamp_to_s(msg.header.stamp),
+                                    float(self._hold_request.angular.z))
+        except ValueError as exc:  # a non-finite or zero orientation, a non-finite stamp
+            self._hold_bad['odometry'] += 1
+            self.get_logger().warning(f'ignored odometry: {exc}', throttle_duration_sec=5.0)
+            return
+        self._hold_last = out
+        self._hold_limited += int(out.limited)
+        cmd = Twist()
+        cmd.linear = self._hold_request.linear
+        cmd.angular.x = self._hold_request.angular.x
+        cmd.angular.y = self._hold_request.angular.y
+        cmd.angular.z = out.angular_z_rad_s
+        self._cmd_vel_pub.publish(cmd)
 
     def _publish(self, tick: BridgeTick) -> None:
         q = tick.command.positions_rad
@@ -257,7 +326,17 @@ class HexapodBridgeNode(Node):
                   ('stale_states', str(self._core.stale_states)),
                   ('latency_p50_ms', f'{p50:.3f}'), ('latency_p99_ms', f'{p99:.3f}'),
                   ('publish_group_commands', str(self._publish_group).lower()),
-                  ('publish_trajectory', str(self._publish_trajectory).lower())]
+                  ('publish_trajectory', str(self._publish_trajectory).lower()),
+                  ('heading_hold', str(self._hold is not None).lower())]
+        if self._hold is not None:
+            last = self._hold_last
+            values += [('heading_error_deg',
+                        f'{math.degrees(last.error_rad):.3f}' if last else 'nan'),
+                       ('heading_correction_rad_s',
+                        f'{last.correction_rad_s:.4f}' if last else 'nan'),
+                       ('heading_hold_limited_updates', str(self._hold_limited)),
+                       ('heading_hold_bad_commands', str(self._hold_bad['commands'])),
+                       ('heading_hold_bad_odometry', str(self._hold_bad['odometry']))]
         self._diag_pub.publish(diagnostic_array(
             self.get_clock().now().to_msg(), f'leg_controller: {NODE_NAME}',
             self.get_fully_qualified_name(), bool(problems), message, values))

@@ -36,7 +36,9 @@ Modes (parameter ``mode``):
   node's full name).
 
 Walking speed: ``geometry_msgs/Twist`` on ``cmd_vel`` (see
-:mod:`leg_controller.model.command` for the mapping and limits).
+:mod:`leg_controller.model.command` for the mapping and limits): in model units, or with
+``description_file`` the robot's body velocity
+(:func:`leg_controller.kinematics.body_twist.twist_geometry`).
 """
 
 import argparse
@@ -59,6 +61,8 @@ from rclpy.signals import SignalHandlerOptions
 from rclpy.utilities import remove_ros_args
 
 from coordinator_msgs.msg import Influence, LegState
+from leg_controller.kinematics.body_twist import twist_geometry
+from leg_controller.kinematics.description import load_description
 from leg_controller.model.command import retraction_from_twist
 from leg_controller.model.controller import LegController, LegSnapshot, StepResult
 from leg_controller.model.params import check_value, ParameterError, Params, SPECS
@@ -185,6 +189,9 @@ class LegControllerNode(Node):
         self._start_subscribers = int(values['start_subscribers'])
         self._start_influence_subscribers = int(values['start_influence_subscribers'])
         self._min_ratio, self._max_ratio = self._speed_ratios(values)
+        path = str(values['description_file'])
+        self._twist_geometry = (twist_geometry(load_description(path), self._leg) if path
+                                else None)
         model = {k: values[k] for k in SPECS}
         if self._mode == 'realtime':
             model['dt_s'] = 1.0 / self._rate_hz
@@ -410,7 +417,8 @@ class LegControllerNode(Node):
     def _on_cmd_vel(self, msg: Twist) -> None:
         try:
             cmd = retraction_from_twist(self._params, self._leg, float(msg.linear.x),
-                                        float(msg.angular.z), self._min_ratio, self._max_ratio)
+                                        float(msg.angular.z), self._min_ratio, self._max_ratio,
+                                        self._twist_geometry)
         except ParameterError as exc:
             self._reject('cmd_vel_invalid', str(exc))
             return

@@ -140,8 +140,8 @@ def run_closed_loop(physics: HexapodPhysics, params: Params, linear_x_m_s: float
     for _tick in range(steps + 1):
         wz = angular_z_rad_s
         if hold is not None:
-            out = hold.update(float(physics.body_state().roll_pitch_yaw_rad()[2]),
-                              physics.time_s, angular_z_rad_s)
+            yaw = float(roll_pitch_yaw_rad(physics.body_state().quaternion_wxyz)[2])
+            out = hold.update(yaw, physics.time_s, angular_z_rad_s)
             wz = out.angular_z_rad_s
             errors.append(out.error_rad)
             hold_limited += int(out.limited)
