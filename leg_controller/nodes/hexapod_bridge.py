@@ -45,7 +45,7 @@ the first command; the last command stays in force.
 
 import math
 import sys
-from typing import Any, List, Optional, Sequence, Tuple
+from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 from builtin_interfaces.msg import Duration as DurationMsg
 from diagnostic_msgs.msg import DiagnosticArray
@@ -153,8 +153,8 @@ class HexapodBridgeNode(Node):
         self._hold: Optional[HeadingHold] = None
         self._hold_request: Optional[Twist] = None
         self._hold_last: Optional[HeadingHoldOutput] = None
-        self._hold_limited = 0
-        self._hold_bad = {'commands': 0, 'odometry': 0}
+        self._hold_counts = {'commands': 0, 'odometry': 0, 'bad_commands': 0,
+                             'bad_odometry': 0, 'limited': 0}
         if values['heading_hold']:
             self._hold = HeadingHold(values['heading_hold_gain_per_s'],
                                      values['heading_hold_max_rad_s'])
@@ -241,18 +241,28 @@ class HexapodBridgeNode(Node):
         """Return the heading hold (None when ``heading_hold`` is off)."""
         return self._hold
 
+    @property
+    def heading_hold_counts(self) -> Dict[str, int]:
+        """Return the hold's message counts: commands and odometry taken, bad ones ignored
+        (``bad_commands``, ``bad_odometry``), and updates whose correction was limited."""
+        return dict(self._hold_counts)
+
     def _on_hold_command(self, msg: Twist) -> None:
         values = (msg.linear.x, msg.linear.y, msg.linear.z, msg.angular.x, msg.angular.y,
                   msg.angular.z)
         if not all(math.isfinite(v) for v in values):
-            self._hold_bad['commands'] += 1
+            self._hold_counts['bad_commands'] += 1
             self.get_logger().warning(f'ignored a {topics.HEADING_HOLD_CMD_VEL} command that '
                                       'is not finite', throttle_duration_sec=5.0)
             return
         self._hold_request = msg
+        self._hold_counts['commands'] += 1
 
     def _on_odometry(self, msg: Odometry) -> None:
-        if self._hold is None or self._hold_request is None:
+        if self._hold is None:
+            return
+        self._hold_counts['odometry'] += 1
+        if self._hold_request is None:
             return
         q = msg.pose.pose.orientation
         wxyz = [q.w, q.x, q.y, q.z]
@@ -263,11 +273,11 @@ class HexapodBridgeNode(Node):
             out = self._hold.update(yaw, stamp_to_s(msg.header.stamp),
                                     float(self._hold_request.angular.z))
         except ValueError as exc:  # a non-finite or zero orientation, a non-finite stamp
-            self._hold_bad['odometry'] += 1
+            self._hold_counts['bad_odometry'] += 1
             self.get_logger().warning(f'ignored odometry: {exc}', throttle_duration_sec=5.0)
             return
         self._hold_last = out
-        self._hold_limited += int(out.limited)
+        self._hold_counts['limited'] += int(out.limited)
         cmd = Twist()
         cmd.linear = self._hold_request.linear
         cmd.angular.x = self._hold_request.angular.x
@@ -333,10 +343,8 @@ class HexapodBridgeNode(Node):
             values += [('heading_error_deg',
                         f'{math.degrees(last.error_rad):.3f}' if last else 'nan'),
                        ('heading_correction_rad_s',
-                        f'{last.correction_rad_s:.4f}' if last else 'nan'),
-                       ('heading_hold_limited_updates', str(self._hold_limited)),
-                       ('heading_hold_bad_commands', str(self._hold_bad['commands'])),
-                       ('heading_hold_bad_odometry', str(self._hold_bad['odometry']))]
+                        f'{last.correction_rad_s:.4f}' if last else 'nan')]
+            values += [(f'heading_hold_{k}', str(n)) for k, n in self._hold_counts.items()]
         self._diag_pub.publish(diagnostic_array(
             self.get_clock().now().to_msg(), f'leg_controller: {NODE_NAME}',
             self.get_fully_qualified_name(), bool(problems), message, values))
