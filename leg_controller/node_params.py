@@ -79,7 +79,7 @@ LEG_NODE_OWN_SPECS: Dict[str, Spec] = {
                             0.001, 10.0),
     'description_file': Spec('str', '', 'cmd_vel: robot description YAML (config/hexapod.yaml '
                              "format); '' = cmd_vel in model units (vr = 1000 * linear.x "
-                             'mm/s); a file = the robot\'s body velocity (vr = 1000 * linear.x '
+                             "mm/s); a file = the robot's body velocity (vr = 1000 * linear.x "
                              '/ stride_scale, turning from its neutral feet)', read_only=True),
 }
 """The leg node's own parameters (those that are not the model's)."""

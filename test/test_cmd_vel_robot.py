@@ -12,8 +12,10 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""In-process tests of ``cmd_vel`` as a robot's body velocity: the leg's ``description_file``
-and the bridge's heading hold (topic flow, correction, bad messages, off by default).
+"""In-process tests of ``cmd_vel`` as a robot's body velocity.
+
+The leg's ``description_file``, and the bridge's heading hold (topic flow, correction, bad
+messages, off by default).
 
 Expected speeds: the formula of README "Driving a robot" (``vr = 1000 * (linear.x -
 angular.z * y) / stride_scale``; config/hexapod.yaml: stride_scale 3, feet at y = +-0.16 m).

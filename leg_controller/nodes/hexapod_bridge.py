@@ -243,8 +243,11 @@ class HexapodBridgeNode(Node):
 
     @property
     def heading_hold_counts(self) -> Dict[str, int]:
-        """Return the hold's message counts: commands and odometry taken, bad ones ignored
-        (``bad_commands``, ``bad_odometry``), and updates whose correction was limited."""
+        """Return the heading hold's message counts.
+
+        ``commands`` and ``odometry`` taken, bad ones ignored (``bad_commands``,
+        ``bad_odometry``), and ``limited``: updates whose correction was limited.
+        """
         return dict(self._hold_counts)
 
     def _on_hold_command(self, msg: Twist) -> None:
