@@ -24,4 +24,8 @@
   the six leg states, with joint position and velocity limits;
 - :mod:`~leg_controller.kinematics.bridge`: when the ``hexapod_bridge`` node computes a
   command and from which states (lockstep ticks, realtime timer, missing legs, latency).
+- :mod:`~leg_controller.kinematics.body_twist`: a robot's body velocity on ``cmd_vel`` as
+  each leg's stance-speed geometry (neutral foot ``y``, ``stride_scale``);
+- :mod:`~leg_controller.kinematics.heading`: the heading hold (odometry yaw fed back into
+  the turning rate).
 """

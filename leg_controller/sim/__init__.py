@@ -20,6 +20,8 @@
 - :mod:`~leg_controller.sim.physics`: :class:`HexapodPhysics`, joint targets in, joint
   states, body odometry and foot contacts out;
 - :mod:`~leg_controller.sim.render`: headless rendering of a recorded state sequence.
+- :mod:`~leg_controller.sim.closedloop`: walks under a body velocity command with the
+  leg controllers in the loop, optionally with the heading hold on the odometry yaw.
 
 ``mujoco`` is imported by ``physics`` and ``render`` only, so ``mjcf`` works without it.
 """
