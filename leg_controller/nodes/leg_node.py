@@ -45,7 +45,9 @@ is used and repeated ticks are normal (a waiting neighbour repeats its tick, a r
 counts from 0 again), so there only the publisher count tells.
 
 Walking speed: ``geometry_msgs/Twist`` on ``cmd_vel`` (see
-:mod:`leg_controller.model.command` for the mapping and limits).
+:mod:`leg_controller.model.command` for the mapping and limits): in model units, or with
+``description_file`` the robot's body velocity
+(:func:`leg_controller.kinematics.body_twist.twist_geometry`).
 
 Foot contact: with ``touchdown_from_contact`` (fixed at start) the leg subscribes to
 ``coordinator_msgs/FootContacts`` on ``hexapod/foot_contacts`` and uses its own entry
@@ -75,6 +77,8 @@ from rclpy.signals import SignalHandlerOptions
 from rclpy.utilities import remove_ros_args
 
 from coordinator_msgs.msg import FootContacts, Influence, LegState
+from leg_controller.kinematics.body_twist import twist_geometry
+from leg_controller.kinematics.description import load_description
 from leg_controller.model.command import retraction_from_twist
 from leg_controller.model.contact import ContactWatch, own_contact
 from leg_controller.model.controller import LegController, LegSnapshot, StepResult
@@ -224,6 +228,9 @@ class LegControllerNode(Node):
         self._start_subscribers = int(values['start_subscribers'])
         self._start_influence_subscribers = int(values['start_influence_subscribers'])
         self._min_ratio, self._max_ratio = self._speed_ratios(values)
+        path = str(values['description_file'])
+        self._twist_geometry = (twist_geometry(load_description(path), self._leg) if path
+                                else None)
         model = {k: values[k] for k in SPECS}
         if self._mode == 'realtime':
             model['dt_s'] = 1.0 / self._rate_hz
@@ -522,7 +529,8 @@ class LegControllerNode(Node):
     def _on_cmd_vel(self, msg: Twist) -> None:
         try:
             cmd = retraction_from_twist(self._params, self._leg, float(msg.linear.x),
-                                        float(msg.angular.z), self._min_ratio, self._max_ratio)
+                                        float(msg.angular.z), self._min_ratio, self._max_ratio,
+                                        self._twist_geometry)
         except ParameterError as exc:
             self._reject('cmd_vel_invalid', str(exc))
             return
