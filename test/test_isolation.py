@@ -246,6 +246,9 @@ def test_duplicate_ticks_are_counted_per_leg_in_lockstep_bags_only(tmp_path):
     assert duplicate_ticks(clean) == {}
     assert duplicate_ticks(write_bag(tmp_path / 'mixed', mixed(40))) == {
         'L2': (2, 3), 'R3': (1, 0)}
+    # a leg without any state: nothing repeated (loading the bag says what is missing)
+    assert duplicate_ticks(write_bag(tmp_path / 'none', {**mixed(40), 'R1': []})) == {
+        'L2': (2, 3), 'R3': (1, 0)}
     # realtime: a waiting leg repeats its tick, a restarted one starts at 0 again
     assert duplicate_ticks(write_bag(tmp_path / 'rt', mixed(40), 'realtime')) == {}
 

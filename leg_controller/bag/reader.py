@@ -431,6 +431,8 @@ def duplicate_ticks(path: Union[PathLike, Bag], *,
     states = leg_states_from_bag(bag, namespace=namespace)
     out: Dict[str, Tuple[int, int]] = {}
     for leg in LEGS:
+        if 'tick' not in states[leg]:  # no states of this leg at all
+            continue
         ticks = np.sort(states[leg]['tick'], kind='stable')
         repeated = ticks[1:][np.diff(ticks) == 0]
         if repeated.size:
