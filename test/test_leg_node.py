@@ -188,6 +188,45 @@ def test_realtime_ticks_follow_the_ros_clock_with_use_sim_time(context):
         peer.destroy_node()
 
 
+def test_published_counts_equal_what_a_subscriber_received(context):
+    """``published`` and its /diagnostics entries count every state and influence sent."""
+    from diagnostic_msgs.msg import DiagnosticArray
+
+    from coordinator_msgs.msg import Influence
+    from leg_controller.qos import DIAGNOSTICS_QOS, LEG_STATE_QOS
+    from leg_controller.topics import DIAGNOSTICS, influence_topic
+
+    peer = rclpy.create_node('count_peer', context=context)
+    got = {'states': 0, 'influences': 0}
+    reported = []
+    peer.create_subscription(LegState, state_topic('L1'),
+                             lambda m: got.__setitem__('states', got['states'] + 1),
+                             LEG_STATE_QOS)
+    peer.create_subscription(Influence, influence_topic('L1'),
+                             lambda m: got.__setitem__('influences', got['influences'] + 1),
+                             LEG_STATE_QOS)
+    peer.create_subscription(DiagnosticArray, DIAGNOSTICS, lambda m: reported.extend(
+        {kv.key: kv.value for kv in s.values} for s in m.status), DIAGNOSTICS_QOS)
+    # alone, L1 hears no neighbour and walks on its own clock (realtime)
+    node = make_node(context, 'L1', mode='realtime', rate_hz=100.0)
+    ex = SingleThreadedExecutor(context=context)
+    ex.add_node(node)
+    ex.add_node(peer)
+    try:
+        assert spin_until(ex, lambda: len(reported) >= 2, 10.0)
+        node.stop()
+        sent = node.published
+        assert sent['states'] > 50 and sent['influences'] == sent['states'] - 1, sent
+        assert spin_until(ex, lambda: got == sent, 5.0), (got, sent)
+        last = reported[-1]
+        assert 0 < int(last['states_published']) <= sent['states'], last
+        assert int(last['influences_published']) == int(last['states_published']) - 1, last
+    finally:
+        ex.shutdown()
+        node.destroy_node()
+        peer.destroy_node()
+
+
 def test_stamp_conversions_round_trip():
     from leg_controller.nodes.conversions import stamp_from_ns, stamp_to_s
     t = stamp_from_ns(12_345_678_901)

@@ -127,6 +127,7 @@ class LegControllerNode(Node):
         self._last_publish_s = 0.0
         self._ticks_skipped = 0
         self._waiting_for: List[str] = []
+        self._published = {'states': 0, 'influences': 0}
 
         self._state_pub = self.create_publisher(LegState, state_topic(leg), LEG_STATE_QOS)
         self._influence_pub = self.create_publisher(Influence, influence_topic(leg),
@@ -278,6 +279,11 @@ class LegControllerNode(Node):
         return dict(self._rejected)
 
     @property
+    def published(self) -> Dict[str, int]:
+        """Return how many ``states`` and ``influences`` this leg has published."""
+        return dict(self._published)
+
+    @property
     def bad_messages(self) -> int:
         """Return the number of rejected messages of all kinds."""
         return sum(self._rejected.values())
@@ -298,9 +304,11 @@ class LegControllerNode(Node):
     def _publish(self, snapshot: LegSnapshot, result: Optional[StepResult]) -> None:
         stamp = self._stamp(snapshot.tick)
         self._state_pub.publish(snapshot_to_msg(snapshot, stamp))
+        self._published['states'] += 1
         # Nobody to deliver to (volatile durability): skip building and sending it.
         if result is not None and self._influence_pub.get_subscription_count() > 0:
             self._influence_pub.publish(influence_to_msg(result, self._roles, stamp))
+            self._published['influences'] += 1
 
     def _on_neighbour(self, role: str, msg: LegState) -> None:
         expected = self._roles[role]
@@ -435,6 +443,7 @@ class LegControllerNode(Node):
                   ('retraction_velocity_mm_s', f'{s.retraction_velocity_mm_s:.3f}'),
                   ('speed_limited', str(self._speed_clamped).lower()),
                   ('bad_messages', str(self.bad_messages))]
+        values += [(f'{kind}_published', str(n)) for kind, n in self._published.items()]
         values += [(f'rejected_{kind}', str(n)) for kind, n in self._rejected.items()]
         if self._mode == 'realtime':
             values += [('waiting_for', ' '.join(self._waiting_for)),
@@ -583,6 +592,9 @@ def main(args: Optional[List[str]] = None) -> int:
             node.get_logger().warning(
                 f'not every reliable subscriber acknowledged within {FLUSH_TIMEOUT_S:g} s: '
                 'the last states may be missing there')
+        node.get_logger().info('published {states} states and {influences} influences, '
+                               'last tick {tick}'.format(tick=node.controller.state.tick,
+                                                         **node.published))
     except (ParameterError, ParameterUninitializedException) as exc:
         print(f'leg_node: {exc}', file=sys.stderr)
         return 1
