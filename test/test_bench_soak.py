@@ -1,0 +1,100 @@
+# Copyright 2026 The leg_controller Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""The soak benchmark's pure helpers: memory growth from samples, the message count check.
+
+The soak itself (minutes of walking) is a benchmark, not a test; these check the rules it
+applies to its samples, on hand-made numbers.
+"""
+
+import os
+import pathlib
+import sys
+
+import pytest
+
+REPO = pathlib.Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(REPO / 'bench'))
+
+from bench_soak import (  # noqa: E402,I100
+    count_check, first_report_after, parse_published_line, read_rss_kib, rss_growth)
+
+
+def test_growth_is_measured_from_the_first_sample_after_the_baseline():
+    # start-up growth (before 60 s) does not count; 100 -> 104 KiB after it is 4 %
+    t = [0, 10, 20, 30, 40, 50, 60, 70, 80, 90]
+    rss = [50, 80, 95, 99, 100, 100, 100, 101, 103, 104]
+    g = rss_growth(t, rss, baseline_s=60.0)
+    assert (g['baseline_rss_kib'], g['final_rss_kib'], g['growth_percent']) == (100, 104, 4.0)
+    assert g['passed'] is True and g['samples_after_baseline'] == 4
+    assert g['max_rss_kib_after_baseline'] == 104
+    assert g['slope_kib_per_min'] == pytest.approx(8.4)  # 1.4 KiB per 10 s, least squares
+
+
+def test_growth_of_five_percent_or_more_fails():
+    assert rss_growth([0, 60, 600], [10, 100, 105], 60.0)['passed'] is False
+    assert rss_growth([0, 60, 600], [10, 100, 104.9], 60.0)['passed'] is True
+    # a baseline that falls between samples takes the next one
+    assert rss_growth([0, 50, 70, 600], [1, 2, 100, 106], 60.0)['baseline_rss_kib'] == 100
+
+
+def test_growth_without_a_sample_after_the_baseline_or_a_gone_process_is_not_judged():
+    assert rss_growth([0, 10], [100, 200], 60.0)['passed'] is None
+    gone = rss_growth([0, 60, 70, 80], [100, 100, None, 100], 60.0)
+    assert gone['passed'] is None and gone['gone_at_s'] == 70.0
+    with pytest.raises(ValueError, match='rise'):
+        rss_growth([0, 10, 10], [1, 2, 3], 5.0)
+    with pytest.raises(ValueError, match='samples'):
+        rss_growth([0, 10], [1], 5.0)
+
+
+def test_rss_of_this_process_is_read_and_a_missing_process_gives_none():
+    assert read_rss_kib(os.getpid()) > 1000  # a Python process with numpy: MiBs
+    assert read_rss_kib(2 ** 22 + 12345) is None  # above the kernel's pid_max limit
+
+
+def test_count_check_passes_only_when_everything_after_the_report_is_in_the_bag():
+    # the leg published 10, 4 of them before the report at t = 100; the bag misses one
+    # of those 4 (published before the recorder subscribed)
+    publish = [52, 80, 99, 110, 120, 130, 140, 150, 160]
+    ok = count_check(publish, report_ns=100, published_at_report=4, published_final=10)
+    assert ok['passed'] is True
+    assert (ok['recorded'], ok['not_recorded'], ok['after_report'], ok['before_report']) == (
+        9, 1, 6, 3)
+    # one message after the report missing: fails, whatever the total says
+    lost = count_check([m for m in publish if m != 130], 100, 4, 10)
+    assert lost['passed'] is False and 'missing' in lost['why']
+    assert lost['after_report'] == 5 and lost['expected_after_report'] == 6
+    # more in the bag than the leg published (another graph on the domain): fails
+    extra = count_check(publish + [170], 100, 4, 10)
+    assert extra['passed'] is False and 'more' in extra['why']
+    before = count_check([1, 2, 3, 4, 5, 110, 120, 130, 140, 150, 160], 100, 4, 10)
+    assert before['passed'] is False  # 5 before a report that had counted 4
+
+
+def test_count_check_without_counts_fails_and_says_why():
+    assert 'exit' in count_check([1, 2], 1, 1, None)['why']
+    none = count_check([1, 2], None, None, 2)
+    assert none['passed'] is False and 'no /diagnostics report' in none['why']
+
+
+def test_report_and_exit_line_parsing():
+    reports = [{'stamp_ns': 30, 'states': 3}, {'stamp_ns': 10, 'states': 1},
+               {'stamp_ns': 20, 'states': 2}]
+    assert first_report_after(reports, 15)['states'] == 2
+    assert first_report_after(reports, 30) is None
+    log = ('[INFO] [1.0] [leg_L1]: leg L1 (realtime)\n'
+           '[INFO] [2.0] [leg_L1]: published 3030 states and 3005 influences, last tick 3029\n')
+    assert parse_published_line(log) == {'states': 3030, 'influences': 3005, 'tick': 3029}
+    assert parse_published_line('no such line') is None
