@@ -22,16 +22,42 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 LOCKSTEP_HISTORY_DEPTH = 1000
 """Queue depth of leg state topics: deep enough that a lockstep tick is never lost."""
 
+LOCKSTEP_RUN_HISTORY_LIMIT = 100_000
+"""Most messages a lockstep leg's publishers keep for readers that have not acknowledged
+them (:func:`lockstep_publisher_qos`), and the recorder's queue depth per topic."""
+
 LEG_STATE_QOS = QoSProfile(
     history=HistoryPolicy.KEEP_LAST,
     depth=LOCKSTEP_HISTORY_DEPTH,
     reliability=ReliabilityPolicy.RELIABLE,
     durability=DurabilityPolicy.VOLATILE,
 )
-"""``legs/<ID>/state``: the publisher in both modes, and lockstep subscribers.
+"""``legs/<ID>/state``: the publisher in realtime, and lockstep subscribers.
 
 Reliable and deep: a lockstep node waits for every tick, and in both modes the recorder
 (:data:`RECORDER_QOS`) must lose none."""
+
+
+def lockstep_publisher_qos(max_ticks: int) -> QoSProfile:
+    """Return the QoS of a lockstep leg's state and influence publishers.
+
+    As :data:`LEG_STATE_QOS`, but the writer keeps every message of a run of ``max_ticks``
+    ticks (0: unbounded) until each reliable reader has acknowledged it, up to
+    :data:`LOCKSTEP_RUN_HISTORY_LIMIT`. A keep-last writer drops its oldest message when its
+    history is full, acknowledged or not, and lockstep legs run as fast as their neighbours
+    answer, whatever the recorder does: a recorder that stalls (or is starved of CPU) for
+    more ticks than the writer keeps would lose the messages it had not acknowledged. Keep-all
+    is no way out: Fast DDS blocks a keep-all writer at its resource limit (5000 messages
+    unacknowledged) and then fails the publish. Memory is taken per message kept (about
+    0.6 kB), so only while a reader lags.
+    """
+    depth = LOCKSTEP_RUN_HISTORY_LIMIT if max_ticks <= 0 else min(
+        int(max_ticks) + 1, LOCKSTEP_RUN_HISTORY_LIMIT)
+    return QoSProfile(history=HistoryPolicy.KEEP_LAST,
+                      depth=max(depth, LOCKSTEP_HISTORY_DEPTH),
+                      reliability=LEG_STATE_QOS.reliability,
+                      durability=LEG_STATE_QOS.durability)
+
 
 REALTIME_NEIGHBOUR_QOS = QoSProfile(
     history=HistoryPolicy.KEEP_LAST,
@@ -69,11 +95,15 @@ DIAGNOSTICS_QOS = QoSProfile(
 
 RECORDER_QOS = QoSProfile(
     history=HistoryPolicy.KEEP_LAST,
-    depth=LOCKSTEP_HISTORY_DEPTH,
+    depth=LOCKSTEP_RUN_HISTORY_LIMIT,
     reliability=ReliabilityPolicy.RELIABLE,
     durability=DurabilityPolicy.VOLATILE,
 )
-"""What the recorder subscribes with: reliable and deep so that no accepted message is lost."""
+"""What the recorder subscribes with: reliable and deep so that no accepted message is lost.
+
+A keep-last reader drops its oldest unread message when its history is full (the writer
+counts it as delivered), so the depth covers what arrives while the recorder's own thread
+is starved; memory is taken per message waiting."""
 
 SIM_STATE_QOS = QoSProfile(
     history=HistoryPolicy.KEEP_LAST,

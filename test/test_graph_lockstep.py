@@ -22,9 +22,14 @@ equal their own simulation (a leg hearing the other graph would break that at on
 with ``rosbags`` and with the project's reader, which finds the namespace by itself.
 """
 
+import io
+import os
 from pathlib import Path
+import signal
 import subprocess
 import sys
+import threading
+import time
 
 import numpy as np
 import pytest
@@ -108,6 +113,51 @@ def test_six_processes_equal_simulator_from_random_start(tmp_path):
 def test_single_process_equals_simulator_from_fig5_start(tmp_path):
     x0 = np.array([6.0, -1.0, -8.0, 5.8, -1.2, -8.2])  # right legs 0.2 mm behind the left
     assert_bag_equals_simulation(run_lockstep(tmp_path, x0, ('--single-process',)), x0)
+
+
+def test_a_stalled_recorder_loses_nothing_in_lockstep(tmp_path):
+    """The recorder stopped (SIGSTOP) while the legs run far ahead: the bag is still whole.
+
+    Lockstep legs do not wait for the recorder, so while it is stopped they run on; here
+    until they are 1500 ticks past where it stopped, more than the 1000 messages a
+    writer used to keep for an unacknowledging reader (ticks were lost then and the run
+    waited out its drain timeout). The legs and the monitor run in this process
+    (``single_process``); a thread watches the monitor's tick and stops and continues the
+    recorder process.
+    """
+    from leg_controller.bringup import run_graph, RunOptions
+    from leg_controller.qos import LOCKSTEP_HISTORY_DEPTH
+
+    ticks, stop_at, ahead = 3000, 200, LOCKSTEP_HISTORY_DEPTH + 500
+    x0 = random_initial_positions(Params(), 1, seed=7)[0]
+    seen = {}
+
+    def on_ready(graph):
+        pid, monitor = graph.pids()['recorder'], graph.node('hexapod_monitor')
+
+        def stall():
+            deadline = time.monotonic() + 120.0
+            while monitor.min_tick() < stop_at and time.monotonic() < deadline:
+                time.sleep(0.002)
+            os.kill(pid, signal.SIGSTOP)
+            seen['stopped_at'] = monitor.min_tick()
+            try:
+                while monitor.min_tick() < seen['stopped_at'] + ahead \
+                        and time.monotonic() < deadline:
+                    time.sleep(0.01)
+                seen['continued_at'] = monitor.min_tick()
+            finally:
+                os.kill(pid, signal.SIGCONT)
+
+        threading.Thread(target=stall, daemon=True).start()
+
+    result = run_graph(RunOptions(mode='lockstep', ticks=ticks, out_dir=tmp_path / 'bag',
+                                  initial_positions_mm=tuple(x0), single_process=True),
+                       stream=io.StringIO(), on_ready=on_ready)
+    assert seen['continued_at'] - seen['stopped_at'] >= ahead, seen
+    assert seen['continued_at'] < ticks, seen  # the recorder ran again before the end
+    assert min(result.ticks.values()) == ticks
+    assert_bag_equals_simulation(tmp_path / 'bag', x0, ticks)
 
 
 def test_two_namespaced_graphs_on_one_domain_do_not_hear_each_other(tmp_path):

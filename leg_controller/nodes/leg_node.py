@@ -73,7 +73,8 @@ from leg_controller.nodes.parameters import declare_table
 from leg_controller.nodes.polling import PolledCallbackGroup, take_pending
 from leg_controller.nodes.transport import TRANSPORTS, use_transport
 from leg_controller.qos import (
-    COMMAND_QOS, DIAGNOSTICS_QOS, INFLUENCE_QOS, LEG_STATE_QOS, REALTIME_NEIGHBOUR_QOS)
+    COMMAND_QOS, DIAGNOSTICS_QOS, INFLUENCE_QOS, LEG_STATE_QOS, lockstep_publisher_qos,
+    REALTIME_NEIGHBOUR_QOS)
 from leg_controller.topics import CMD_VEL, DIAGNOSTICS, influence_topic, state_topic
 
 FLUSH_TIMEOUT_S = 10.0
@@ -129,9 +130,12 @@ class LegControllerNode(Node):
         self._waiting_for: List[str] = []
         self._published = {'states': 0, 'influences': 0}
 
-        self._state_pub = self.create_publisher(LegState, state_topic(leg), LEG_STATE_QOS)
+        # lockstep: the writers keep a whole run for a recorder that lags (see qos.py)
+        pub_qos = (LEG_STATE_QOS, INFLUENCE_QOS) if self._mode == 'realtime' else (
+            (lockstep_publisher_qos(self._max_ticks),) * 2)
+        self._state_pub = self.create_publisher(LegState, state_topic(leg), pub_qos[0])
         self._influence_pub = self.create_publisher(Influence, influence_topic(leg),
-                                                    INFLUENCE_QOS)
+                                                    pub_qos[1])
         self._diag_pub = self.create_publisher(DiagnosticArray, DIAGNOSTICS, DIAGNOSTICS_QOS)
         # Realtime ticks take the neighbours' states themselves (see nodes/polling.py);
         # lockstep ticks are driven by their arrival.
