@@ -55,7 +55,8 @@ import numpy as np
 BENCH_DIR = Path(__file__).resolve().parent
 sys.path.insert(0, str(BENCH_DIR))
 
-from benchio import emit  # noqa: E402,I100 - the bench directory is not a package
+from bench_graph import load_average  # noqa: E402,I100 - the bench directory is not a package
+from benchio import emit  # noqa: E402
 
 from leg_controller.model.topology import LEGS  # noqa: E402,I100,I202
 
@@ -79,11 +80,6 @@ def log(text: str) -> None:
     """Write a progress line to stderr."""
     sys.stderr.write(f'[bench_soak] {text}\n')
     sys.stderr.flush()
-
-
-def load_average() -> List[float]:
-    """Return the 1, 5 and 15 minute load averages."""
-    return [round(v, 2) for v in os.getloadavg()]
 
 
 # -- pure helpers (test/test_bench_soak.py) ---------------------------------------------------
