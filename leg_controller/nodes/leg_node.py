@@ -96,7 +96,7 @@ from leg_controller.nodes.polling import PolledCallbackGroup, take_pending
 from leg_controller.nodes.transport import TRANSPORTS, use_transport
 from leg_controller.qos import (
     COMMAND_QOS, DIAGNOSTICS_QOS, FOOT_CONTACTS_INPUT_QOS, INFLUENCE_QOS, LEG_STATE_QOS,
-    REALTIME_NEIGHBOUR_QOS)
+    lockstep_publisher_qos, REALTIME_NEIGHBOUR_QOS)
 from leg_controller.topics import (
     CMD_VEL, DIAGNOSTICS, FOOT_CONTACTS, influence_topic, state_topic)
 
@@ -161,9 +161,14 @@ class LegControllerNode(Node):
         self.failure: Optional[str] = None
         self._publisher_watch = PublisherWatch(list(self._roles))
 
-        self._state_pub = self.create_publisher(LegState, state_topic(leg), LEG_STATE_QOS)
+        self._published = {'states': 0, 'influences': 0}
+
+        # lockstep: the writers keep a whole run for a recorder that lags (see qos.py)
+        pub_qos = (LEG_STATE_QOS, INFLUENCE_QOS) if self._mode == 'realtime' else (
+            (lockstep_publisher_qos(self._max_ticks),) * 2)
+        self._state_pub = self.create_publisher(LegState, state_topic(leg), pub_qos[0])
         self._influence_pub = self.create_publisher(Influence, influence_topic(leg),
-                                                    INFLUENCE_QOS)
+                                                    pub_qos[1])
         self._diag_pub = self.create_publisher(DiagnosticArray, DIAGNOSTICS, DIAGNOSTICS_QOS)
         # Realtime ticks take the neighbours' states themselves (see nodes/polling.py);
         # lockstep ticks are driven by their arrival.
@@ -330,6 +335,12 @@ class LegControllerNode(Node):
         return self._contacts
 
     @property
+    def published(self) -> Dict[str, int]:
+        """Return how many ``states`` and ``influences`` this leg has published."""
+        return dict(self._published)
+
+
+    @property
     def bad_messages(self) -> int:
         """Return the number of rejected messages of all kinds."""
         return sum(self._rejected.values())
@@ -350,9 +361,11 @@ class LegControllerNode(Node):
     def _publish(self, snapshot: LegSnapshot, result: Optional[StepResult]) -> None:
         stamp = self._stamp(snapshot.tick)
         self._state_pub.publish(snapshot_to_msg(snapshot, stamp))
+        self._published['states'] += 1
         # Nobody to deliver to (volatile durability): skip building and sending it.
         if result is not None and self._influence_pub.get_subscription_count() > 0:
             self._influence_pub.publish(influence_to_msg(result, self._roles, stamp))
+            self._published['influences'] += 1
 
     def _on_neighbour(self, role: str, msg: LegState) -> None:
         expected = self._roles[role]
@@ -586,6 +599,7 @@ class LegControllerNode(Node):
                    'fresh' if self._contacts.fresh(now) else 'stale'),
                   ('contact_touchdowns', str(self._controller.contact_touchdowns)),
                   ('stance_contact_losses', str(self._contacts.losses))]
+        values += [(f'{kind}_published', str(n)) for kind, n in self._published.items()]
         values += [(f'rejected_{kind}', str(n)) for kind, n in self._rejected.items()]
         if self._mode == 'realtime':
             values += [('waiting_for', ' '.join(self._waiting_for)),
@@ -739,6 +753,9 @@ def main(args: Optional[List[str]] = None) -> int:
             node.get_logger().warning(
                 f'not every reliable subscriber acknowledged within {FLUSH_TIMEOUT_S:g} s: '
                 'the last states may be missing there')
+        node.get_logger().info('published {states} states and {influences} influences, '
+                               'last tick {tick}'.format(tick=node.controller.state.tick,
+                                                         **node.published))
     except (ParameterError, ParameterUninitializedException) as exc:
         print(f'leg_node: {exc}', file=sys.stderr)
         return 1
