@@ -339,7 +339,6 @@ class LegControllerNode(Node):
         """Return how many ``states`` and ``influences`` this leg has published."""
         return dict(self._published)
 
-
     @property
     def bad_messages(self) -> int:
         """Return the number of rejected messages of all kinds."""
