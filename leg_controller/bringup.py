@@ -59,7 +59,7 @@ STOP_TIMEOUT_S = 15.0
 """How long a child may take to exit after each of SIGINT, SIGTERM (then SIGKILL)."""
 CHECK_PERIOD_S = 0.1
 """How often :meth:`Graph.spin_until` looks whether a child died (s)."""
-CHECK_WAIT_S = 2.0
+CHECK_WAIT_S = 3.0
 """How long :func:`run_graph` looks for another graph on its domain and namespace before it
 starts anything (s; :func:`leg_controller.graph_check.claim_graph` says why it must wait)."""
 

@@ -61,7 +61,9 @@ def test_a_second_run_on_the_same_domain_and_namespace_refuses_another_namespace
         assert observer.count_publishers(topic) == 1, 'the first graph did not come up'
 
         started = time.monotonic()
-        second = subprocess.run(hexapod_run('--ticks', '50', '--out', str(tmp_path / 'second')),
+        # a long look (it ends at the first find): discovery is slow on a loaded machine
+        second = subprocess.run(hexapod_run('--ticks', '50', '--out', str(tmp_path / 'second'),
+                                            '--check-wait', '20'),
                                 capture_output=True, text=True, timeout=120)
         refused_after_s = time.monotonic() - started
         assert second.returncode == 4, second.stdout + second.stderr
