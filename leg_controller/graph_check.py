@@ -31,11 +31,11 @@ different legs (one host runs L1..L3, another R1..R3 and the recorder) do not co
 Discovery takes time: a new participant announces itself and the others answer within a
 few tens of milliseconds on one host, but a loaded machine can take longer, and nothing can
 tell "no other graph" from "not discovered yet" but waiting. So the look lasts ``wait_s``
-(:data:`~leg_controller.bringup.CHECK_WAIT_S` by default; it ends :data:`SETTLE_S` after a
-conflict is seen, to name all there is), spinning the graph's executor meanwhile (no
-sleeps). A graph killed with SIGKILL is still listed by participants that knew it until its
-DDS lease ends, but a new participant (as this check's) never hears from it, so a killed run
-does not block the next one.
+(:data:`~leg_controller.bringup.CHECK_WAIT_S` by default; once a conflict is seen it ends
+when nothing new was found for :data:`SETTLE_S`, to name all there is), spinning the graph's
+executor meanwhile (no sleeps). A graph killed with SIGKILL is still listed by participants
+that knew it until its DDS lease ends, but a new participant (as this check's) never hears
+from it, so a killed run does not block the next one.
 """
 
 import os
@@ -48,7 +48,7 @@ from leg_controller.model.topology import LEGS
 from leg_controller.topics import resolve, state_topic
 
 SETTLE_S = 0.3
-"""After a first conflict is seen, look this much longer (s) to name everything found."""
+"""After a conflict is seen, look on until the list has not grown for this long (s)."""
 
 CLAIM_PREFIX = 'hexapod_claim_'
 """Start of the name of every bring-up's claim node."""
@@ -172,12 +172,17 @@ def claim_graph(graph: Any, *, legs: Sequence[str] = LEGS, recorder: bool = True
 
     what = 'looking for another graph on this domain and namespace'
     if wait_s > 0.0 and graph.spin_until(look, wait_s, what, check=False):
-        # Discovery goes on: look a little longer, so that the message names all there is.
-        def keep_looking() -> bool:
+        # Discovery goes on: look on while the list grows (at most wait_s more), so that the
+        # message names all there is.
+        def grew() -> bool:
+            before = len(found)
             look()
-            return False
+            return len(found) > before
 
-        graph.spin_until(keep_looking, min(wait_s, SETTLE_S), what, check=False)
+        deadline = time.monotonic() + wait_s
+        while time.monotonic() < deadline and graph.spin_until(
+                grew, min(SETTLE_S, max(0.0, deadline - time.monotonic())), what, check=False):
+            pass
         if created_dir is not None and created_dir.is_dir() and not any(created_dir.iterdir()):
             created_dir.rmdir()
         domain = graph.context.get_domain_id()

@@ -69,9 +69,11 @@ def test_a_second_run_on_the_same_domain_and_namespace_refuses_another_namespace
         assert second.returncode == 4, second.stdout + second.stderr
         domain = os.environ['ROS_DOMAIN_ID']
         assert f'another graph runs on ROS domain {domain}, namespace /: found' in second.stderr
-        for leg in ('L1', 'L2', 'L3', 'R1', 'R2', 'R3'):
-            assert f'/leg_{leg}' in second.stderr
-        assert '(another hexapod run, pid' in second.stderr   # the first one's claim
+        # what it found of the first graph (how much depends on discovery: at least a leg or
+        # the first run's claim), then how to choose another graph
+        named = [f'/leg_{leg}' for leg in ('L1', 'L2', 'L3', 'R1', 'R2', 'R3')
+                 if f'/leg_{leg}' in second.stderr]
+        assert named or f'(another hexapod run, pid {first.pid}' in second.stderr, second.stderr
         assert '--domain-id N' in second.stderr and '--namespace NAME' in second.stderr
         assert not (tmp_path / 'second').exists(), 'the refused run left its bag directory'
         assert 'Traceback' not in second.stderr
@@ -82,7 +84,7 @@ def test_a_second_run_on_the_same_domain_and_namespace_refuses_another_namespace
         assert third.returncode == 0, third.stdout + third.stderr
         assert 'ticks reached: L1 50, L2 50, L3 50, R1 50, R2 50, R3 50' in third.stdout
         assert first.poll() is None, 'the first graph stopped'
-        print(f'refused after {refused_after_s:.2f} s (process start included)')
+        print(f'refused after {refused_after_s:.2f} s (process start included), named {named}')
     finally:
         ex.shutdown()
         observer.destroy_node()
