@@ -57,6 +57,8 @@ RECORDER_TIMEOUT_S = 30.0
 REMOTE_STARTUP_TIMEOUT_S = 600.0
 """Wall-clock limit for the legs to connect when some of the graph runs on other hosts
 (they are started by hand there)."""
+REMOTE_REPORT_PERIOD_S = 5.0
+"""How often a host whose graph runs partly elsewhere says what it still waits for (s)."""
 REMOTE_QUIET_S = 1.0
 """Realtime, recording only: after the duration, record until the legs (on other hosts)
 have been silent this long (s) ..."""
@@ -890,8 +892,8 @@ def wait_for_remote_legs(graph: Graph, monitor: Any, opts: RunOptions,
 
     For a graph spread over several hosts (:func:`spread_over_hosts`): lockstep legs here
     start only once their neighbours (and the recorder) on the other hosts are matched, so
-    every few seconds the progress line names the legs not yet discovered on any host, and
-    whether the recorder has subscribed. Waits :data:`REMOTE_STARTUP_TIMEOUT_S` at most.
+    every :data:`REMOTE_REPORT_PERIOD_S` a line names the legs not yet discovered on any
+    host, and whether the recorder has subscribed. Waits :data:`REMOTE_STARTUP_TIMEOUT_S` at most.
 
     Raises:
         RunError: the time is up (naming what was still missing).
@@ -911,9 +913,13 @@ def wait_for_remote_legs(graph: Graph, monitor: Any, opts: RunOptions,
         return waiting_description(opts.legs, sorted(monitor.heard()), publishers, recorder,
                                    scope, peers, domain)
 
+    last_said = [time.monotonic()]
+
     def started() -> bool:
-        if progress.due():
-            progress.show(describe())
+        # a line of its own (the progress line of a terminal would cut it), every few s
+        if time.monotonic() - last_said[0] >= REMOTE_REPORT_PERIOD_S:
+            last_said[0] = time.monotonic()
+            progress.say(describe())
         return bool(monitor.all_connected())
 
     if not graph.spin_until(started, REMOTE_STARTUP_TIMEOUT_S):
