@@ -860,7 +860,7 @@ def run(args: argparse.Namespace) -> Dict[str, Any]:
                                      executor=executor))))
                 domain += 1
             result['lockstep'][name] = summarize_lockstep(runs)
-        for rate in REALTIME_RATES_HZ if 'realtime' in only else ():
+        for rate in args.rates if 'realtime' in only else ():
             key = f'{rate:g}_hz'
             result['realtime'][key] = guarded(f'realtime {key}', lambda r=rate, d=domain: (
                 measure_realtime(r, args.window_s, d, fresh(f'realtime_{r:g}'), args.executor)))
@@ -900,6 +900,8 @@ def main(argv: Optional[List[str]] = None) -> int:
                         help='first ROS_DOMAIN_ID (the bench uses about 10 from there)')
     parser.add_argument('--executor', default=None,
                         help="the legs' executor (RunOptions.executor; default: run_graph's)")
+    parser.add_argument('--rates', default=None,
+                        help='comma-separated realtime rates in Hz (default 200,1000)')
     parser.add_argument('--only', default=None,
                         help='comma-separated subset of pingpong,lockstep,realtime,micro')
     parser.add_argument('--keep', type=Path, default=None,
@@ -912,6 +914,13 @@ def main(argv: Optional[List[str]] = None) -> int:
     args.window_s = args.window_s or (2.0 if quick else 10.0)
     args.round_trips = args.round_trips or (300 if quick else 2000)
     args.micro_n = 500 if quick else 3000
+    try:
+        args.rates = tuple(float(r) for r in args.rates.split(',')) if args.rates \
+            else REALTIME_RATES_HZ
+    except ValueError:
+        parser.error(f'--rates {args.rates!r} is not a comma-separated list of numbers')
+    if not all(r > 0 for r in args.rates):
+        parser.error('--rates must all be > 0')
     for name in ('ticks', 'repeats', 'round_trips'):
         if getattr(args, name) < 1:
             parser.error(f'--{name.replace("_", "-")} must be >= 1')

@@ -18,9 +18,11 @@ One ``std_msgs/msg/UInt64`` (its tick count) on ``/bench/timer`` per timer callb
 depth 10, spun like ``leg_node`` spins (SingleThreadedExecutor, ``spin_once`` loop), with
 ``leg_node``'s transport (``leg_controller.nodes.transport``): the least any timer-driven
 rclpy node of this machine costs per tick. ``bench_graph.py`` runs it next to the realtime
-legs, in the same window, and reports the legs' CPU as a ratio to it.
+legs, in the same window, and reports the legs' CPU as a ratio to it. With ``--events`` it
+spins rclpy's C++ EventsExecutor instead (the same ``spin_once`` loop): what the executor
+alone saves.
 
-    python bench/timer_peer.py RATE_HZ
+    python bench/timer_peer.py RATE_HZ [--events]
 """
 
 import sys
@@ -34,6 +36,8 @@ from std_msgs.msg import UInt64
 from leg_controller.nodes.transport import use_transport
 
 TIMER_TOPIC = '/bench/timer'
+TIMER_EVENTS_TOPIC = '/bench/timer_events'
+"""Where the ``--events`` variant publishes (both may run in one graph)."""
 TIMER_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
                        reliability=ReliabilityPolicy.RELIABLE)
 
@@ -41,14 +45,17 @@ TIMER_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
 def main(args: Optional[List[str]] = None) -> int:
     """Tick at ``argv[1]`` Hz until interrupted."""
     argv = list(sys.argv if args is None else args)
+    events = '--events' in argv
+    argv = [a for a in argv if a != '--events']
     rate_hz = float(argv[1]) if len(argv) > 1 else 200.0
     if not rate_hz > 0.0:
         print(f'timer_peer: rate {rate_hz} Hz must be > 0', file=sys.stderr)
         return 1
     use_transport('udp')
-    rclpy.init(args=args)
-    node = rclpy.create_node('bench_timer_peer')
-    pub = node.create_publisher(UInt64, TIMER_TOPIC, TIMER_QOS)
+    rclpy.init(args=argv)
+    node = rclpy.create_node('bench_timer_peer_events' if events else 'bench_timer_peer')
+    pub = node.create_publisher(UInt64, TIMER_EVENTS_TOPIC if events else TIMER_TOPIC,
+                                TIMER_QOS)
     count = [0]
 
     def tick() -> None:
@@ -56,7 +63,11 @@ def main(args: Optional[List[str]] = None) -> int:
         pub.publish(UInt64(data=count[0]))
 
     node.create_timer(1.0 / rate_hz, tick)
-    executor = SingleThreadedExecutor()
+    if events:
+        from rclpy.experimental import EventsExecutor
+        executor = EventsExecutor()
+    else:
+        executor = SingleThreadedExecutor()
     executor.add_node(node)
     try:
         while rclpy.ok():

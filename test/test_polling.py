@@ -14,14 +14,14 @@
 
 """In-process tests of polled subscriptions (leg_controller/nodes/polling.py).
 
-A polled subscription is never run by an executor; a realtime leg takes its neighbours'
-states from it at its own tick.
+A polled subscription of a ``PollingNode`` is never run by an executor, the classic
+SingleThreadedExecutor or rclpy's C++ EventsExecutor (which ignores callback groups); a
+realtime leg takes its neighbours' states from it at its own tick.
 """
 
 
 import pytest
 import rclpy
-from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
@@ -30,25 +30,31 @@ from std_msgs.msg import UInt64
 from coordinator_msgs.msg import Influence, LegState
 from leg_controller.bringup import spin_for, spin_until
 from leg_controller.nodes.leg_node import LegControllerNode
-from leg_controller.nodes.polling import PolledCallbackGroup, take_pending
+from leg_controller.nodes.leg_node import make_executor
+from leg_controller.nodes.polling import PolledCallbackGroup, PollingNode, take_pending
 from leg_controller.qos import INFLUENCE_QOS, LEG_STATE_QOS
 from leg_controller.topics import CLOCK, influence_topic, state_topic
 
 
-def test_polled_subscription_is_never_run_by_the_executor_and_take_returns_all(context):
-    node = rclpy.create_node('polled', context=context)
-    ex = SingleThreadedExecutor(context=context)
+@pytest.mark.parametrize('kind', ['single', 'events'])
+def test_polled_subscription_is_never_run_by_the_executor_and_take_returns_all(context, kind):
+    node = PollingNode('polled', context=context)
+    ex = make_executor(kind, context)
     ex.add_node(node)
     called = []
+    served = []
     try:
         sub = node.create_subscription(UInt64, '/polled', called.append, LEG_STATE_QOS,
                                        callback_group=PolledCallbackGroup())
+        node.create_subscription(UInt64, '/polled', served.append, LEG_STATE_QOS)
+        assert list(node.subscriptions) != [] and sub not in list(node.subscriptions)
         pub = node.create_publisher(UInt64, '/polled', LEG_STATE_QOS)
-        assert spin_until(ex, lambda: pub.get_subscription_count() > 0)
+        assert spin_until(ex, lambda: pub.get_subscription_count() > 1)
         for i in range(5):
             pub.publish(UInt64(data=i))
-        spin_for(ex, 0.3)
-        assert called == []  # the executor did not run the callback
+        assert spin_until(ex, lambda: len(served) == 5)  # the ordinary one is served
+        spin_for(ex, 0.2)
+        assert called == []  # the executor did not run the polled callback
         got = take_pending(sub, limit=2)
         got += take_pending(sub)
         assert [m.data for m, _info in got] == [0, 1, 2, 3, 4]  # all, in publish order, no more
@@ -63,7 +69,26 @@ def test_polled_subscription_is_never_run_by_the_executor_and_take_returns_all(c
         node.destroy_node()
 
 
-def test_realtime_leg_reads_neighbour_states_at_its_tick(context):
+def test_events_executor_runs_a_polled_subscription_of_a_plain_node(context):
+    """Why PollingNode exists: the EventsExecutor ignores callback groups."""
+    node = rclpy.create_node('plain', context=context)
+    ex = make_executor('events', context)
+    ex.add_node(node)
+    called = []
+    try:
+        node.create_subscription(UInt64, '/plain', called.append, LEG_STATE_QOS,
+                                 callback_group=PolledCallbackGroup())
+        pub = node.create_publisher(UInt64, '/plain', LEG_STATE_QOS)
+        assert spin_until(ex, lambda: pub.get_subscription_count() > 0)
+        pub.publish(UInt64(data=7))
+        assert spin_until(ex, lambda: len(called) == 1)
+    finally:
+        ex.shutdown()
+        node.destroy_node()
+
+
+@pytest.mark.parametrize('kind', ['single', 'events'])
+def test_realtime_leg_reads_neighbour_states_at_its_tick(context, kind):
     """The polled neighbour subscription feeds the leg's next tick (use_sim_time).
 
     The executor never runs that subscription (previous test), so without the tick's own
@@ -73,7 +98,7 @@ def test_realtime_leg_reads_neighbour_states_at_its_tick(context):
         Parameter('mode', value='realtime'), Parameter('rate_hz', value=100.0),
         Parameter('use_sim_time', value=True)], context=context)
     peer = rclpy.create_node('peer', context=context)
-    ex = SingleThreadedExecutor(context=context)
+    ex = make_executor(kind, context)
     ex.add_node(leg)
     ex.add_node(peer)
     influences = []

@@ -131,8 +131,7 @@ def register(subparsers: Any) -> None:
                    help='six nodes on one executor in this process instead of six processes')
     p.add_argument('--no-record', action='store_true', help='do not start the recorder')
     p.add_argument('--executor', choices=('auto', 'events', 'single'), default='auto',
-                   help='rclpy executor of the legs (default auto: the C++ EventsExecutor '
-                        'in lockstep, the SingleThreadedExecutor in realtime)')
+                   help='rclpy executor of the legs (default auto: the C++ EventsExecutor)')
     p.add_argument('--no-summary', action='store_true', help='skip the gait summary')
     p.add_argument('--respawn', action='store_true',
                    help='realtime: restart a leg process that dies (as ROS launch respawn)')

@@ -70,7 +70,7 @@ from leg_controller.nodes.conversions import (
     diagnostic_array, influence_to_msg, msg_to_snapshot, snapshot_to_msg, stamp_from_ns,
     stamp_to_s)
 from leg_controller.nodes.parameters import declare_table
-from leg_controller.nodes.polling import PolledCallbackGroup, take_pending
+from leg_controller.nodes.polling import PolledCallbackGroup, PollingNode, take_pending
 from leg_controller.nodes.transport import TRANSPORTS, use_transport
 from leg_controller.qos import (
     COMMAND_QOS, DIAGNOSTICS_QOS, INFLUENCE_QOS, LEG_STATE_QOS, REALTIME_NEIGHBOUR_QOS)
@@ -99,7 +99,7 @@ def _node_name(leg: str) -> str:
     return f'leg_{leg}'
 
 
-class LegControllerNode(Node):
+class LegControllerNode(PollingNode):
     """One leg controller node (see the module docstring).
 
     Args:
@@ -473,16 +473,19 @@ def leg_from_arguments(argv: Sequence[str]) -> Optional[str]:
 
 
 EXECUTORS = ('auto', 'events', 'single')
-"""``events``: rclpy's (experimental) C++ EventsExecutor, the faster in lockstep;
-``single``: the classic SingleThreadedExecutor, which hears a restarted neighbour at once;
-``auto`` (default): ``events`` in lockstep, ``single`` in realtime, where legs come and go
-(measurements: bench/README.md)."""
+"""``events``: rclpy's (experimental) C++ EventsExecutor; ``single``: the classic Python
+SingleThreadedExecutor; ``auto`` (default): ``events`` in both modes. The EventsExecutor
+costs a fraction of the SingleThreadedExecutor per wake-up, which a realtime leg pays at
+every tick, and gives the higher lockstep message rate. A realtime leg's neighbour
+subscriptions are polled (:class:`~leg_controller.nodes.polling.PollingNode`), so no
+executor takes part in hearing a neighbour, a restarted one included (measurements:
+bench/README.md)."""
 
 
 def resolve_executor(kind: str, mode: str) -> str:
-    """Return the concrete executor kind for ``kind`` (``auto`` decides by ``mode``)."""
+    """Return the concrete executor kind for ``kind`` (``auto``: ``events`` in any ``mode``)."""
     if kind == 'auto':
-        return 'events' if mode == 'lockstep' else 'single'
+        return 'events'
     return kind
 
 
@@ -500,8 +503,7 @@ def parse_node_arguments(argv: Sequence[str]) -> argparse.Namespace:
     """Parse the non-ROS arguments of ``leg_node`` (``--executor``, ``--transport``)."""
     parser = argparse.ArgumentParser(prog='leg_node', description='One leg of the hexapod.')
     parser.add_argument('--executor', choices=EXECUTORS, default='auto',
-                        help='rclpy executor (default auto: events in lockstep, single in '
-                             'realtime)')
+                        help='rclpy executor (default auto: events)')
     parser.add_argument('--transport', choices=TRANSPORTS, default='udp',
                         help='udp (default): Fast DDS over UDPv4 only, also on one host, so '
                              'that a killed neighbour cannot block this leg; rmw: whatever '

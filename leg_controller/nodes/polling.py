@@ -20,12 +20,18 @@ neighbour message (2-3 per tick) and, when a timer and messages are ready togeth
 timer first, so the tick used states one wake-up old. Subscriptions in a
 :class:`PolledCallbackGroup` are never put in an executor's wait set; the tick takes what has
 arrived with :func:`take_pending` first (measurements: bench/README.md).
+
+rclpy's C++ EventsExecutor ignores callback groups: it registers a "new message" callback
+with every subscription a node lists and takes and runs each message itself. A node that
+polls therefore derives from :class:`PollingNode`, which does not list its polled
+subscriptions to any executor, so that under either executor they cost no wake-up.
 """
 
-from typing import Any, List, Tuple
+from typing import Any, Iterator, List, Tuple
 
 from rclpy.callback_groups import CallbackGroup
 from rclpy.exceptions import InvalidHandle
+from rclpy.node import Node
 from rclpy.subscription import Subscription
 
 
@@ -42,6 +48,21 @@ class PolledCallbackGroup(CallbackGroup):
 
     def ending_execution(self, entity: Any) -> None:
         """Do nothing (nothing ever starts)."""
+
+
+class PollingNode(Node):
+    """A node whose subscriptions in a :class:`PolledCallbackGroup` no executor sees.
+
+    Executors (the SingleThreadedExecutor's wait set, the EventsExecutor's callbacks) find a
+    node's subscriptions through :attr:`subscriptions`; the polled ones are left out there.
+    The node still owns and destroys them as usual.
+    """
+
+    @property
+    def subscriptions(self) -> Iterator[Subscription]:
+        """Return the subscriptions an executor is to serve (not the polled ones)."""
+        return (s for s in super().subscriptions
+                if not isinstance(s.callback_group, PolledCallbackGroup))
 
 
 def take_pending(subscription: Subscription, limit: int = 10_000) -> List[Tuple[Any, Any]]:
