@@ -26,18 +26,22 @@ Measured in one run on one machine, each measurement in its own ROS domain:
    all six are connected, to the last leg's last tick), CPU of every process over that
    window (``/proc/<pid>/stat``), the hop delay (a leg's tick k minus the latest of its
    neighbours' ticks k-1) and whether the bag holds every message.
-3. ``realtime`` at 200 and 1000 Hz: six ``leg_node`` processes, the recorder and the
-   passive :class:`~leg_controller.nodes.monitor.Monitor`, started by the same
+3. ``realtime`` at 200 and 1000 Hz (``--rates``): six ``leg_node`` processes, the recorder
+   and the passive :class:`~leg_controller.nodes.monitor.Monitor` (fed by the recorder's
+   status, as in ``hexapod run``), started by the same
    :class:`leg_controller.bringup.Graph` as ``hexapod run`` uses. Over a
    window after a warm-up: CPU per process (% of one core), ticks per second per leg and
    the period's p50/p99 (from the bag's publish times), the legs' own p50/p99 age of the
    neighbour states they used (their last ``/diagnostics`` report in the window), and the
    messages the recorder lost: legs stopped first (SIGINT), the recorder drained and
    stopped with SIGINT, then the ``metadata.yaml`` counts compared with what the legs
-   published (``tick + 1`` states and ``tick`` influences per leg). In the same window a
+   published (``tick + 1`` states and ``tick`` influences per leg, the last tick as each leg
+   logs it when it stops). In the same window a
    bare rclpy timer node (``bench/timer_peer.py``: wakes at ``rate_hz``, publishes one
    message) is the CPU baseline: ``leg_cpu_over_bare_timer`` (% of a core) and
-   ``leg_cpu_per_tick_over_bare_timer`` (CPU per tick reached).
+   ``leg_cpu_per_tick_over_bare_timer`` (CPU per tick reached); the same node on the
+   EventsExecutor (``timer_peer.py --events``) beside it shows what the executor alone
+   costs (``bare_timer_events_cpu_percent_of_core``).
 4. ``micro``: what one message and one leg tick cost in Python (serialization, the node's
    conversions and model step, one publish-to-callback hop inside one process).
 
@@ -51,6 +55,7 @@ import json
 import os
 from pathlib import Path
 import platform
+import re
 import sys
 import tempfile
 import time
@@ -324,6 +329,14 @@ class RecorderSettled:
         return (reached and stable >= self._stable_s) or stable >= self._give_up_s
 
 
+def logged_last_tick(log: str) -> int:
+    """Return the last tick a leg logged at its end (``leg_node.STOPPED_AT``), or -1."""
+    from leg_controller.nodes.leg_node import STOPPED_AT
+
+    found = re.findall(re.escape(STOPPED_AT) + r' (\d+)', log)
+    return int(found[-1]) if found else -1
+
+
 def _float(values: Dict[str, Any], key: str) -> Optional[float]:
     try:
         return rounded(float(values[key]), 3)
@@ -338,7 +351,7 @@ def measure_realtime(rate_hz: float, window_s: float, domain: int, work: Path,
 
     from diagnostic_msgs.msg import DiagnosticArray  # noqa: I100 - a ROS message package
     from std_msgs.msg import UInt64
-    from timer_peer import TIMER_QOS, TIMER_TOPIC
+    from timer_peer import TIMER_EVENTS_TOPIC, TIMER_QOS, TIMER_TOPIC
 
     from leg_controller.qos import DIAGNOSTICS_QOS
     from leg_controller.topics import DIAGNOSTICS, influence_topic, resolve, state_topic
@@ -352,19 +365,25 @@ def measure_realtime(rate_hz: float, window_s: float, domain: int, work: Path,
     entry: Dict[str, Any] = {'rate_hz': rate_hz, 'domain_id': domain,
                              'leg_executor': opts.executor, 'loadavg_before': load_before}
     with Graph(domain_id=domain, log_dir=work) as graph:
-        monitor = graph.add_monitor()
+        # as hexapod run's: progress from the recorder, no state subscription of its own
+        monitor = graph.add_monitor(from_recorder=True)
         on_diag, leg_diag = _leg_diagnostics()
         probe = graph.create_node('bench_graph_diagnostics')
         probe.create_subscription(DiagnosticArray, DIAGNOSTICS, on_diag, DIAGNOSTICS_QOS)
-        bare_tick = {'n': 0}
+        bare_tick = {'n': 0, 'events': 0}
         probe.create_subscription(UInt64, TIMER_TOPIC,
                                   lambda m: bare_tick.__setitem__('n', int(m.data)), TIMER_QOS)
+        probe.create_subscription(UInt64, TIMER_EVENTS_TOPIC,
+                                  lambda m: bare_tick.__setitem__('events', int(m.data)),
+                                  TIMER_QOS)
         graph.start_recorder(bag_dir, custom)
         if not graph.spin_until(monitor.recorder_ready, 30.0):
             raise RuntimeError('the recorder did not report: ' + graph.tail('recorder'))
         graph.start_legs(opts)
         graph.start('bare_timer', [sys.executable, str(BENCH_DIR / 'timer_peer.py'),
                                    repr(rate_hz)])
+        graph.start('bare_timer_events', [sys.executable, str(BENCH_DIR / 'timer_peer.py'),
+                                          repr(rate_hz), '--events'])
         if not graph.spin_until(monitor.all_connected, CONNECT_TIMEOUT_S):
             raise RuntimeError(f'legs heard from: {sorted(monitor.heard())} only')
         leg_topics = [monitor.topic(g, k) for g in LEGS for k in ('state', 'influence')]
@@ -376,17 +395,13 @@ def measure_realtime(rate_hz: float, window_s: float, domain: int, work: Path,
         pids['bench_process'] = os.getpid()
         cpu0 = {n: process_cpu_s(p) for n, p in pids.items()}
         wait0 = {n: process_runqueue_wait_s(p) for n, p in pids.items()}
-        bare0 = bare_tick['n']
+        bare0, bare_events0 = bare_tick['n'], bare_tick['events']
         t0_ns = time.time_ns()
         graph.spin_for(window_s)
-        bare1 = bare_tick['n']
+        bare1, bare_events1 = bare_tick['n'], bare_tick['events']
         cpu1 = {n: process_cpu_s(p) for n, p in pids.items()}
         wait1 = {n: process_runqueue_wait_s(p) for n, p in pids.items()}
         t1_ns = time.time_ns()
-        behind = {t: n - monitor.recorder_counts().get(t, 0)
-                  for t, n in monitor.expected_counts().items()}
-        # > 0: the recorder's last status counts fewer messages than the monitor received
-        entry['monitor_minus_recorder_status_counts_at_window_end'] = sum(behind.values())
         wall_s = (t1_ns - t0_ns) * 1e-9
         entry['window_s'] = round(wall_s, 3)
         entry['cpu_percent_of_core'] = {
@@ -397,17 +412,20 @@ def measure_realtime(rate_hz: float, window_s: float, domain: int, work: Path,
             if wait0[n] is not None and wait1[n] is not None}
         diag = {leg: dict(v) for leg, v in leg_diag.items()}
         entry['bare_timer_ticks_per_s'] = rounded((bare1 - bare0) / wall_s)
-        graph.stop_children(['bare_timer'])
-        # legs first; the recorder gets what the monitor got, then stops
+        entry['bare_timer_events_ticks_per_s'] = rounded((bare_events1 - bare_events0) / wall_s)
+        entry['bare_timer_events_cpu_percent_of_core'] = entry['cpu_percent_of_core'].get(
+            'bare_timer_events')
+        graph.stop_children(['bare_timer', 'bare_timer_events'])
+        # legs first (each logs its last tick); the recorder's counts settle, then it stops
         codes = graph.stop_children([f'leg_{leg}' for leg in LEGS])
         entry['leg_exit_codes'] = {leg: codes[f'leg_{leg}'] for leg in LEGS}
+        last_ticks = {leg: logged_last_tick(graph.tail(f'leg_{leg}', 10)) for leg in LEGS}
         expected = monitor.expected_counts()
         drain_t0 = time.monotonic()
         drained = graph.spin_until(RecorderSettled(monitor, expected), DRAIN_TIMEOUT_S)
         entry['recorder_drain_s'] = round(time.monotonic() - drain_t0, 2)
         entry['recorder_drained'] = drained
         entry['recorder_exit_code'] = graph.stop_children(['recorder'])['recorder']
-        monitor_ticks = monitor.ticks()
 
     metadata = yaml.safe_load((bag_dir / 'metadata.yaml').read_text())
     info = metadata['rosbag2_bagfile_information']
@@ -417,11 +435,11 @@ def measure_realtime(rate_hz: float, window_s: float, domain: int, work: Path,
     entry['ipsilateral_overlaps_after_3s'] = ipsilateral_overlaps(bag_dir, rate_hz)
     legs: Dict[str, Any] = {}
     totals = {'published': 0, 'recorded': 0, 'before_subscribed': 0, 'lost_in_gaps': 0,
-              'lost_at_end': 0, 'monitor_received': 0}
+              'lost_at_end': 0}
     for leg in LEGS:
         m = msgs[leg]
-        # the newest tick anyone saw: the monitor, the bag's states or its influences
-        final = max([monitor_ticks.get(leg, -1)]
+        # the newest tick: the leg's own (logged at its end), the bag's states or influences
+        final = max([last_ticks.get(leg, -1)]
                     + [int(t[-1]) for t in (m.state_ticks, m.influence_ticks) if t.size])
         rec_s = counts.get(resolve(state_topic(leg)), 0)
         rec_i = counts.get(resolve(influence_topic(leg)), 0)
@@ -482,8 +500,7 @@ def measure_realtime(rate_hz: float, window_s: float, domain: int, work: Path,
             'lost_in_gaps': gaps, 'lost_in_gaps_by_phase': gap_phase, 'lost_at_end': at_end,
             'metadata_counts_match_mcap': bool(
                 rec_s == m.state_ticks.size and rec_i == m.influence_ticks.size),
-            'monitor_received': sum(expected.get(resolve(f(leg)), 0)
-                                    for f in (state_topic, influence_topic))}
+            'last_tick_logged': last_ticks.get(leg)}
         totals['published'] += published
         totals['recorded'] += rec_s + rec_i
         totals['before_subscribed'] += before
@@ -491,7 +508,6 @@ def measure_realtime(rate_hz: float, window_s: float, domain: int, work: Path,
         for k, v in gap_phase.items():
             totals[f'gaps_{k}'] = totals.get(f'gaps_{k}', 0) + v
         totals['lost_at_end'] += at_end
-        totals['monitor_received'] += legs[leg]['monitor_received']
     leg_cpu = [v['cpu_percent_of_core'] for v in legs.values()]
     bare_cpu = entry['cpu_percent_of_core'].get('bare_timer')
     bare_rate = entry.get('bare_timer_ticks_per_s')
@@ -501,6 +517,9 @@ def measure_realtime(rate_hz: float, window_s: float, domain: int, work: Path,
         entry['leg_cpu_over_bare_timer'] = rounded(median(leg_cpu) / bare_cpu, 2)
         entry['leg_cpu_per_tick_over_bare_timer'] = rounded(
             (median(leg_cpu) / leg_rate) / (bare_cpu / bare_rate), 2)
+    bare_events_cpu = entry.get('bare_timer_events_cpu_percent_of_core')
+    if bare_events_cpu:
+        entry['leg_cpu_over_bare_timer_events'] = rounded(median(leg_cpu) / bare_events_cpu, 2)
     entry.update({
         'legs': legs,
         'leg_cpu_percent_of_core_median': rounded(median(leg_cpu)),
@@ -517,7 +536,6 @@ def measure_realtime(rate_hz: float, window_s: float, domain: int, work: Path,
             (v['neighbour_age_p99_ms'] for v in legs.values()
              if v['neighbour_age_p99_ms'] is not None), default=float('nan')), 3),
         'messages_published': totals['published'],
-        'messages_received_by_monitor': totals['monitor_received'],
         'messages_recorded': totals['recorded'],
         'messages_missed_before_recorder_subscribed': totals['before_subscribed'],
         'messages_lost': totals['lost_in_gaps'] + totals['lost_at_end'],
@@ -712,7 +730,8 @@ def human_table(result: Dict[str, Any]) -> str:
                      f'/{entry["messages_published"]}  ipsi overlaps '
                      f'{entry.get("ipsilateral_overlaps_after_3s", {}).get("total")}  bare '
                      f'timer {entry.get("bare_timer_cpu_percent_of_core")}% at '
-                     f'{entry.get("bare_timer_ticks_per_s")}/s: leg/bare '
+                     f'{entry.get("bare_timer_ticks_per_s")}/s (on the EventsExecutor '
+                     f'{entry.get("bare_timer_events_cpu_percent_of_core")}%): leg/bare '
                      f'x{entry.get("leg_cpu_over_bare_timer")} (per tick '
                      f'x{entry.get("leg_cpu_per_tick_over_bare_timer")})')
     for t in result['targets']:
@@ -753,8 +772,9 @@ def notes(result: Dict[str, Any]) -> List[str]:
                    f'us (SingleThreadedExecutor), the Python work of one leg tick '
                    f'~{micro["leg_tick_python_us"]} us, LegState (de)serialization '
                    f'{micro["serialize_legstate_us"]}/{micro["deserialize_legstate_us"]} us; '
-                   'per tick the graph delivers 38 messages (14 between legs, 12 to the '
-                   'recorder, 12 to the monitor) and publishes 12.')
+                   'per tick the graph delivers 26 messages (14 between legs, 12 to the '
+                   'recorder; the monitor takes its progress from the recorder) and publishes '
+                   '12.')
     if 'progress_label_us' in micro:
         out.append(f'micro: run_graph recomputes the live gait label after every spin_once '
                    f'(~{micro["progress_label_us"]} us each), i.e. up to once per message '

@@ -170,16 +170,16 @@ class RunOptions:
 def leg_parameters(leg: str, opts: RunOptions) -> Dict[str, Any]:
     """Return the node parameters of ``leg`` that ``opts`` sets (the params file aside).
 
-    The legs wait in lockstep for the monitor (always there) and the recorder (if any) to
-    subscribe before tick 0.
+    The legs wait in lockstep for one more subscriber of their states before tick 0: the
+    recorder, or without one the monitor (which takes the progress from the recorder when
+    there is one, see :meth:`Graph.add_monitor`).
     """
     i = LEGS.index(leg)
-    extra = 1 + int(opts.record)
     out: Dict[str, Any] = {
         'leg': leg, 'mode': opts.mode, 'rate_hz': float(opts.rate_hz),
         'initial_position': float(opts.initial_positions_mm[i]),
         'initial_phase': int(opts.initial_phases[i]),
-        'start_subscribers': extra, 'start_influence_subscribers': int(opts.record)}
+        'start_subscribers': 1, 'start_influence_subscribers': int(opts.record)}
     if opts.mode == 'lockstep' and opts.ticks:
         out['max_ticks'] = int(opts.ticks)
     return out
@@ -425,12 +425,17 @@ class Graph:
         return self.add_node(name, rclpy.create_node(
             name, context=self.context, namespace=self.namespace or '/'))
 
-    def add_monitor(self) -> Any:
-        """Return the graph's :class:`~leg_controller.nodes.monitor.Monitor`."""
+    def add_monitor(self, from_recorder: bool = False) -> Any:
+        """Return the graph's :class:`~leg_controller.nodes.monitor.Monitor`.
+
+        ``from_recorder``: it takes the legs' progress from the recorder's status and
+        subscribes to no state topic.
+        """
         from leg_controller.nodes.monitor import Monitor
 
         return self.add_node('hexapod_monitor', Monitor(
-            context=self.context, namespace=self.namespace or '/'))
+            from_recorder=from_recorder, context=self.context,
+            namespace=self.namespace or '/'))
 
     # ------------------------------------------------------------------------- watching
     def pids(self) -> Dict[str, int]:
@@ -770,7 +775,7 @@ def run_graph(opts: RunOptions, *, stream: TextIO = sys.stderr,
     with Graph(namespace=opts.namespace, domain_id=opts.domain_id, env=child_env,
                executor=resolve_executor(opts.executor, opts.mode),
                on_wait=lambda what: progress.show(what + ' ...'), on_event=on_event) as graph:
-        monitor = graph.add_monitor()
+        monitor = graph.add_monitor(from_recorder=opts.record)
         exact = opts.mode == 'lockstep'
 
         def recorded_everything() -> bool:

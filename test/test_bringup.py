@@ -61,7 +61,12 @@ def test_both_renderings_of_the_leg_parameters_are_the_same_values():
             assert type(value) is {'float': float, 'int': int, 'str': str}[kind], name
     assert leg_parameters('R2', opts)['initial_phase'] == 1
     assert leg_parameters('L1', opts)['max_ticks'] == 123
-    assert leg_parameters('L1', opts)['start_subscribers'] == 2  # monitor and recorder
+    # the recorder only: the monitor takes the progress from the recorder's status
+    assert leg_parameters('L1', opts)['start_subscribers'] == 1
+    assert leg_parameters('L1', opts)['start_influence_subscribers'] == 1
+    unrecorded = leg_parameters('L1', RunOptions(record=False))  # then the monitor subscribes
+    assert unrecorded['start_subscribers'] == 1
+    assert unrecorded['start_influence_subscribers'] == 0
 
 
 def test_complete_options_returns_a_new_value_and_names_bad_options():

@@ -17,11 +17,14 @@
 A phase history (the reference simulator's walk) is fed to the monitor as leg states, the
 way a realtime graph delivers them: each leg numbers its ticks from its own start and
 ticks at its own moments. At several points of the walk the live label is compared with
-the last gait window of the summary of a bag holding the same states.
+the last gait window of the summary of a bag holding the same states, both as a monitor that
+hears every state computes it and as one fed by the recorder's status (each leg's phase
+changes only, :mod:`leg_controller.model.progress`) does.
 """
 
 from pathlib import Path
 
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.serialization import serialize_message
 
 from coordinator_msgs.msg import LegState
@@ -31,8 +34,9 @@ from leg_controller.bringup import live_label, RunOptions, summary_after_s
 from leg_controller.model import LEGS, Params, simulate
 from leg_controller.model.metrics import compute_gait_metrics
 from leg_controller.model.params import DEFAULT_INITIAL_POSITIONS_MM
+from leg_controller.model.progress import PhaseRecord, STATUS_KEY_PREFIX
 from leg_controller.nodes.monitor import Monitor
-from leg_controller.topics import state_topic
+from leg_controller.topics import resolve, state_topic
 
 DT_S = 0.005
 T0_NS = 1_700_000_000_000_000_000
@@ -56,6 +60,17 @@ def _states(walk, realtime: bool):
             msg.header.stamp.nanosec = stamp_ns % 1_000_000_000
             out.append((stamp_ns, msg, serialize_message(msg)))
     return out
+
+
+def _recorder_status(states, hardware_id: str) -> DiagnosticArray:
+    """Return the status a recorder that took ``states`` publishes (its progress part)."""
+    records = {leg: PhaseRecord() for leg in LEGS}
+    for stamp_ns, msg, _data in states:
+        records[msg.leg].add(msg.tick, stamp_ns, msg.phase)
+    values = [KeyValue(key=STATUS_KEY_PREFIX + resolve(state_topic(leg)), value=r.encode())
+              for leg, r in records.items()]
+    return DiagnosticArray(status=[DiagnosticStatus(name='recorder', hardware_id=hardware_id,
+                                                    values=values)])
 
 
 def _summary_last_window(bag_dir: Path, states, custom, after_s):
@@ -89,6 +104,14 @@ def _check(tmp_path, context, realtime: bool):
             live = live_label(monitor, opts, DT_S)
         finally:
             monitor.destroy_node()
+        fed = Monitor(from_recorder=True, context=context)
+        try:
+            fed._on_diagnostics(_recorder_status(seen, resolve('recorder')))
+            assert fed.all_connected()
+            assert fed.ticks() == monitor.ticks()
+            assert live_label(fed, opts, DT_S) == live, cut_s
+        finally:
+            fed.destroy_node()
         start_s, end_s, label = _summary_last_window(
             tmp_path / f'{opts.mode}_{cut_s}', seen, custom, after_s)
         assert live == f'{label} ({start_s:.1f}-{end_s:.1f} s)', cut_s

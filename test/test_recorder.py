@@ -35,6 +35,7 @@ import yaml
 
 from coordinator_msgs.msg import LegState
 from leg_controller.bringup import Graph
+from leg_controller.model.progress import decode_samples, MAX_CHANGES, STATUS_KEY_PREFIX
 from leg_controller.nodes.recorder import glob_to_regex, parse_custom_data
 from leg_controller.qos import DIAGNOSTICS_QOS, LEG_STATE_QOS
 from leg_controller.topics import DIAGNOSTICS, state_topic
@@ -110,6 +111,12 @@ def test_recorder_records_everything_and_closes_on_signal(tmp_path, stop_signal)
                  reported.get('/hexapod/sensors/contact') == '5', f'the recorder to report {K}')
         assert reported['bag'] == str(bag_dir)
         assert reported['errors'] == '0'
+        # the live progress of the LegState topic: its phase changes (here every state),
+        # the newest MAX_CHANGES of them, with tick, stamp and phase as published
+        assert decode_samples(reported[STATUS_KEY_PREFIX + '/legs/L1/state']) == [
+            (t, t * 5_000_000, t % 2) for t in range(K - MAX_CHANGES, K)]
+        assert not any(k.startswith(STATUS_KEY_PREFIX) and 'L1/state' not in k
+                       for k in reported)  # none for topics of other types
         assert graph.kill('recorder', stop_signal) == 0, graph.tail('recorder')
     info, counts = bag_counts(bag_dir)
     assert counts['/legs/L1/state'] == K

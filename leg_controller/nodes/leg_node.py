@@ -78,6 +78,8 @@ from leg_controller.topics import CMD_VEL, DIAGNOSTICS, influence_topic, state_t
 
 FLUSH_TIMEOUT_S = 10.0
 """Longest wait at exit for the reliable subscribers to acknowledge (see ``flush``)."""
+STOPPED_AT = 'stopped at tick'
+"""What the leg logs when it ends, followed by its last tick (tools read it from the log)."""
 READ_ONLY = read_only_names(LEG_NODE_SPECS)
 """Parameters fixed at start (their descriptors say ``read_only``)."""
 REJECTIONS = ('state_invalid', 'state_wrong_leg', 'state_stale_tick', 'state_duplicate_tick',
@@ -585,6 +587,7 @@ def main(args: Optional[List[str]] = None) -> int:
             node.get_logger().warning(
                 f'not every reliable subscriber acknowledged within {FLUSH_TIMEOUT_S:g} s: '
                 'the last states may be missing there')
+        node.get_logger().info(f'{STOPPED_AT} {node.controller.state.tick}')
     except (ParameterError, ParameterUninitializedException) as exc:
         print(f'leg_node: {exc}', file=sys.stderr)
         return 1

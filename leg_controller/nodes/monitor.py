@@ -14,11 +14,19 @@
 
 """The monitor of ``hexapod run``: watches the graph, never takes part in it.
 
-It subscribes to every leg's state topic (polled every :data:`POLL_PERIOD_S`, see
-:mod:`leg_controller.nodes.polling`, so that it costs one wake-up per period rather than
-one per message) and to ``/diagnostics`` (the legs' and the recorder's status), and
-answers the bring-up's questions: has every leg started, how far is the slowest leg, what
-is the recent swing pattern, has the recorder stored what was published.
+It listens to ``/diagnostics`` (the legs' and the recorder's status) and answers the
+bring-up's questions: has every leg started, how far is the slowest leg, what is the recent
+swing pattern, has the recorder stored what was published. Where the legs' progress comes
+from:
+
+- ``from_recorder`` (what ``hexapod run`` uses when it records): from the recorder's status,
+  which carries each leg's newest tick and its recent phase changes
+  (:mod:`leg_controller.model.progress`), twice a second. The monitor then subscribes to no
+  state topic at all: six more reliable readers of every state would cost the legs a send
+  each and this process about a quarter of a core in lockstep;
+- otherwise from every leg's state topic (polled every :data:`POLL_PERIOD_S`, see
+  :mod:`leg_controller.nodes.polling`, so that it costs one wake-up per period rather than
+  one per message).
 
 Topic names are relative: a monitor in namespace ``/robot1`` watches the legs of
 ``/robot1``. ``/diagnostics`` is absolute and shared by every graph on the domain, so only
@@ -32,11 +40,11 @@ from typing import Any, Dict, List, Optional, Set, Tuple
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 import numpy as np
 import numpy.typing as npt
-from rclpy.node import Node
 
 from coordinator_msgs.msg import LegState
+from leg_controller.model.progress import decode_samples, STATUS_KEY_PREFIX
 from leg_controller.model.topology import LEGS
-from leg_controller.nodes.polling import PolledCallbackGroup, take_pending
+from leg_controller.nodes.polling import PolledCallbackGroup, PollingNode, take_pending
 from leg_controller.qos import DIAGNOSTICS_QOS, LEG_STATE_QOS
 from leg_controller.topics import DIAGNOSTICS, influence_topic, resolve, state_topic
 
@@ -47,16 +55,19 @@ RECENT_TICKS = 1000
 """How many recent states per leg are kept for the live gait label (5 s at 200 Hz)."""
 
 
-class Monitor(Node):
+class Monitor(PollingNode):
     """Passive observer of the six legs and the recorder (node ``hexapod_monitor``).
 
     Args:
         recorder_name: node name of the recorder whose status counts (same namespace).
+        from_recorder: take the legs' progress from the recorder's status instead of
+            subscribing to their states (see the module docstring).
         **kwargs: passed to ``rclpy.node.Node`` (e.g. ``namespace``, ``context``).
 
     """
 
-    def __init__(self, recorder_name: str = 'recorder', **kwargs: Any) -> None:
+    def __init__(self, recorder_name: str = 'recorder', from_recorder: bool = False,
+                 **kwargs: Any) -> None:
         super().__init__('hexapod_monitor', **kwargs)
         ns = self.get_namespace()
         self._state_topics = {leg: resolve(state_topic(leg), ns) for leg in LEGS}
@@ -71,11 +82,15 @@ class Monitor(Node):
         self._recorder: Optional[Dict[str, str]] = None
         self._recorder_changed = time.monotonic()
         self._absent: Dict[str, str] = {}
+        self._from_recorder = from_recorder
+        self._progress_topics = {STATUS_KEY_PREFIX + t: leg
+                                 for leg, t in self._state_topics.items()}
         polled = PolledCallbackGroup()
-        self._subs = [self.create_subscription(LegState, state_topic(leg), self._on_state,
-                                               LEG_STATE_QOS, callback_group=polled)
-                      for leg in LEGS]
-        self._poll_timer = self.create_timer(POLL_PERIOD_S, self.poll)
+        self._subs = [] if from_recorder else [
+            self.create_subscription(LegState, state_topic(leg), self._on_state,
+                                     LEG_STATE_QOS, callback_group=polled) for leg in LEGS]
+        self._poll_timer = None if from_recorder else self.create_timer(POLL_PERIOD_S,
+                                                                        self.poll)
         self._diag = self.create_subscription(DiagnosticArray, DIAGNOSTICS,
                                               self._on_diagnostics, DIAGNOSTICS_QOS)
 
@@ -103,6 +118,22 @@ class Monitor(Node):
             for msg, _info in take_pending(sub, LEG_STATE_QOS.depth):
                 self._on_state(msg)
 
+    def _on_recorder_progress(self, values: Dict[str, str]) -> None:
+        """Take the legs' newest ticks and recent phase changes from the recorder's status."""
+        for key, leg in self._progress_topics.items():
+            if key not in values:
+                continue
+            try:
+                samples = decode_samples(values[key])
+            except ValueError:
+                continue  # not this recorder's format: no progress from it
+            if not samples:
+                continue
+            self._last_tick[leg] = samples[-1].tick
+            self._phase[leg] = samples[-1].phase
+            self._first_stamp_ns.setdefault(leg, samples[0].stamp_ns)
+            self._history[leg] = [tuple(s) for s in samples]
+
     def _on_diagnostics(self, msg: DiagnosticArray) -> None:
         for status in msg.status:
             if status.hardware_id == self._recorder_id:
@@ -110,6 +141,8 @@ class Monitor(Node):
                 if values != self._recorder:
                     self._recorder_changed = time.monotonic()
                 self._recorder = values
+                if self._from_recorder:
+                    self._on_recorder_progress(values)
             elif status.hardware_id in self._leg_ids:
                 leg = self._leg_ids[status.hardware_id]
                 if status.level == DiagnosticStatus.OK:
@@ -184,8 +217,12 @@ class Monitor(Node):
 
         The monitor subscribes to the state topics only (every delivery costs CPU); a leg
         publishes one Influence per update, i.e. one fewer than its states (tick 0 has
-        none), so the influence counts follow from the state counts.
+        none), so the influence counts follow from the state counts. ``from_recorder``:
+        the recorder's own state counts are all there is to go by.
         """
+        if self._from_recorder:
+            return {t: n for t, n in self.recorder_counts().items()
+                    if t in self._state_topics.values()}
         out = dict(self._counts)
         for leg in LEGS:
             n = self._counts.get(self._state_topics[leg], 0)

@@ -34,7 +34,12 @@ bag, in rosbag2's format.
 Status: a ``diagnostic_msgs/DiagnosticArray`` on ``/diagnostics`` every
 :data:`STATUS_PERIOD_S` with one ``DiagnosticStatus`` named ``recorder`` (hardware_id = the
 node's full name) whose key/values are: one entry per recorded topic (key = topic name,
-value = messages written), ``total``, ``errors``, ``bag`` (the bag directory). The recorder
+value = messages written), ``total``, ``errors``, ``bag`` (the bag directory), and for
+each recorded topic of type ``coordinator_msgs/msg/LegState`` the live progress of that leg,
+key ``phases <topic>`` (:data:`~leg_controller.model.progress.STATUS_KEY_PREFIX`), value
+the leg's first state, the states at which its phase changed and its newest state as
+:meth:`leg_controller.model.progress.PhaseRecord.encode` writes them (``hexapod run`` shows
+its progress from these, so that it need not subscribe to every state itself). The recorder
 does not record its own status messages (``/diagnostics`` messages whose statuses all come
 from this node are skipped). Tools wait on these counts before stopping the recorder.
 
@@ -52,7 +57,7 @@ import importlib
 import re
 import signal
 import sys
-from typing import Any, Dict, List, Optional, Pattern, Sequence, Set
+from typing import Any, Dict, List, Optional, Pattern, Sequence, Set, Tuple
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 import rclpy
@@ -65,6 +70,7 @@ from rclpy.serialization import deserialize_message
 
 from leg_controller.bag.qos_yaml import profile_to_dict
 from leg_controller.bag.writer import BagWriter
+from leg_controller.model.progress import PhaseRecord, STATUS_KEY_PREFIX
 from leg_controller.node_params import RECORDER_SPECS
 from leg_controller.nodes.parameters import declare_table
 from leg_controller.nodes.polling import PolledCallbackGroup, take_pending
@@ -82,6 +88,9 @@ STATUS_PERIOD_S = 0.5
 
 DISCOVERY_PERIOD_S = 0.2
 """Period of the topic discovery timer (s)."""
+
+LEG_STATE_TYPE = 'coordinator_msgs/msg/LegState'
+"""Topics of this type also feed the live progress (``phases <topic>`` in the status)."""
 
 POLL_PERIOD_S = RECORDER_SPECS['poll_period_s'].default
 """Default period of taking the messages that arrived (s); at most ``RECORDER_QOS.depth``
@@ -162,6 +171,7 @@ class Recorder(Node):
         self._recorded: Dict[str, Any] = {}
         self._polled = PolledCallbackGroup()
         self._diagnostics_topics: Set[str] = set()
+        self._progress: Dict[str, Tuple[PhaseRecord, Any]] = {}
         self._errors = 0
         self.failure: Optional[str] = None
         """Why recording stopped (the bag could not be written), or None while it goes on."""
@@ -211,6 +221,8 @@ class Recorder(Node):
         is_diagnostics = type_name == 'diagnostic_msgs/msg/DiagnosticArray'
         if is_diagnostics:
             self._diagnostics_topics.add(topic)
+        if type_name == LEG_STATE_TYPE:
+            self._progress[topic] = (PhaseRecord(), msg_class)
 
         def callback(data: bytes, info: Any) -> None:  # only if an executor runs it anyway
             self._on_message(topic, data, info, is_diagnostics)
@@ -248,6 +260,11 @@ class Recorder(Node):
             if isinstance(info, dict):
                 publish_time_ns = info.get('source_timestamp')
             self._writer.write(topic, data, self._log_time_ns(info), publish_time_ns)
+            progress = self._progress.get(topic)
+            if progress is not None:
+                msg = deserialize_message(data, progress[1])
+                stamp = msg.header.stamp
+                progress[0].add(msg.tick, stamp.sec * 1_000_000_000 + stamp.nanosec, msg.phase)
         except OSError as exc:  # the file cannot be written (a full disk)
             self._write_failed(exc)
         except Exception as exc:  # noqa: B902 - a bad message must not stop recording
@@ -320,6 +337,9 @@ class Recorder(Node):
         values += [KeyValue(key='total', value=str(sum(counts.values()))),
                    KeyValue(key='errors', value=str(self._errors)),
                    KeyValue(key='bag', value=self.bag_path)]
+        values += [KeyValue(key=STATUS_KEY_PREFIX + t, value=record.encode())
+                   for t, (record, _type) in sorted(self._progress.items())
+                   if record.newest is not None]
         level = DiagnosticStatus.OK if self._errors == 0 else DiagnosticStatus.WARN
         message = f'recording {len(counts)} topics' if self._errors == 0 \
             else f'recording {len(counts)} topics, {self._errors} errors'
