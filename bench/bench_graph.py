@@ -77,6 +77,8 @@ from leg_controller.model.topology import LEGS, senders  # noqa: E402
 
 LOCKSTEP_TARGET_TICKS_PER_S = 1000.0
 """Target: at least 1000 lockstep ticks/s with six processes and the recorder (2 cores)."""
+LOCKSTEP_TARGET_RATIO = 0.2
+"""Target: lockstep ticks/s at least this fraction of the same run's ping-pong round trips/s."""
 LOST_TARGET = 0
 """Target: the recorder loses no message in realtime mode."""
 REALTIME_RATES_HZ = (200.0, 1000.0)
@@ -673,6 +675,10 @@ def targets(result: Dict[str, Any]) -> List[Dict[str, Any]]:
     out.append({'name': 'lockstep six processes + recorder, ticks/s',
                 'target': f'>= {LOCKSTEP_TARGET_TICKS_PER_S:g}', 'value': value,
                 'met': None if value is None else value >= LOCKSTEP_TARGET_TICKS_PER_S})
+    ratio = multi.get('ratio_to_pingpong')
+    out.append({'name': 'lockstep six processes + recorder, ticks/s over the same-run '
+                        'ping-pong round trips/s', 'target': f'>= {LOCKSTEP_TARGET_RATIO:g}',
+                'value': ratio, 'met': None if ratio is None else ratio >= LOCKSTEP_TARGET_RATIO})
     for name in ('multi_process', 'single_process'):
         complete = result['lockstep'].get(name, {}).get('bag_complete')
         out.append({'name': f'lockstep {name} bag holds every message', 'target': 'true',

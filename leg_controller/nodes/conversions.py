@@ -15,7 +15,7 @@
 """Conversions between ROS messages and the model core's values (no logic beyond that)."""
 
 import math
-from typing import Iterable, Mapping, Tuple
+from typing import Iterable, Mapping, Optional, Tuple
 
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
@@ -35,9 +35,13 @@ def stamp_to_s(stamp: Time) -> float:
     return stamp.sec + stamp.nanosec * 1e-9
 
 
-def snapshot_to_msg(s: LegSnapshot, stamp: Time) -> LegState:
-    """Return the ``LegState`` message of a leg's state."""
-    msg = LegState()
+def snapshot_to_msg(s: LegSnapshot, stamp: Time, out: Optional[LegState] = None) -> LegState:
+    """Return the ``LegState`` message of a leg's state.
+
+    With ``out``, that message is filled in and returned (a node that publishes every tick
+    reuses one message: rclpy copies it when it publishes).
+    """
+    msg = LegState() if out is None else out
     msg.header.stamp = stamp
     msg.header.frame_id = f'leg_{s.leg}'
     msg.leg = s.leg
@@ -73,11 +77,12 @@ def msg_to_snapshot(msg: LegState) -> LegSnapshot:
     return snap
 
 
-def influence_to_msg(result: StepResult, senders: Mapping[str, str], stamp: Time) -> Influence:
-    """Return the ``Influence`` diagnostics message of one step of a leg."""
+def influence_to_msg(result: StepResult, senders: Mapping[str, str], stamp: Time,
+                     out: Optional[Influence] = None) -> Influence:
+    """Return the ``Influence`` diagnostics message of one step of a leg (``out``: reused)."""
     s = result.state
     inf = result.influences
-    msg = Influence()
+    msg = Influence() if out is None else out
     msg.header.stamp = stamp
     msg.header.frame_id = f'leg_{s.leg}'
     msg.leg = s.leg

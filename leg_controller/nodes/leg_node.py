@@ -134,6 +134,8 @@ class LegControllerNode(PollingNode):
         self._influence_pub = self.create_publisher(Influence, influence_topic(leg),
                                                     INFLUENCE_QOS)
         self._diag_pub = self.create_publisher(DiagnosticArray, DIAGNOSTICS, DIAGNOSTICS_QOS)
+        self._state_msg = LegState()  # filled in and published at every tick
+        self._influence_msg = Influence()
         # Realtime ticks take the neighbours' states themselves (see nodes/polling.py);
         # lockstep ticks are driven by their arrival.
         realtime = self._mode == 'realtime'
@@ -299,12 +301,14 @@ class LegControllerNode(PollingNode):
 
     def _publish(self, snapshot: LegSnapshot, result: Optional[StepResult]) -> None:
         stamp = self._stamp(snapshot.tick)
-        self._state_pub.publish(snapshot_to_msg(snapshot, stamp))
+        self._state_pub.publish(snapshot_to_msg(snapshot, stamp, self._state_msg))
         # Nobody to deliver to (volatile durability): skip building and sending it.
         if result is not None and self._influence_pub.get_subscription_count() > 0:
-            self._influence_pub.publish(influence_to_msg(result, self._roles, stamp))
+            self._influence_pub.publish(influence_to_msg(result, self._roles, stamp,
+                                                         self._influence_msg))
 
-    def _on_neighbour(self, role: str, msg: LegState) -> None:
+    def _on_neighbour(self, role: str, msg: LegState, now_s: Optional[float] = None) -> None:
+        """Take a neighbour's state (realtime: ``now_s`` is the tick's time, default now)."""
         expected = self._roles[role]
         try:
             snap = msg_to_snapshot(msg)
@@ -316,7 +320,8 @@ class LegControllerNode(PollingNode):
                          f'{expected}')
             return
         if self._mode == 'realtime':
-            self._watch.heard(role, snap, self._now_s(), stamp_to_s(msg.header.stamp))
+            self._watch.heard(role, snap, self._now_s() if now_s is None else now_s,
+                              stamp_to_s(msg.header.stamp))
             return
         needed = self._controller.state.tick
         refusal = self._inbox.refusal(role, snap, needed)
@@ -363,17 +368,17 @@ class LegControllerNode(PollingNode):
 
     def _on_tick(self) -> None:
         """Realtime: one model tick with the latest neighbour states."""
+        now = self._now_s()
         for role, sub in self._subs.items():
             # the history holds the newest state only: one take, not a second empty one
             for msg, _info in take_pending(sub, REALTIME_NEIGHBOUR_QOS.depth):
-                self._on_neighbour(role, msg)
+                self._on_neighbour(role, msg, now)
         if not self._started:
             self._started = True
-            self._tick_clock.start(self._controller.state.tick, self._now_s())
+            self._tick_clock.start(self._controller.state.tick, now)
             self._publish(self._controller.state, None)
-            self._last_publish_s = self._now_s()
+            self._last_publish_s = now
             return
-        now = self._now_s()
         changes = self._watch.update(now)
         for role, present in changes:
             leg = self._roles[role]
