@@ -177,3 +177,25 @@ def test_topic_globs_and_custom_data():
                                                                   'params': 'a=1'}
     with pytest.raises(ValueError, match='nokey'):
         parse_custom_data(['nokey'])
+
+
+@pytest.mark.parametrize('frame_id,leg', [('leg_L2', 'L2'), ('', 'R3'), ('x' * 13, 'L1'),
+                                          ('ab', ''), ('leg_R1', 'R1' * 5)])
+def test_leg_state_progress_reads_what_serialization_wrote(frame_id, leg):
+    """The recorder's in-place read of tick, stamp and phase (string lengths vary the
+    offsets and the padding) agrees with rclpy's serialization."""
+    from rclpy.serialization import serialize_message
+
+    from leg_controller.nodes.conversions import leg_state_progress
+
+    for tick, phase, sec, nanosec in ((0, 0, 0, 0), (2**64 - 1, 1, 2**31 - 1, 999_999_999),
+                                      (123_456, 1, 1_700_000_000, 5)):
+        msg = LegState(leg=leg, tick=tick, phase=phase, position=-3.5)
+        msg.header.frame_id = frame_id
+        msg.header.stamp.sec, msg.header.stamp.nanosec = sec, nanosec
+        data = serialize_message(msg)
+        assert leg_state_progress(data) == (tick, sec * 1_000_000_000 + nanosec, phase)
+        with pytest.raises(ValueError, match='too short'):
+            leg_state_progress(data[:20])
+    with pytest.raises(ValueError, match='plain CDR'):
+        leg_state_progress(b'\x00\x07' + data[2:])

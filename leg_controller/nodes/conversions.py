@@ -15,6 +15,7 @@
 """Conversions between ROS messages and the model core's values (no logic beyond that)."""
 
 import math
+import struct
 from typing import Iterable, Mapping, Optional, Tuple
 
 from builtin_interfaces.msg import Time
@@ -55,6 +56,37 @@ def snapshot_to_msg(s: LegSnapshot, stamp: Time, out: Optional[LegState] = None)
     msg.pep_threshold = s.pep_threshold_mm
     msg.aep_threshold = s.aep_threshold_mm
     return msg
+
+
+_CDR_ENDIAN = {b'\x00\x00': '>', b'\x00\x01': '<'}
+"""Byte order of a serialized message by its CDR encapsulation id (plain CDR, BE / LE)."""
+
+
+def leg_state_progress(data: bytes) -> Tuple[int, int, int]:
+    """Return ``(tick, stamp_ns, phase)`` of a serialized ``LegState`` without decoding it.
+
+    What the recorder needs of every state for the live progress, read in place from the
+    CDR bytes (the layout of ``LegState.msg``: header stamp, frame_id, leg, tick, phase)
+    at a fraction of the cost of :func:`rclpy.serialization.deserialize_message`.
+
+    Raises:
+        ValueError: ``data`` is not a plain-CDR ``LegState`` (too short, another encoding).
+
+    """
+    endian = _CDR_ENDIAN.get(bytes(data[:2]))
+    if endian is None:
+        raise ValueError(f'not a plain CDR message (encapsulation {bytes(data[:2])!r})')
+    try:
+        sec, nanosec, frame_len = struct.unpack_from(endian + 'iII', data, 4)
+        at = 16 + frame_len  # the body starts at 4; alignment counts from there
+        at += -(at - 4) % 4
+        (leg_len,) = struct.unpack_from(endian + 'I', data, at)
+        at += 4 + leg_len
+        at += -(at - 4) % 8
+        tick, phase = struct.unpack_from(endian + 'QB', data, at)
+    except struct.error:
+        raise ValueError(f'{len(data)} bytes are too short for a LegState') from None
+    return tick, sec * 1_000_000_000 + nanosec, phase
 
 
 def msg_to_snapshot(msg: LegState) -> LegSnapshot:

@@ -57,7 +57,7 @@ import importlib
 import re
 import signal
 import sys
-from typing import Any, Dict, List, Optional, Pattern, Sequence, Set, Tuple
+from typing import Any, Dict, List, Optional, Pattern, Sequence, Set
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 import rclpy
@@ -72,6 +72,7 @@ from leg_controller.bag.qos_yaml import profile_to_dict
 from leg_controller.bag.writer import BagWriter
 from leg_controller.model.progress import PhaseRecord, STATUS_KEY_PREFIX
 from leg_controller.node_params import RECORDER_SPECS
+from leg_controller.nodes.conversions import leg_state_progress
 from leg_controller.nodes.parameters import declare_table
 from leg_controller.nodes.polling import PolledCallbackGroup, take_pending
 from leg_controller.qos import DIAGNOSTICS_QOS, RECORDER_QOS
@@ -171,7 +172,7 @@ class Recorder(Node):
         self._recorded: Dict[str, Any] = {}
         self._polled = PolledCallbackGroup()
         self._diagnostics_topics: Set[str] = set()
-        self._progress: Dict[str, Tuple[PhaseRecord, Any]] = {}
+        self._progress: Dict[str, PhaseRecord] = {}
         self._errors = 0
         self.failure: Optional[str] = None
         """Why recording stopped (the bag could not be written), or None while it goes on."""
@@ -222,7 +223,7 @@ class Recorder(Node):
         if is_diagnostics:
             self._diagnostics_topics.add(topic)
         if type_name == LEG_STATE_TYPE:
-            self._progress[topic] = (PhaseRecord(), msg_class)
+            self._progress[topic] = PhaseRecord()
 
         def callback(data: bytes, info: Any) -> None:  # only if an executor runs it anyway
             self._on_message(topic, data, info, is_diagnostics)
@@ -262,9 +263,7 @@ class Recorder(Node):
             self._writer.write(topic, data, self._log_time_ns(info), publish_time_ns)
             progress = self._progress.get(topic)
             if progress is not None:
-                msg = deserialize_message(data, progress[1])
-                stamp = msg.header.stamp
-                progress[0].add(msg.tick, stamp.sec * 1_000_000_000 + stamp.nanosec, msg.phase)
+                progress.add(*leg_state_progress(data))
         except OSError as exc:  # the file cannot be written (a full disk)
             self._write_failed(exc)
         except Exception as exc:  # noqa: B902 - a bad message must not stop recording
@@ -338,7 +337,7 @@ class Recorder(Node):
                    KeyValue(key='errors', value=str(self._errors)),
                    KeyValue(key='bag', value=self.bag_path)]
         values += [KeyValue(key=STATUS_KEY_PREFIX + t, value=record.encode())
-                   for t, (record, _type) in sorted(self._progress.items())
+                   for t, record in sorted(self._progress.items())
                    if record.newest is not None]
         level = DiagnosticStatus.OK if self._errors == 0 else DiagnosticStatus.WARN
         message = f'recording {len(counts)} topics' if self._errors == 0 \
