@@ -182,8 +182,10 @@ def test_topic_globs_and_custom_data():
 @pytest.mark.parametrize('frame_id,leg', [('leg_L2', 'L2'), ('', 'R3'), ('x' * 13, 'L1'),
                                           ('ab', ''), ('leg_R1', 'R1' * 5)])
 def test_leg_state_progress_reads_what_serialization_wrote(frame_id, leg):
-    """The recorder's in-place read of tick, stamp and phase (string lengths vary the
-    offsets and the padding) agrees with rclpy's serialization."""
+    """The recorder's in-place read of tick, stamp and phase agrees with rclpy's CDR.
+
+    The string lengths vary the offsets and the padding before the tick.
+    """
     from rclpy.serialization import serialize_message
 
     from leg_controller.nodes.conversions import leg_state_progress
