@@ -19,8 +19,13 @@ Import only from ROS code (this module needs rclpy); the model core never import
 
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-LOCKSTEP_HISTORY_DEPTH = 1000
-"""Queue depth of leg state topics: deep enough that a lockstep tick is never lost."""
+LOCKSTEP_HISTORY_DEPTH = 5000
+"""Queue depth of leg state topics: deep enough that a lockstep tick is never lost.
+
+A reliable reader repairs a lost datagram only at the writer's next heartbeat (Fast DDS:
+every 3 s) and meanwhile queues what follows it; with 1000 a lockstep graph at 400
+ticks/s filled that queue before the repair, and the recorder lost two states mid-run
+(bench/README.md, "Lockstep throughput")."""
 
 LEG_STATE_QOS = QoSProfile(
     history=HistoryPolicy.KEEP_LAST,
