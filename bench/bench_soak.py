@@ -219,7 +219,7 @@ def run_soak(args: argparse.Namespace, work: Path) -> Dict[str, Any]:
         if others:
             raise RuntimeError(f'domain {args.domain_id} has leg topics already ({others[:3]}'
                                '...): another graph runs there; choose --domain-id')
-        monitor = graph.add_monitor()
+        monitor = graph.add_monitor(from_recorder=True)
         graph.start_recorder(bag_dir, custom, policy={'on_exit': 'continue'})
         if not graph.spin_until(monitor.recorder_ready, RECORDER_TIMEOUT_S):
             raise RuntimeError('the recorder did not report: ' + graph.tail('recorder'))

@@ -205,9 +205,9 @@ class RunOptions:
 def leg_parameters(leg: str, opts: RunOptions) -> Dict[str, Any]:
     """Return the node parameters of ``leg`` that ``opts`` sets (the params file aside).
 
-    The legs wait in lockstep for the monitor (always there) and the recorder (if any, here
-    or on another host, with that host's monitor) to subscribe before tick 0
-    (:func:`~leg_controller.multihost.start_subscribers`).
+    The legs wait in lockstep for the recorder (here, whose status the monitor reads, or on
+    another host, with this host's monitor) or without one for the monitor to subscribe
+    before tick 0 (:func:`~leg_controller.multihost.start_subscribers`).
     """
     i = LEGS.index(leg)
     extra, influence = start_subscribers(opts.record, opts.remote_recorder)
@@ -464,12 +464,17 @@ class Graph:
         return self.add_node(name, rclpy.create_node(
             name, context=self.context, namespace=self.namespace or '/'))
 
-    def add_monitor(self, legs: Sequence[str] = LEGS) -> Any:
-        """Return the graph's :class:`~leg_controller.nodes.monitor.Monitor` of ``legs``."""
+    def add_monitor(self, legs: Sequence[str] = LEGS, from_recorder: bool = False) -> Any:
+        """Return the graph's :class:`~leg_controller.nodes.monitor.Monitor` of ``legs``.
+
+        ``from_recorder``: it takes the legs' progress from the recorder's status and
+        subscribes to no state topic.
+        """
         from leg_controller.nodes.monitor import Monitor
 
         return self.add_node('hexapod_monitor', Monitor(
-            legs=legs, context=self.context, namespace=self.namespace or '/'))
+            legs=legs, from_recorder=from_recorder, context=self.context,
+            namespace=self.namespace or '/'))
 
     # ------------------------------------------------------------------------- watching
     def pids(self) -> Dict[str, int]:
@@ -843,7 +848,8 @@ def run_graph(opts: RunOptions, *, stream: TextIO = sys.stderr,
                on_wait=lambda what: progress.show(what + ' ...'), on_event=on_event) as graph:
         claim_graph(graph, legs=opts.legs, recorder=opts.record, wait_s=opts.check_wait_s,
                     created_dir=out_dir)
-        monitor = graph.add_monitor(watched_legs(opts.legs, opts.record))
+        monitor = graph.add_monitor(watched_legs(opts.legs, opts.record),
+                                    from_recorder=opts.record)
         exact = opts.mode == 'lockstep'
         body = simrun.SimBody(graph, opts, params) if opts.sim else None
 

@@ -24,11 +24,12 @@ Pure functions (no rclpy) behind ``hexapod run --legs``, ``--only-recorder``,
 - :func:`start_subscribers`: how many subscribers a lockstep leg waits for beyond its
   neighbours before tick 0, so that the recorder (wherever it runs) holds every tick.
 
-How many subscribers: the monitor of ``hexapod run`` on each host subscribes to the state
-topics of the legs of its own host only, and on the host that records to all six (it
-follows the whole walk there). So a leg's state topic has, beyond its neighbours, the
-monitor of its own host, plus, when another host records, that host's monitor and the
-recorder; the influence topic has the recorder only.
+How many subscribers: where a host records, its monitor takes the legs' progress from the
+recorder's status and subscribes to no state topic; a host that does not record has a
+monitor that subscribes to the state topics of its own legs (it follows them there). So a
+leg's state topic has, beyond its neighbours, the recorder (on its host or another), and
+without a recorder on its host its own host's monitor; the influence topic has the
+recorder only.
 """
 
 import re
@@ -121,8 +122,9 @@ def discovery_environment(kind: str, peers: Sequence[str] = ()) -> Dict[str, Opt
 def start_subscribers(record_here: bool, recorded_elsewhere: bool) -> Tuple[int, int]:
     """Return ``(state, influence)`` subscribers a lockstep leg waits for before tick 0.
 
-    Beyond its neighbours (see the module docstring): the monitor of its host, the
-    recorder of its host, or the recorder and the monitor of the host that records.
+    Beyond its neighbours (see the module docstring): the recorder of its host (whose
+    status the monitor reads), or the monitor of its host and the recorder of the host that
+    records, or (nothing records) the monitor of its host.
 
     Raises:
         ValueError: both a recorder here and one elsewhere (one graph has one recorder).
@@ -131,7 +133,7 @@ def start_subscribers(record_here: bool, recorded_elsewhere: bool) -> Tuple[int,
     if record_here and recorded_elsewhere:
         raise ValueError('a graph has one recorder: here or on another host, not both')
     recorded = record_here or recorded_elsewhere
-    return 1 + int(record_here) + 2 * int(recorded_elsewhere), int(recorded)
+    return 1 + int(recorded_elsewhere), int(recorded)
 
 
 def watched_legs(legs: Sequence[str], record_here: bool) -> Tuple[str, ...]:

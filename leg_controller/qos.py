@@ -20,7 +20,12 @@ Import only from ROS code (this module needs rclpy); the model core never import
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 LOCKSTEP_HISTORY_DEPTH = 1000
-"""Queue depth of leg state topics: deep enough that a lockstep tick is never lost."""
+"""Queue depth of leg state topics: deep enough that a lockstep tick is never lost.
+
+Lockstep writers keep a whole run (:func:`lockstep_publisher_qos`) and the recorder's
+queue is as deep (:data:`RECORDER_QOS`): a lost datagram is repaired only at the writer's
+next heartbeat (Fast DDS: every 3 s), and a slow recorder can fall far behind; lockstep
+neighbours are never more than a tick apart, so their queues need no more than this."""
 
 LOCKSTEP_RUN_HISTORY_LIMIT = 100_000
 """Most messages a lockstep leg's publishers keep for readers that have not acknowledged

@@ -58,16 +58,17 @@ def test_discovery_settings_become_ros_variables():
 
 
 def test_leg_waits_for_the_recorder_where_it_runs():
-    # own monitor (+ own recorder), or own monitor + the recording host's monitor + recorder
-    assert start_subscribers(True, False) == (2, 1)
+    # own recorder (the monitor reads its status), own monitor, or own monitor + the
+    # recording host's recorder (that host's monitor reads its status)
+    assert start_subscribers(True, False) == (1, 1)
     assert start_subscribers(False, False) == (1, 0)
-    assert start_subscribers(False, True) == (3, 1)
+    assert start_subscribers(False, True) == (2, 1)
     with pytest.raises(ValueError, match='one recorder'):
         start_subscribers(True, True)
     assert watched_legs(('L1',), record_here=True) == ('L1', 'L2', 'L3', 'R1', 'R2', 'R3')
     assert watched_legs(('L1', 'L2'), record_here=False) == ('L1', 'L2')
     params = leg_parameters('R2', RunOptions(legs=('R2',), record=False, remote_recorder=True))
-    assert (params['start_subscribers'], params['start_influence_subscribers']) == (3, 1)
+    assert (params['start_subscribers'], params['start_influence_subscribers']) == (2, 1)
 
 
 @pytest.mark.parametrize('opts, words', [

@@ -35,6 +35,7 @@ import yaml
 
 from coordinator_msgs.msg import LegState
 from leg_controller.bringup import Graph
+from leg_controller.model.progress import decode_samples, MAX_CHANGES, STATUS_KEY_PREFIX
 from leg_controller.nodes.recorder import glob_to_regex, parse_custom_data
 from leg_controller.qos import DIAGNOSTICS_QOS, LEG_STATE_QOS
 from leg_controller.topics import DIAGNOSTICS, state_topic
@@ -110,6 +111,12 @@ def test_recorder_records_everything_and_closes_on_signal(tmp_path, stop_signal)
                  reported.get('/hexapod/sensors/contact') == '5', f'the recorder to report {K}')
         assert reported['bag'] == str(bag_dir)
         assert reported['errors'] == '0'
+        # the live progress of the LegState topic: its phase changes (here every state),
+        # the newest MAX_CHANGES of them, with tick, stamp and phase as published
+        assert decode_samples(reported[STATUS_KEY_PREFIX + '/legs/L1/state']) == [
+            (t, t * 5_000_000, t % 2) for t in range(K - MAX_CHANGES, K)]
+        assert not any(k.startswith(STATUS_KEY_PREFIX) and 'L1/state' not in k
+                       for k in reported)  # none for topics of other types
         assert graph.kill('recorder', stop_signal) == 0, graph.tail('recorder')
     info, counts = bag_counts(bag_dir)
     assert counts['/legs/L1/state'] == K
@@ -170,3 +177,27 @@ def test_topic_globs_and_custom_data():
                                                                   'params': 'a=1'}
     with pytest.raises(ValueError, match='nokey'):
         parse_custom_data(['nokey'])
+
+
+@pytest.mark.parametrize('frame_id,leg', [('leg_L2', 'L2'), ('', 'R3'), ('x' * 13, 'L1'),
+                                          ('ab', ''), ('leg_R1', 'R1' * 5)])
+def test_leg_state_progress_reads_what_serialization_wrote(frame_id, leg):
+    """The recorder's in-place read of tick, stamp and phase agrees with rclpy's CDR.
+
+    The string lengths vary the offsets and the padding before the tick.
+    """
+    from rclpy.serialization import serialize_message
+
+    from leg_controller.nodes.conversions import leg_state_progress
+
+    for tick, phase, sec, nanosec in ((0, 0, 0, 0), (2**64 - 1, 1, 2**31 - 1, 999_999_999),
+                                      (123_456, 1, 1_700_000_000, 5)):
+        msg = LegState(leg=leg, tick=tick, phase=phase, position=-3.5)
+        msg.header.frame_id = frame_id
+        msg.header.stamp.sec, msg.header.stamp.nanosec = sec, nanosec
+        data = serialize_message(msg)
+        assert leg_state_progress(data) == (tick, sec * 1_000_000_000 + nanosec, phase)
+        with pytest.raises(ValueError, match='too short'):
+            leg_state_progress(data[:20])
+    with pytest.raises(ValueError, match='plain CDR'):
+        leg_state_progress(b'\x00\x07' + data[2:])

@@ -92,7 +92,7 @@ from leg_controller.nodes.conversions import (
     diagnostic_array, influence_to_msg, msg_to_snapshot, snapshot_to_msg, stamp_from_ns,
     stamp_to_s)
 from leg_controller.nodes.parameters import declare_table
-from leg_controller.nodes.polling import PolledCallbackGroup, take_pending
+from leg_controller.nodes.polling import PolledCallbackGroup, PollingNode, take_pending
 from leg_controller.nodes.transport import TRANSPORTS, use_transport
 from leg_controller.qos import (
     COMMAND_QOS, DIAGNOSTICS_QOS, FOOT_CONTACTS_INPUT_QOS, INFLUENCE_QOS, LEG_STATE_QOS,
@@ -106,6 +106,8 @@ WAIT_LOG_PERIOD_S = 5.0
 """Lockstep: a leg that made no progress for this long logs what it still waits for (s)."""
 FLUSH_TIMEOUT_S = 10.0
 """Longest wait at exit for the reliable subscribers to acknowledge (see ``flush``)."""
+STOPPED_AT = 'stopped at tick'
+"""What the leg logs when it ends, followed by its last tick (tools read it from the log)."""
 READ_ONLY = read_only_names(LEG_NODE_SPECS)
 """Parameters fixed at start (their descriptors say ``read_only``)."""
 REJECTIONS = ('state_invalid', 'state_wrong_leg', 'state_stale_tick', 'state_tick_jump',
@@ -129,7 +131,7 @@ def _node_name(leg: str) -> str:
     return f'leg_{leg}'
 
 
-class LegControllerNode(Node):
+class LegControllerNode(PollingNode):
     """One leg controller node (see the module docstring).
 
     Args:
@@ -170,6 +172,8 @@ class LegControllerNode(Node):
         self._influence_pub = self.create_publisher(Influence, influence_topic(leg),
                                                     pub_qos[1])
         self._diag_pub = self.create_publisher(DiagnosticArray, DIAGNOSTICS, DIAGNOSTICS_QOS)
+        self._state_msg = LegState()  # filled in and published at every tick
+        self._influence_msg = Influence()
         # Realtime ticks take the neighbours' states themselves (see nodes/polling.py);
         # lockstep ticks are driven by their arrival.
         realtime = self._mode == 'realtime'
@@ -359,14 +363,16 @@ class LegControllerNode(Node):
 
     def _publish(self, snapshot: LegSnapshot, result: Optional[StepResult]) -> None:
         stamp = self._stamp(snapshot.tick)
-        self._state_pub.publish(snapshot_to_msg(snapshot, stamp))
+        self._state_pub.publish(snapshot_to_msg(snapshot, stamp, self._state_msg))
         self._published['states'] += 1
         # Nobody to deliver to (volatile durability): skip building and sending it.
         if result is not None and self._influence_pub.get_subscription_count() > 0:
-            self._influence_pub.publish(influence_to_msg(result, self._roles, stamp))
+            self._influence_pub.publish(influence_to_msg(result, self._roles, stamp,
+                                                         self._influence_msg))
             self._published['influences'] += 1
 
-    def _on_neighbour(self, role: str, msg: LegState) -> None:
+    def _on_neighbour(self, role: str, msg: LegState, now_s: Optional[float] = None) -> None:
+        """Take a neighbour's state (realtime: ``now_s`` is the tick's time, default now)."""
         expected = self._roles[role]
         try:
             snap = msg_to_snapshot(msg)
@@ -378,7 +384,8 @@ class LegControllerNode(Node):
                          f'{expected}')
             return
         if self._mode == 'realtime':
-            self._watch.heard(role, snap, self._now_s(), stamp_to_s(msg.header.stamp))
+            self._watch.heard(role, snap, self._now_s() if now_s is None else now_s,
+                              stamp_to_s(msg.header.stamp))
             return
         if self.failure is not None:
             return
@@ -458,17 +465,17 @@ class LegControllerNode(Node):
 
     def _on_tick(self) -> None:
         """Realtime: one model tick with the latest neighbour states."""
+        now = self._now_s()
         for role, sub in self._subs.items():
             # the history holds the newest state only: one take, not a second empty one
             for msg, _info in take_pending(sub, REALTIME_NEIGHBOUR_QOS.depth):
-                self._on_neighbour(role, msg)
+                self._on_neighbour(role, msg, now)
         if not self._started:
             self._started = True
-            self._tick_clock.start(self._controller.state.tick, self._now_s())
+            self._tick_clock.start(self._controller.state.tick, now)
             self._publish(self._controller.state, None)
-            self._last_publish_s = self._now_s()
+            self._last_publish_s = now
             return
-        now = self._now_s()
         changes = self._watch.update(now)
         for role, present in changes:
             leg = self._roles[role]
@@ -639,16 +646,19 @@ def leg_from_arguments(argv: Sequence[str]) -> Optional[str]:
 
 
 EXECUTORS = ('auto', 'events', 'single')
-"""``events``: rclpy's (experimental) C++ EventsExecutor, the faster in lockstep;
-``single``: the classic SingleThreadedExecutor, which hears a restarted neighbour at once;
-``auto`` (default): ``events`` in lockstep, ``single`` in realtime, where legs come and go
-(measurements: bench/README.md)."""
+"""``events``: rclpy's (experimental) C++ EventsExecutor; ``single``: the classic Python
+SingleThreadedExecutor; ``auto`` (default): ``events`` in both modes. The EventsExecutor
+costs a fraction of the SingleThreadedExecutor per wake-up, which a realtime leg pays at
+every tick, and gives the higher lockstep message rate. A realtime leg's neighbour
+subscriptions are polled (:class:`~leg_controller.nodes.polling.PollingNode`), so no
+executor takes part in hearing a neighbour, a restarted one included (measurements:
+bench/README.md)."""
 
 
 def resolve_executor(kind: str, mode: str) -> str:
-    """Return the concrete executor kind for ``kind`` (``auto`` decides by ``mode``)."""
+    """Return the concrete executor kind for ``kind`` (``auto``: ``events`` in any ``mode``)."""
     if kind == 'auto':
-        return 'events' if mode == 'lockstep' else 'single'
+        return 'events'
     return kind
 
 
@@ -666,8 +676,7 @@ def parse_node_arguments(argv: Sequence[str]) -> argparse.Namespace:
     """Parse the non-ROS arguments of ``leg_node`` (``--executor``, ``--transport``)."""
     parser = argparse.ArgumentParser(prog='leg_node', description='One leg of the hexapod.')
     parser.add_argument('--executor', choices=EXECUTORS, default='auto',
-                        help='rclpy executor (default auto: events in lockstep, single in '
-                             'realtime)')
+                        help='rclpy executor (default auto: events)')
     parser.add_argument('--transport', choices=TRANSPORTS, default='udp',
                         help='udp (default): Fast DDS over UDPv4 only, also on one host, so '
                              'that a killed neighbour cannot block this leg; rmw: whatever '
@@ -752,9 +761,10 @@ def main(args: Optional[List[str]] = None) -> int:
             node.get_logger().warning(
                 f'not every reliable subscriber acknowledged within {FLUSH_TIMEOUT_S:g} s: '
                 'the last states may be missing there')
-        node.get_logger().info('published {states} states and {influences} influences, '
-                               'last tick {tick}'.format(tick=node.controller.state.tick,
-                                                         **node.published))
+        node.get_logger().info('{stopped} {tick}: published {states} states and {influences} '
+                               'influences, last tick {tick}'.format(
+                                   stopped=STOPPED_AT, tick=node.controller.state.tick,
+                                   **node.published))
     except (ParameterError, ParameterUninitializedException) as exc:
         print(f'leg_node: {exc}', file=sys.stderr)
         return 1
