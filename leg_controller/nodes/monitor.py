@@ -137,9 +137,9 @@ class Monitor(PollingNode):
                 continue  # not this recorder's format: no progress from it
             if not samples or leg not in self._legs:
                 continue
-            if samples[-1].tick != self._last_tick.get(leg):
+            if samples[-1].tick > self._last_tick.get(leg, -1):
                 self._last_state_s = time.monotonic()
-            self._last_tick[leg] = samples[-1].tick
+                self._last_tick[leg] = samples[-1].tick
             self._phase[leg] = samples[-1].phase
             self._first_stamp_ns.setdefault(leg, samples[0].stamp_ns)
             self._history[leg] = [tuple(s) for s in samples]
@@ -155,10 +155,31 @@ class Monitor(PollingNode):
                     self._on_recorder_progress(values)
             elif status.hardware_id in self._leg_ids:
                 leg = self._leg_ids[status.hardware_id]
+                self._on_leg_tick(leg, status)
                 if status.level == DiagnosticStatus.OK:
                     self._absent.pop(leg, None)
                 else:
                     self._absent[leg] = status.message
+
+    def _on_leg_tick(self, leg: str, status: DiagnosticStatus) -> None:
+        """Advance a heard leg's tick from its own status (about 1 Hz).
+
+        So that the legs' progress is known even while the recorder, whose status carries it
+        otherwise, is stalled: a lockstep graph walks on without its recorder (the writers
+        keep what it has not acknowledged), and must not be taken for stalled.
+        """
+        if leg not in self._last_tick:
+            return  # heard first from its states or the recorder
+        for kv in status.values:
+            if kv.key == 'tick':
+                try:
+                    tick = int(kv.value)
+                except ValueError:
+                    return
+                if tick > self._last_tick[leg]:
+                    self._last_tick[leg] = tick
+                    self._last_state_s = time.monotonic()
+                return
 
     # ------------------------------------------------------------------ answers
     def heard(self) -> Set[str]:
