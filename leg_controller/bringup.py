@@ -54,7 +54,8 @@ RECORDER_TIMEOUT_S = 30.0
 STALL_TIMEOUT_S = 30.0
 """Lockstep: give up when no leg advanced for this long (wall clock)."""
 DRAIN_TIMEOUT_S = 30.0
-"""Limit for the recorder to report every message before it is stopped anyway."""
+"""Limit for the recorder to report every message before it is stopped anyway (lockstep:
+a bag still short of the exact counts then is an error, :func:`recorder_shortfall`)."""
 STOP_TIMEOUT_S = 15.0
 """How long a child may take to exit after each of SIGINT, SIGTERM (then SIGKILL)."""
 CHECK_PERIOD_S = 0.1
@@ -621,6 +622,9 @@ class RunResult:
     """Every bag the run wrote (the recorder restarted: :func:`next_bag_dir`), recovered."""
     stopped_early: str = ''
     """Why the run stopped before its end ('' when it did not): a lockstep leg died."""
+    shortfall: Dict[str, Any] = field(default_factory=dict)
+    """Lockstep: topics of the bag that lack messages the legs published, as
+    :func:`recorder_shortfall` says (``{}``: the bag holds every message)."""
 
 
 def default_out_dir() -> Path:
@@ -699,6 +703,34 @@ def next_bag_dir(first: Path, index: int) -> Path:
     return first if index == 0 else first.with_name(f'{first.name}_{index}')
 
 
+def recorder_shortfall(expected: Mapping[str, int],
+                       stored: Mapping[str, int]) -> Dict[str, Any]:
+    """Return ``{topic: (stored, expected)}`` of every topic holding fewer than expected."""
+    return {topic: (int(stored.get(topic, 0)), int(n)) for topic, n in sorted(expected.items())
+            if int(stored.get(topic, 0)) < int(n)}
+
+
+def shortfall_message(bag_dir: Optional[Path], shortfall: Mapping[str, Any]) -> str:
+    """Return the error that names every topic of ``shortfall`` and how many it lacks."""
+    lacking = '; '.join(f'{topic} lacks {n - have} of {n} ({have} stored)'
+                        for topic, (have, n) in shortfall.items())
+    return (f'error: the recorder did not store every message the legs published '
+            f'(bag {bag_dir}): {lacking}')
+
+
+def stored_counts(bag_dir: Path, fallback: Mapping[str, int]) -> Dict[str, int]:
+    """Return the message count per topic of the closed bag ``bag_dir``.
+
+    ``fallback`` (the recorder's last reported counts) when the bag cannot be opened.
+    """
+    from leg_controller.bag.reader import BagError, read_bag
+
+    try:
+        return dict(read_bag(bag_dir).counts)
+    except (BagError, OSError):
+        return dict(fallback)
+
+
 def recover_bag(bag_dir: Path) -> str:
     """Make the bag of a killed recorder readable (``hexapod recover``); return what it did."""
     from leg_controller.bag.repair import recover
@@ -773,12 +805,17 @@ def run_graph(opts: RunOptions, *, stream: TextIO = sys.stderr,
         monitor = graph.add_monitor()
         exact = opts.mode == 'lockstep'
 
+        def exact_counts() -> Dict[str, int]:
+            """Lockstep: ticks 0..N of every state, 1..N of every influence."""
+            expected = {monitor.topic(leg): n + 1 for leg in LEGS}
+            expected.update({monitor.topic(leg, 'influence'): n for leg in LEGS})
+            return expected
+
         def recorded_everything() -> bool:
             if exact and not interrupted and not graph.events:
-                # ticks 0..N of every state, 1..N of every influence
-                expected = {monitor.topic(leg): n + 1 for leg in LEGS}
-                expected.update({monitor.topic(leg, 'influence'): n for leg in LEGS})
-                return monitor.recorder_has(expected, quiet_s=0.0, settle_s=DRAIN_TIMEOUT_S)
+                # the exact counts, nothing less (a bag short of them is an error below)
+                return monitor.recorder_has(exact_counts(), quiet_s=0.0,
+                                            settle_s=float('inf'))
             # Every message the monitor saw, then no change for a while (the monitor itself
             # may lag the recorder at high rates).
             return monitor.recorder_has(monitor.expected_counts())
@@ -836,9 +873,16 @@ def run_graph(opts: RunOptions, *, stream: TextIO = sys.stderr,
             counts = monitor.recorder_counts()
             for bag in killed_bags:
                 progress.say(f'hexapod run: bag {recover_bag(bag)}')
+            shortfall: Dict[str, Any] = {}
+            if exact and opts.record and out_dir is not None and not interrupted \
+                    and not graph.events and not stopped_early and monitor.min_tick() >= n:
+                # the bag as closed, not the last status: what a user will open
+                shortfall = recorder_shortfall(exact_counts(), stored_counts(out_dir, counts))
+                if shortfall:
+                    progress.say(f'hexapod run: {shortfall_message(out_dir, shortfall)}')
     return RunResult(out_dir, ticks, interrupted, counts,
                      summary_after_s(planned_duration_s(opts, dt)), list(graph.events),
-                     bags, stopped_early)
+                     bags, stopped_early, shortfall)
 
 
 def summary_after_s(duration_s: float) -> float:

@@ -44,7 +44,7 @@ LEG_NODE_OWN_SPECS: Dict[str, Spec] = {
     'mode': Spec('str', 'lockstep', 'lockstep (deterministic, no clock) or realtime (timer at '
                  'rate_hz)', choices=MODES, read_only=True),
     'rate_hz': Spec('float', 200.0, 'realtime tick rate in Hz', 1.0, 5000.0, read_only=True),
-    'max_lead_ticks': Spec('int', 2, 'realtime: never more than this many ticks ahead of a '
+    'max_lead_ticks': Spec('int', 4, 'realtime: never more than this many ticks ahead of a '
                            'present neighbour (waits for slower ones)', 1, 100000,
                            read_only=True),
     'max_steps_per_tick': Spec('int', 100, 'realtime: most ticks computed in one timer '

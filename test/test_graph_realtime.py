@@ -12,47 +12,59 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""Multi-process graph in realtime: walking, a killed leg, and its return.
+"""Multi-process graph in realtime: walking, a killed leg, and its return; freezes.
 
-Six ``leg_node`` processes at 200 Hz: after the first 3 s adjacent ipsilateral legs never
-swing together (see ``MAX_OVERLAPS``); a leg killed with SIGKILL is reported absent by its
-neighbours within ``neighbour_timeout_s`` (their Influence messages say so) while they
-keep walking; the restarted leg rejoins and coordination returns within 3 of its steps.
-The observer listens to the six state topics and to ``/diagnostics`` only (legs report a
-neighbour's absence or return there at once), so that it adds as little load as possible
-to a 2-core machine.
+Six ``leg_node`` processes at 200 Hz with the product's defaults (transport included) and
+the recorder, as ``hexapod run --mode realtime`` runs them: after the first 3 s adjacent
+ipsilateral legs never swing together and every leg reaches at least 99 % of
+``rate_hz * duration`` ticks; a middle leg killed with SIGKILL is reported absent by its
+neighbours within ``neighbour_timeout_s`` + 50 ms while the other legs keep walking, and
+the restarted leg is coordinated from its third step after it hears all its neighbours.
+
+The observer costs the graph as little as possible on a 2-core machine: it reads the six
+state topics every 50 ms (``bench/graph_observer.py``: one wake-up, not one per message)
+and listens to ``/diagnostics`` (legs report a neighbour's absence or return there at
+once). Next to the legs runs a bare rclpy node that only wakes on a 200 Hz timer
+(``bench/timer_peer.py``): when the legs fall behind the clock, the failure says how many
+wake-ups per second the machine gave that bare node and how long the legs waited for a CPU
+in the same window, so that a machine that could not give the CPU is told apart from a
+graph that lost it.
 """
 
 import os
 import signal
+import sys
 import time
-from typing import Dict, List, Tuple
+from typing import Any, Dict, List
 
-from diagnostic_msgs.msg import DiagnosticArray
 import numpy as np
 import pytest
 
-from coordinator_msgs.msg import LegState
 from leg_controller.bringup import Graph
 from leg_controller.model import LEGS
 from leg_controller.model.params import Params
-from leg_controller.qos import DIAGNOSTICS_QOS, LEG_STATE_QOS
-from leg_controller.topics import DIAGNOSTICS, state_topic
+
+BENCH = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), 'bench')
+sys.path.insert(0, BENCH)
+from graph_observer import Collector, now_s  # noqa: E402,I100,I202
+from graph_probe import process_cpu_s, process_runqueue_wait_s  # noqa: E402
 
 RATE_HZ = 200.0
 TIMEOUT_S = 0.25
+"""``neighbour_timeout_s`` of the legs (the product's default)."""
+REPORT_SLACK_S = 0.05
+"""An absence is reported within ``TIMEOUT_S`` + this of the dead leg's last state."""
 IPSI = (('L1', 'L2'), ('L2', 'L3'), ('R1', 'R2'), ('R2', 'R3'))
 MAX_OVERLAPS = 0
 """Overlapping ipsilateral swings allowed in the 7 s after the first 3 s, all four pairs.
 
-None, as the issue asks and as the reference simulator makes at this speed. This 2-core VM
-stalls all processes for 20-150 ms about once a second (a bare 5 ms sleep loop shows it),
-and the model itself answers a 100-200 ms shift of one leg against the others with
-overlapping swings (bench/bench_stall.py). Realtime legs therefore pace themselves
-(model.scheduling.realtime_steps): nominal ticks, never more than 2 ahead of a present
-neighbour, catching up after a stall; and each tick takes its neighbours' newest states
-itself (nodes/polling.py). Run counts (and the machine load they were measured at) are in
-README "Known limits"; bench/loop_realtime_test.py repeats this test.
+None, as the reference simulator makes at this speed. This 2-core VM stalls all processes
+for 20-150 ms about once a second, and the model itself answers a 100-200 ms shift of one
+leg against the others with overlapping swings (bench/bench_stall.py). Realtime legs
+therefore pace themselves (model.scheduling.realtime_steps): nominal ticks, never more than
+a few ahead of a present neighbour, catching up after a stall. Run counts (and the machine
+load they were measured at) are in README "Known limits"; bench/loop_realtime_test.py
+repeats this test.
 """
 
 
@@ -61,8 +73,8 @@ def start_leg(graph: Graph, leg: str) -> None:
 
     Its output goes to its own log file (``Graph(log_dir=...)``), quoted by :func:`logs`.
     """
-    graph.start_node('leg_node', f'leg_{leg}', {
-        'leg': leg, 'mode': 'realtime', 'rate_hz': RATE_HZ, 'neighbour_timeout_s': TIMEOUT_S})
+    graph.start_node('leg_node', f'leg_{leg}', {'leg': leg, 'mode': 'realtime',
+                                                'rate_hz': RATE_HZ})
 
 
 def logs(graph: Graph, *legs: str) -> str:
@@ -70,70 +82,72 @@ def logs(graph: Graph, *legs: str) -> str:
     return '\n'.join(f'--- leg_{leg}.log:\n{graph.tail(f"leg_{leg}", 8)}' for leg in legs)
 
 
-def stamp_s(msg) -> float:  # noqa: ANN001
-    """Return a message's header stamp in s: when the leg computed it (system clock).
+class CpuWindow:
+    """CPU used and run-queue wait of the graph's processes between two instants.
 
-    The observer may itself be starved on a loaded machine and receive messages in bursts,
-    so the timeline is the legs' own, not the observer's receive times.
+    Run-queue wait (``/proc/<pid>/task/*/schedstat``, summed over a process's threads):
+    time it was ready to run while the cores were busy with other work.
     """
-    return msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+
+    def __init__(self, graph: Graph) -> None:
+        self._pids = dict(graph.pids())
+        self._pids['test'] = os.getpid()
+        self._t0 = time.monotonic()
+        self._cpu0 = {n: process_cpu_s(p) for n, p in self._pids.items()}
+        self._wait0 = {n: process_runqueue_wait_s(p) for n, p in self._pids.items()}
+        self._load0 = os.getloadavg()[0]
+
+    def report(self) -> str:
+        """Return CPU and run-queue wait (% of the window) per process and the load."""
+        wall = time.monotonic() - self._t0
+        cpu, waits = {}, {}
+        for name, pid in self._pids.items():
+            for out, before, read in ((cpu, self._cpu0, process_cpu_s),
+                                      (waits, self._wait0, process_runqueue_wait_s)):
+                now = read(pid)
+                if now is not None and before[name] is not None:
+                    out[name] = round(100.0 * (now - before[name]) / wall, 1)
+        return (f'CPU (% of a core over the {wall:.1f} s window): {cpu}; waited for a CPU '
+                f'(%): {waits}; load average {self._load0:.2f} before, '
+                f'{os.getloadavg()[0]:.2f} after')
 
 
-def now_s() -> float:
-    """Return the system clock in s (what the legs stamp with)."""
-    return time.time()
+@pytest.fixture
+def graph(tmp_path):
+    with Graph(log_dir=tmp_path) as g:
+        yield g
 
 
-class Collector:
-    """Stamps and phases of every leg, and the presence each leg reports (observer)."""
+def start_walking(graph: Graph, bag_dir: Any) -> Collector:
+    """Start the observer, the recorder, the bare timer and the six legs.
 
-    def __init__(self, node) -> None:  # noqa: ANN001
-        self.states: Dict[str, List[Tuple[float, int, int]]] = {leg: [] for leg in LEGS}
-        self.presence: Dict[str, List[Tuple[float, Dict[str, bool]]]] = {
-            leg: [] for leg in LEGS}
-        self._subs = [node.create_subscription(
-            LegState, state_topic(leg), self._on_state, LEG_STATE_QOS) for leg in LEGS]
-        self._subs.append(node.create_subscription(
-            DiagnosticArray, DIAGNOSTICS, self._on_diagnostics, DIAGNOSTICS_QOS))
+    Returns the observer once it hears every leg and the bare timer.
+    """
+    col = Collector(graph.create_node('realtime_test_observer'))
+    graph.start_recorder(bag_dir, {'mode': 'realtime', 'dt_s': repr(1.0 / RATE_HZ),
+                                   'legs': ' '.join(LEGS), 'tool': 'test_graph_realtime'})
+    assert graph.spin_until(lambda: col.recorder is not None, 60.0), 'no recorder status'
+    graph.start('bare_timer', [sys.executable, os.path.join(BENCH, 'timer_peer.py'),
+                               repr(RATE_HZ)])
+    for leg in LEGS:
+        start_leg(graph, leg)
+    assert graph.spin_until(lambda: all(col.states[leg] for leg in LEGS) and col.bare, 60.0), \
+        f'legs heard: {[leg for leg in LEGS if col.states[leg]]}, bare timer: {bool(col.bare)}'
+    return col
 
-    def _on_state(self, msg: LegState) -> None:
-        self.states[msg.leg].append((stamp_s(msg), int(msg.tick), int(msg.phase)))
 
-    def _on_diagnostics(self, msg: DiagnosticArray) -> None:
-        for status in msg.status:
-            if status.name.startswith('leg_controller: leg_'):
-                leg = status.name.rsplit('_', 1)[-1]
-                values = {kv.key: kv.value for kv in status.values}
-                flags = {role: values[f'{role}_present'] == 'true'
-                         for role in ('rostral', 'caudal', 'contra')
-                         if f'{role}_present' in values}
-                self.presence[leg].append((stamp_s(msg), flags))
-
-    def phases_on_grid(self, t0: float, t1: float, step: float) -> np.ndarray:
-        """Latest phase of each leg at each grid time, shape (K, 6)."""
-        grid = np.arange(t0, t1, step)
-        out = np.zeros((grid.size, 6), dtype=np.uint8)
-        for i, leg in enumerate(LEGS):
-            data = np.array(self.states[leg])
-            if data.size == 0:
-                continue
-            idx = np.searchsorted(data[:, 0], grid, side='right') - 1
-            ok = idx >= 0
-            out[ok, i] = data[idx[ok], 2].astype(np.uint8)
-        return out
-
-    def ticks_per_s(self, t0: float, t1: float) -> Dict[str, float]:
-        """Return the ticks each leg advanced per second of its stamps in ``[t0, t1]``."""
-        out = {}
-        for leg, data in self.states.items():
-            inside = [k for t, k, _ph in data if t0 <= t <= t1]
-            out[leg] = round((max(inside) - min(inside)) / (t1 - t0), 1) if inside else 0.0
-        return out
-
-    def swing_onsets(self, leg: str, after: float) -> List[float]:
-        data = self.states[leg]
-        return [t for (t, _k, ph), (_t0, _k0, ph0) in zip(data[1:], data[:-1])
-                if ph == 1 and ph0 == 0 and t >= after]
+def assert_keeps_the_clock(col: Collector, cpu: CpuWindow, t0: float, t1: float) -> None:
+    """Every leg reached >= 99 % of the clock's ticks in ``[t0, t1]`` (says why if not)."""
+    rates = col.ticks_per_s(t0, t1)
+    if min(rates.values()) < 0.99 * RATE_HZ:
+        bare = col.bare_per_s(t0, t1)
+        verdict = (f'the machine did not give the CPU: a bare {RATE_HZ:g} Hz timer node '
+                   f'woke only {bare} times/s in the same window'
+                   if bare < 0.99 * RATE_HZ else
+                   f'a bare {RATE_HZ:g} Hz timer node kept the clock ({bare} wake-ups/s) in '
+                   'the same window')
+        pytest.fail(f'ticks/s reached {rates}, fewer than 99 % of {RATE_HZ:g}; {verdict}; '
+                    f'{cpu.report()}')
 
 
 def overlaps(phases: np.ndarray, a: str, b: str, min_samples: int = 3) -> int:
@@ -143,36 +157,20 @@ def overlaps(phases: np.ndarray, a: str, b: str, min_samples: int = 3) -> int:
     return int(np.sum((np.flatnonzero(d == -1) - np.flatnonzero(d == 1)) >= min_samples))
 
 
-@pytest.fixture
-def graph(tmp_path):
-    with Graph(log_dir=tmp_path) as g:
-        yield g
-
-
-def start_walking(graph: Graph) -> Collector:
-    """Start the observer and the six legs; return the observer once it hears them all."""
-    col = Collector(graph.create_node('realtime_test_observer'))
-    for leg in LEGS:
-        start_leg(graph, leg)
-    assert graph.spin_until(lambda: all(col.states[leg] for leg in LEGS), 60.0), \
-        f'legs heard: {[leg for leg in LEGS if col.states[leg]]}'
-    return col
-
-
-def test_realtime_walk_kill_and_rejoin(graph):
-    col = start_walking(graph)
+def test_realtime_walk_kill_and_rejoin(graph, tmp_path):
+    col = start_walking(graph, tmp_path / 'bag')
     t0 = now_s()
+    cpu = CpuWindow(graph)
     graph.spin_for(10.0)
     t_end = now_s() - 0.3
     walk = col.phases_on_grid(t0 + 3.0, t_end, 1.0 / RATE_HZ)
     counts = {f'{a}-{b}': overlaps(walk, a, b) for a, b in IPSI}
-    rates = col.ticks_per_s(t0 + 3.0, t_end)
     assert sum(counts.values()) <= MAX_OVERLAPS, f'ipsilateral overlaps: {counts}'
     # the legs keep the clock: every tick is 1 / RATE_HZ of model time
-    assert min(rates.values()) >= 0.99 * RATE_HZ, f'ticks/s reached: {rates}'
+    assert_keeps_the_clock(col, cpu, t0 + 3.0, t_end)
     for leg in LEGS:
         assert len(col.swing_onsets(leg, t0 + 3.0)) >= 8, \
-            f'{leg} is not stepping (ticks/s: {rates})'
+            f'{leg} is not stepping (ticks/s: {col.ticks_per_s(t0 + 3.0, t_end)})'
 
     # --- kill L2: its neighbours L1 (caudal), L3 (rostral), R2 (contra) report it absent
     graph.kill('leg_L2', signal.SIGKILL)
@@ -183,13 +181,15 @@ def test_realtime_walk_kill_and_rejoin(graph):
     for leg, role in role_of_l2.items():
         absent_at = [t for (t, f) in col.presence[leg] if t > last_l2 and not f[role]]
         assert absent_at, f'{leg} never reported L2 absent\n{logs(graph, leg)}'
-        # reported within the timeout (plus scheduling slack of a loaded 2-core machine)
-        assert absent_at[0] - last_l2 <= TIMEOUT_S + 0.3, \
-            f'{leg}: {absent_at[0] - last_l2:.3f} s\n{logs(graph, leg)}'
-        assert len(col.swing_onsets(leg, t_kill + 0.5)) >= 2, \
-            f'{leg} stopped walking\n{logs(graph, leg)}'
+        assert absent_at[0] - last_l2 <= TIMEOUT_S + REPORT_SLACK_S, \
+            f'{leg}: L2 reported absent {absent_at[0] - last_l2:.3f} s after its last ' \
+            f'state\n{logs(graph, leg)}'
+    for leg in LEGS:  # the remaining legs keep walking without it
+        if leg != 'L2':
+            assert len(col.swing_onsets(leg, t_kill + 0.5)) >= 2, \
+                f'{leg} stopped walking\n{logs(graph, leg)}'
 
-    # --- restart L2: it rejoins, neighbours see it, coordination returns within 3 steps
+    # --- restart L2: it rejoins, neighbours see it, coordination from its 3rd step
     n_before = len(col.states['L2'])
     graph.restart('leg_L2')
     assert graph.spin_until(lambda: len(col.states['L2']) > n_before, 60.0)
@@ -216,20 +216,22 @@ def test_realtime_walk_kill_and_rejoin(graph):
 
     assert graph.spin_until(all_rejoined, 15.0), \
         f'L2 not seen again by all: {rejoined}\n{logs(graph, *role_of_l2, "L2")}'
-    t_rejoin = max(rejoined.values())
+    t_hears = rejoined['L2 hears them']
     graph.spin_for(4.0)
     for leg, role in role_of_l2.items():
         later = [f[role] for (t, f) in col.presence[leg] if t >= rejoined[leg]]
         # connected at the end, and (a momentary stall of the fresh process aside) all along
         assert later[-1] and sum(later) >= 0.8 * len(later), \
             f'{leg} about L2: {later}\n{logs(graph, leg, "L2")}'
-    onsets = col.swing_onsets('L2', t_rejoin)
+    onsets = col.swing_onsets('L2', t_hears)
     assert len(onsets) >= 5, \
-        f'L2 does not step after it rejoined (ticks/s: {col.ticks_per_s(t_rejoin, now_s())})'
+        f'L2 does not step after it heard its neighbours (ticks/s: ' \
+        f'{col.ticks_per_s(t_hears, now_s())})'
     after = col.phases_on_grid(onsets[2], now_s() - 0.3, 1.0 / RATE_HZ)
     counts = {f'{a}-{b}': overlaps(after, a, b) for a, b in IPSI}
-    assert sum(counts.values()) <= MAX_OVERLAPS, f'after the 3rd step of L2: {counts}'
-    assert t_rejoin - t_back < 10.0
+    assert sum(counts.values()) <= MAX_OVERLAPS, \
+        f'from the 3rd step of L2 after it heard all its neighbours: {counts}'
+    assert max(rejoined.values()) - t_back < 10.0
 
 
 def stance_ticks(col: Collector, leg: str, after: float) -> List[int]:
@@ -245,7 +247,7 @@ def stance_ticks(col: Collector, leg: str, after: float) -> List[int]:
     return lengths
 
 
-def test_realtime_freeze_and_resume(graph):
+def test_realtime_freeze_and_resume(graph, tmp_path):
     """SIGSTOP a leg for 0.5 s and for 2 s: afterwards nobody live is taken for absent.
 
     A frozen leg hears nothing while it is stopped; when it resumes, its neighbours' states
@@ -254,7 +256,7 @@ def test_realtime_freeze_and_resume(graph):
     neighbours find it absent while it is stopped (it is) and present again after it.
     No leg makes a stance shorter than ``min_stroke_mm / vr`` (the model's lift-off cap).
     """
-    col = start_walking(graph)
+    col = start_walking(graph, tmp_path / 'bag')
     t0 = now_s()
     graph.spin_for(5.0)
     l2_pid = graph.pids()['leg_L2']

@@ -31,6 +31,8 @@ exit status:
   2    the graph could not start or failed (bad option, a node did not come up, a
        lockstep stall); the message says why
   3    lockstep: a leg died, so the graph could not advance; stopped there, bag kept
+  4    lockstep: the bag lacks messages the legs published (the recorder did not store
+       them all before it was stopped); the message names the topics and the counts
   130  interrupted (Ctrl-C); the bag holds what was published until then
 """
 
@@ -147,12 +149,14 @@ def exit_status(result: Any) -> int:
         return 130
     if result.stopped_early:
         return 3
+    if result.shortfall:
+        return 4
     return 1 if any(e.kind == 'died' for e in result.events) else 0
 
 
 def run(args: argparse.Namespace) -> int:
     """Run the graph; print the bag location and the summary."""
-    from leg_controller.bringup import RunError, run_graph, RunOptions
+    from leg_controller.bringup import RunError, run_graph, RunOptions, shortfall_message
 
     if args.ticks is None and args.duration is None:
         args.duration = 20.0
@@ -179,6 +183,9 @@ def run(args: argparse.Namespace) -> int:
             print(f'  {event.describe()}')
     if result.stopped_early:
         print(f'stopped early: {result.stopped_early}')
+    if result.shortfall:
+        print(f'hexapod run: {shortfall_message(result.bag_dir, result.shortfall)}',
+              file=sys.stderr)
     status = exit_status(result)
     if result.bag_dir is None:
         return status
