@@ -869,7 +869,8 @@ def run_graph(opts: RunOptions, *, stream: TextIO = sys.stderr,
         finally:
             progress.done()
             ticks = monitor.ticks()
-            graph.stop(drain=recorded_everything if opts.record else None)
+            graph.stop(drain=recorded_everything if opts.record else None,
+                       drain_timeout_s=DRAIN_TIMEOUT_S)
             counts = monitor.recorder_counts()
             for bag in killed_bags:
                 progress.say(f'hexapod run: bag {recover_bag(bag)}')

@@ -19,8 +19,10 @@ a kill and a restart, the stop order around the drain) is seen on its own.
 """
 
 import os
+from pathlib import Path
 import signal
 import sys
+import time
 
 import pytest
 import yaml
@@ -221,3 +223,78 @@ def test_exit_status_says_whether_anything_died():
     assert exit_status(RunResult(None, {}, True, events=[died])) == 130
     for code in (0, 1, 2, 3, 130):  # and --help documents each
         assert f'\n  {code} ' in EXIT_STATUS
+
+
+def test_recorder_shortfall_names_each_topic_and_how_many_it_lacks():
+    from leg_controller.bringup import recorder_shortfall, shortfall_message
+
+    expected = {'/legs/L1/state': 2001, '/legs/L3/state': 2001, '/legs/L1/influence': 2000}
+    stored = {'/legs/L1/state': 2001, '/legs/L3/state': 1773}
+    shortfall = recorder_shortfall(expected, stored)
+    assert shortfall == {'/legs/L3/state': (1773, 2001), '/legs/L1/influence': (0, 2000)}
+    text = shortfall_message(Path('b'), shortfall)
+    assert '/legs/L3/state lacks 228 of 2001' in text
+    assert '/legs/L1/influence lacks 2000 of 2000' in text
+    assert '/legs/L1/state' not in text
+    assert recorder_shortfall(expected, {**stored, '/legs/L3/state': 2001,
+                                         '/legs/L1/influence': 2000}) == {}
+
+
+def test_lockstep_run_whose_bag_lacks_messages_fails_naming_them(
+        tmp_path, monkeypatch, capfd):
+    """A bag short of what the legs published: exit 4 naming the topic, not success.
+
+    A real lockstep run of 40 ticks; after the recorder closed its bag, the counts read from
+    it (``stored_counts``, checked here to be the bag's real ones) are reported 5 short on
+    one topic, as a recorder that lost messages would leave them.
+    """
+    import leg_controller.bringup as bringup
+    from leg_controller.cli import main
+
+    real = bringup.stored_counts
+    seen = {}
+
+    def short_by_five(bag_dir, fallback):  # noqa: ANN001, ANN202
+        counts = real(bag_dir, fallback)
+        seen.update(counts)
+        return {**counts, '/legs/L3/state': counts['/legs/L3/state'] - 5}
+
+    monkeypatch.setattr(bringup, 'stored_counts', short_by_five)
+    code = main(['run', '--ticks', '40', '--out', str(tmp_path / 'bag'), '--no-summary',
+                 '--domain-id', os.environ['ROS_DOMAIN_ID']])
+    err = capfd.readouterr().err
+    assert code == 4, err[-2000:]
+    assert seen['/legs/L3/state'] == 41 and seen['/legs/R1/influence'] == 40  # the bag's
+    assert 'hexapod run: error: the recorder did not store every message' in err
+    assert '/legs/L3/state lacks 5 of 41 (36 stored)' in err
+
+
+def test_lockstep_drain_waits_for_the_exact_counts_then_trusts_the_bag(
+        tmp_path, monkeypatch, capfd):
+    """The drain waits for every message (here: a status that never reports them all).
+
+    When the recorder's status stays short of the exact counts, the drain waits its whole
+    limit (shortened here) instead of calling 30 s of unchanged counts success; what
+    decides is the closed bag, complete here, so the run succeeds.
+    """
+    import leg_controller.bringup as bringup
+    from leg_controller.cli import main
+    from leg_controller.nodes.monitor import Monitor
+
+    reported = Monitor.recorder_counts
+
+    def one_short(self):  # noqa: ANN001, ANN202
+        counts = reported(self)
+        if '/legs/L1/state' in counts:
+            counts['/legs/L1/state'] -= 1
+        return counts
+
+    monkeypatch.setattr(Monitor, 'recorder_counts', one_short)
+    monkeypatch.setattr(bringup, 'DRAIN_TIMEOUT_S', 4.0)
+    t0 = time.monotonic()
+    code = main(['run', '--ticks', '40', '--out', str(tmp_path / 'bag'), '--no-summary',
+                 '--domain-id', os.environ['ROS_DOMAIN_ID']])
+    err = capfd.readouterr().err
+    assert code == 0, err[-2000:]
+    assert time.monotonic() - t0 >= 4.0  # it waited the drain's limit
+    assert ' lacks ' not in err
