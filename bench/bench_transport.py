@@ -125,11 +125,17 @@ def kill_trial(graph: Graph, col: Collector, delay_s: float) -> Dict[str, Any]:
     out['rejoined_after_start_s'] = {k: round(v - t_start, 3) for k, v in rejoined.items()}
     graph.spin_for(2.0)
     out['restart_time_s'] = t_start
-    out['observer_first_tick'] = (col.states['L2'][n_before][1]
-                                  if len(col.states['L2']) > n_before else None)
-    joins = JOIN_LINE.findall(graph.tail('leg_L2', 40))
-    out['join_tick'] = int(joins[-1][1]) if joins else None
+    join = out['join_tick'] = first_join_tick(graph.tail('leg_L2', 200))
+    joined = [k for _t, k, _p in col.states['L2'][n_before:] if join is not None and k > join]
+    out['observer_first_tick'] = min(joined) if joined else None
     return out
+
+
+def first_join_tick(log: str) -> Optional[int]:
+    """Return the tick the newest L2 process first joined its neighbours at (from its log)."""
+    newest = log.rsplit('[leg_L2]: leg L2 (realtime)', 1)[-1]
+    joins = JOIN_LINE.findall(newest)
+    return int(joins[0][1]) if joins else None
 
 
 def freeze_trial(graph: Graph, col: Collector, freeze_s: float) -> Dict[str, Any]:
@@ -161,7 +167,8 @@ def recorder_misses(bag_dir: Path, kills: List[Dict[str, Any]]) -> None:
     ticks = states['tick']
     for trial in kills:
         join = trial.get('join_tick')
-        after = ticks[(stamps > trial['restart_time_s']) & (ticks > 0)]
+        # the new process counts from 0 until it joins at J, then publishes J + 1, ...
+        after = ticks[(stamps > trial['restart_time_s']) & (ticks > (join or 0))]
         if join is None or after.size == 0:
             trial['recorder_first_tick'] = None
             trial['recorder_missed_first_states'] = None
@@ -170,8 +177,7 @@ def recorder_misses(bag_dir: Path, kills: List[Dict[str, Any]]) -> None:
         trial['recorder_first_tick'] = first
         trial['recorder_missed_first_states'] = first - (join + 1)
         obs = trial['observer_first_tick']
-        trial['observer_missed_first_states'] = (
-            None if obs is None else max(0, obs - (join + 1)) if obs > 0 else 0)
+        trial['observer_missed_first_states'] = None if obs is None else obs - (join + 1)
 
 
 def run_transport(transport: str, trials: int, delay_s: float, work: Path) -> Dict[str, Any]:
