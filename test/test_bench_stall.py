@@ -22,7 +22,7 @@ import sys
 REPO = pathlib.Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(REPO / 'bench'))
 
-from bench_stall import overlaps_after_freeze  # noqa: E402,I100
+from bench_stall import overlaps_after_freeze, overlaps_with_stale_neighbours  # noqa: E402,I100
 
 from leg_controller.model import Params  # noqa: E402,I100
 
@@ -37,6 +37,8 @@ def test_bench_stall_smoke_writes_the_expected_json(tmp_path):
     assert [r['freeze_ms'] for r in data['freezes']] == [0.0, 150.0]
     assert data['freezes'][1]['freeze_ticks'] == 30
     assert 'runs with overlap' in res.stderr
+    assert [r['delay_ticks'] for r in data['stale']['delays']] == [1, 5]
+    assert 'stale neighbour states' in res.stderr
 
 
 def test_a_150_ms_stall_of_one_leg_makes_the_reference_model_overlap():
@@ -48,3 +50,16 @@ def test_a_150_ms_stall_of_one_leg_makes_the_reference_model_overlap():
     params = Params()
     assert overlaps_after_freeze(params, 'L1', 800, 0) == 0
     assert overlaps_after_freeze(params, 'L1', 800, 30) >= 1
+
+
+def test_neighbour_states_five_ticks_old_make_the_model_overlap_four_do_not():
+    """The model limit behind ``max_lead_ticks`` = 4 (node_params.py, bench/README.md).
+
+    Found by trying seeds (bench_stall.py's ``stale`` part, 16 and 48 starts): start seed
+    2 walks without overlap with states 1 (the reference) or 4 ticks old, and overlaps
+    with states 5 ticks old.
+    """
+    params = Params()
+    assert overlaps_with_stale_neighbours(params, 1, 2) == 0
+    assert overlaps_with_stale_neighbours(params, 4, 2) == 0
+    assert overlaps_with_stale_neighbours(params, 5, 2) >= 1
