@@ -17,7 +17,7 @@
 On the 2-core VM this project is measured on, every process stalls for 20-150 ms about once
 a second; a realtime leg that simply went on after such a stall would be shifted against
 its neighbours by the stall (the realtime pacing of ``model.scheduling.realtime_steps``
-exists to prevent exactly that: it bounds the shift to two ticks). This benchmark asks
+exists to prevent exactly that: it bounds the shift to ``max_lead_ticks``). This benchmark asks
 whether the model itself, without any communication delay, keeps adjacent ipsilateral legs
 from swinging together after such a shift. Six
 :class:`~leg_controller.model.controller.LegController` objects (the per-leg code of the
