@@ -165,7 +165,9 @@ def test_realtime_walk_kill_and_rejoin(graph, tmp_path):
     t_end = now_s() - 0.3
     walk = col.phases_on_grid(t0 + 3.0, t_end, 1.0 / RATE_HZ)
     counts = {f'{a}-{b}': overlaps(walk, a, b) for a, b in IPSI}
-    assert sum(counts.values()) <= MAX_OVERLAPS, f'ipsilateral overlaps: {counts}'
+    assert sum(counts.values()) <= MAX_OVERLAPS, \
+        f'ipsilateral overlaps: {counts}; bare timer node ' \
+        f'{col.bare_per_s(t0 + 3.0, t_end)} wake-ups/s; {cpu.report()}'
     # the legs keep the clock: every tick is 1 / RATE_HZ of model time
     assert_keeps_the_clock(col, cpu, t0 + 3.0, t_end)
     for leg in LEGS:
@@ -175,6 +177,7 @@ def test_realtime_walk_kill_and_rejoin(graph, tmp_path):
     # --- kill L2: its neighbours L1 (caudal), L3 (rostral), R2 (contra) report it absent
     graph.kill('leg_L2', signal.SIGKILL)
     t_kill = now_s()
+    cpu = CpuWindow(graph)
     graph.spin_for(2.0)
     last_l2 = col.states['L2'][-1][0]
     role_of_l2 = {'L1': 'caudal', 'L3': 'rostral', 'R2': 'contra'}
@@ -183,7 +186,7 @@ def test_realtime_walk_kill_and_rejoin(graph, tmp_path):
         assert absent_at, f'{leg} never reported L2 absent\n{logs(graph, leg)}'
         assert absent_at[0] - last_l2 <= TIMEOUT_S + REPORT_SLACK_S, \
             f'{leg}: L2 reported absent {absent_at[0] - last_l2:.3f} s after its last ' \
-            f'state\n{logs(graph, leg)}'
+            f'state; {cpu.report()}\n{logs(graph, leg)}'
     for leg in LEGS:  # the remaining legs keep walking without it
         if leg != 'L2':
             assert len(col.swing_onsets(leg, t_kill + 0.5)) >= 2, \
@@ -214,6 +217,7 @@ def test_realtime_walk_kill_and_rejoin(graph, tmp_path):
         rejoined['L2 hears them'] = hears
         return True
 
+    cpu = CpuWindow(graph)
     assert graph.spin_until(all_rejoined, 15.0), \
         f'L2 not seen again by all: {rejoined}\n{logs(graph, *role_of_l2, "L2")}'
     t_hears = rejoined['L2 hears them']
@@ -230,7 +234,8 @@ def test_realtime_walk_kill_and_rejoin(graph, tmp_path):
     after = col.phases_on_grid(onsets[2], now_s() - 0.3, 1.0 / RATE_HZ)
     counts = {f'{a}-{b}': overlaps(after, a, b) for a, b in IPSI}
     assert sum(counts.values()) <= MAX_OVERLAPS, \
-        f'from the 3rd step of L2 after it heard all its neighbours: {counts}'
+        f'from the 3rd step of L2 after it heard all its neighbours: {counts}; ' \
+        f'{cpu.report()}'
     assert max(rejoined.values()) - t_back < 10.0
 
 
@@ -262,6 +267,7 @@ def test_realtime_freeze_and_resume(graph, tmp_path):
     l2_pid = graph.pids()['leg_L2']
     role_of_l2 = {'L1': 'caudal', 'L3': 'rostral', 'R2': 'contra'}
     for freeze_s in (0.5, 2.0):
+        cpu = CpuWindow(graph)
         os.kill(l2_pid, signal.SIGSTOP)
         graph.spin_for(freeze_s)
         os.kill(l2_pid, signal.SIGCONT)
@@ -275,7 +281,7 @@ def test_realtime_freeze_and_resume(graph, tmp_path):
                         if not (leg in role_of_l2 and r == role_of_l2[leg])}
                 assert all(live.values()), \
                     f'after a {freeze_s} s freeze of L2, {leg} reported {flags} at ' \
-                    f'{t - t_cont:.3f} s\n{logs(graph, leg, "L2")}'
+                    f'{t - t_cont:.3f} s; {cpu.report()}\n{logs(graph, leg, "L2")}'
         for leg, role in role_of_l2.items():
             back = [t - t_cont for t, f in col.presence[leg] if t > t_cont and f[role]]
             assert back and back[0] < 1.0, f'{leg} did not hear L2 again: {back[:1]}'
