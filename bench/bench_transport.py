@@ -17,7 +17,8 @@
 For each leg transport (``leg_node --transport``: ``udp``, the default, UDPv4 only; ``rmw``,
 rmw_fastrtps' choice on one host, shared memory plus UDP), one realtime graph at 200 Hz:
 six legs, the recorder and an observer (``bench/graph_observer.py``) both with rmw's own
-choice, as ``hexapod run`` starts them. Then ``--trials`` times each, alternating:
+choice, as ``hexapod run`` starts them (``--recorder-transport udp``: the recorder with the
+legs' UDP-only profile). Then ``--trials`` times each, alternating:
 
 - kill: SIGKILL of L2; counted: how long after L2's last state each neighbour reported it
   absent on ``/diagnostics``; the longest silence of any other leg in the 2 s after the
@@ -57,6 +58,8 @@ from graph_observer import Collector, now_s  # noqa: E402
 from leg_controller.bag.reader import leg_states_from_bag  # noqa: E402,I100,I202
 from leg_controller.bringup import Graph  # noqa: E402
 from leg_controller.model.topology import LEGS  # noqa: E402
+from leg_controller.nodes.transport import (  # noqa: E402
+    profile_path, transport_environment, UDP_LOCALHOST_PROFILE)
 
 RATE_HZ = 200.0
 ROLE_OF_L2 = {'L1': 'caudal', 'L3': 'rostral', 'R2': 'contra'}
@@ -64,11 +67,33 @@ ROLE_OF_L2 = {'L1': 'caudal', 'L3': 'rostral', 'R2': 'contra'}
 JOIN_LINE = re.compile(r'\[(\d+\.\d+)\] \[leg_L2\]: joining the neighbours at tick (\d+)')
 
 
-def start_graph(graph: Graph, transport: str, bag_dir: Path) -> Collector:
+def recorder_environment(graph: Graph, transport: str) -> Dict[str, Optional[str]]:
+    """Return the environment changes that give the recorder ``transport`` (as a leg's)."""
+    if transport == 'rmw':
+        return {}
+    path = profile_path()
+    if not os.path.exists(path):
+        with open(path, 'w', encoding='utf-8') as stream:
+            stream.write(UDP_LOCALHOST_PROFILE)
+    return transport_environment(transport, graph.env, path)
+
+
+def start_graph(graph: Graph, transport: str, bag_dir: Path,
+                recorder_transport: str = 'rmw') -> Collector:
     """Start the observer, the recorder and six legs on ``transport``; wait for all."""
     col = Collector(graph.create_node('transport_bench_observer'))
-    graph.start_recorder(bag_dir, {'mode': 'realtime', 'dt_s': repr(1.0 / RATE_HZ),
-                                   'legs': ' '.join(LEGS), 'tool': 'bench_transport'})
+    saved = dict(graph.env)
+    for name, value in recorder_environment(graph, recorder_transport).items():
+        if value is None:
+            graph.env.pop(name, None)
+        else:
+            graph.env[name] = value
+    try:
+        graph.start_recorder(bag_dir, {'mode': 'realtime', 'dt_s': repr(1.0 / RATE_HZ),
+                                       'legs': ' '.join(LEGS), 'tool': 'bench_transport'})
+    finally:
+        graph.env.clear()
+        graph.env.update(saved)
     if not graph.spin_until(lambda: col.recorder is not None, 60.0):
         raise RuntimeError('the recorder did not report: ' + graph.tail('recorder'))
     for leg in LEGS:
@@ -180,13 +205,14 @@ def recorder_misses(bag_dir: Path, kills: List[Dict[str, Any]]) -> None:
         trial['observer_missed_first_states'] = None if obs is None else obs - (join + 1)
 
 
-def run_transport(transport: str, trials: int, delay_s: float, work: Path) -> Dict[str, Any]:
+def run_transport(transport: str, trials: int, delay_s: float, work: Path,
+                  recorder_transport: str = 'rmw') -> Dict[str, Any]:
     """Run the kill and freeze trials on one leg transport; return the per-trial records."""
     load0 = os.getloadavg()[0]
     bag_dir = work / f'bag_{transport}'
     records: List[Dict[str, Any]] = []
     with Graph(log_dir=work / f'logs_{transport}') as graph:
-        col = start_graph(graph, transport, bag_dir)
+        col = start_graph(graph, transport, bag_dir, recorder_transport)
         for i in range(trials):
             records.append(kill_trial(graph, col, delay_s))
             records.append(freeze_trial(graph, col, 0.5 if i % 2 == 0 else 2.0))
@@ -194,7 +220,8 @@ def run_transport(transport: str, trials: int, delay_s: float, work: Path) -> Di
                   f' silence {records[-2]["longest_silence_of_others_s"]} s, freeze '
                   f'{records[-1]["live_reported_absent"]}', file=sys.stderr, flush=True)
     recorder_misses(bag_dir, [r for r in records if r['kind'] == 'kill'])
-    return {'transport': transport, 'loadavg_before': round(load0, 2),
+    return {'transport': transport, 'recorder_transport': recorder_transport,
+            'loadavg_before': round(load0, 2),
             'loadavg_after': round(os.getloadavg()[0], 2), 'trials': records,
             'summary': summarize(records)}
 
@@ -232,7 +259,8 @@ def table(result: Dict[str, Any]) -> str:
     lines = [f'transport under kills and freezes ({result["trials"]} kills + '
              f'{result["trials"]} freezes each)']
     for run in result['runs']:
-        lines.append(f'{run["transport"]:>4} (load {run["loadavg_before"]}-'
+        lines.append(f'{run["transport"]:>4} legs, {run["recorder_transport"]} recorder '
+                     f'(load {run["loadavg_before"]}-'
                      f'{run["loadavg_after"]}): ' + ', '.join(
                          f'{k} {v}' for k, v in run['summary'].items()))
     return '\n'.join(lines)
@@ -246,6 +274,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     parser.add_argument('--transports', default='udp,rmw', help='comma-separated')
     parser.add_argument('--restart-delay', type=float, default=3.0,
                         help='seconds from a kill to the restart (default 3)')
+    parser.add_argument('--recorder-transport', choices=('rmw', 'udp'), default='rmw',
+                        help="the recorder's (default rmw, as hexapod run starts it; udp: "
+                             "the legs' UDP-only profile)")
     parser.add_argument('--smoke', action='store_true', help='one trial each')
     parser.add_argument('--out', type=Path, default=None, help='also write the JSON here')
     parser.add_argument('--work', type=Path,
@@ -264,7 +295,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     work = args.work / time.strftime('%Y%m%d_%H%M%S')
     for transport in transports:
         (work / f'logs_{transport}').mkdir(parents=True)
-    runs = [run_transport(t, trials, args.restart_delay, work) for t in transports]
+    runs = [run_transport(t, trials, args.restart_delay, work, args.recorder_transport)
+            for t in transports]
     for run in runs:
         for trial in run['trials']:
             trial.pop('restart_time_s', None)
