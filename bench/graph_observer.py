@@ -129,6 +129,10 @@ class Collector:
         inside = [n for t, n in self.bare if t0 <= t <= t1]
         return round((max(inside) - min(inside)) / (t1 - t0), 1) if inside else 0.0
 
+    def published_within(self, leg: str, t0: float, t1: float) -> bool:
+        """Return True if ``leg`` stamped a state in ``[t0, t1]`` (as far as received)."""
+        return any(t0 <= t <= t1 for t, _k, _ph in reversed(self.states[leg]))
+
     def swing_onsets(self, leg: str, after: float) -> List[float]:
         data = self.states[leg]
         return [t for (t, _k, ph), (_t0, _k0, ph0) in zip(data[1:], data[:-1])

@@ -43,6 +43,7 @@ import pytest
 from leg_controller.bringup import Graph
 from leg_controller.model import LEGS
 from leg_controller.model.params import Params
+from leg_controller.model.topology import neighbours
 
 BENCH = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), 'bench')
 sys.path.insert(0, BENCH)
@@ -255,6 +256,12 @@ def stance_ticks(col: Collector, leg: str, after: float) -> List[int]:
 def test_realtime_freeze_and_resume(graph, tmp_path):
     """SIGSTOP a leg for 0.5 s and for 2 s: afterwards nobody live is taken for absent.
 
+    After SIGCONT, every absence a leg reports must be true: the neighbour published
+    nothing (by its own stamps, as the observer received them all) in the timeout before
+    the report. So the neighbours may report L2 absent until they hear it again, and a leg
+    that the machine itself starved for longer than the timeout is absent by definition;
+    any other absence report fails the test.
+
     A frozen leg hears nothing while it is stopped; when it resumes, its neighbours' states
     of the freeze are not queued for it (best-effort depth-1 subscriptions, qos.py) and its
     own stall does not count as their silence (model.scheduling.NeighbourWatch). Its
@@ -277,11 +284,16 @@ def test_realtime_freeze_and_resume(graph, tmp_path):
             for t, flags in col.presence[leg]:
                 if t <= t_cont:
                     continue
-                live = {r: ok for r, ok in flags.items()
-                        if not (leg in role_of_l2 and r == role_of_l2[leg])}
-                assert all(live.values()), \
+                # Absent is the truth for a neighbour that published nothing for the whole
+                # timeout before the report (L2 just after SIGCONT, or any leg the machine
+                # starved that long); of a neighbour that published meanwhile, it is false.
+                false = [r for r, ok in flags.items() if not ok
+                         and col.published_within(neighbours(leg)[r], t - TIMEOUT_S, t)]
+                assert not false, \
                     f'after a {freeze_s} s freeze of L2, {leg} reported {flags} at ' \
-                    f'{t - t_cont:.3f} s; {cpu.report()}\n{logs(graph, leg, "L2")}'
+                    f'{t - t_cont:.3f} s, but {[neighbours(leg)[r] for r in false]} ' \
+                    f'published within the {TIMEOUT_S} s before; {cpu.report()}\n' \
+                    f'{logs(graph, *sorted({leg, "L2"}))}'
         for leg, role in role_of_l2.items():
             back = [t - t_cont for t, f in col.presence[leg] if t > t_cont and f[role]]
             assert back and back[0] < 1.0, f'{leg} did not hear L2 again: {back[:1]}'
