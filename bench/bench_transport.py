@@ -34,8 +34,8 @@ legs' UDP-only profile). Then ``--trials`` times each, alternating:
 
 Usage: ``python bench/bench_transport.py [--trials N] [--transports udp,rmw] [--smoke]
 [--out FILE]``. JSON on stdout (the bags and logs stay in ``--work``), a table on stderr.
-Takes about 13 s per kill and 5 s per freeze and loads both cores: not run by ``make bench``
-in full (``--smoke``: one trial).
+Takes about 13 s per kill and 5 s per freeze and loads both cores: ``make bench`` runs the
+default 20 trials per transport (about 12 minutes); ``--quick`` 5, ``--smoke`` 1.
 """
 
 import argparse
@@ -277,13 +277,14 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     parser.add_argument('--recorder-transport', choices=('rmw', 'udp'), default='rmw',
                         help="the recorder's (default rmw, as hexapod run starts it; udp: "
                              "the legs' UDP-only profile)")
+    parser.add_argument('--quick', action='store_true', help='5 trials each')
     parser.add_argument('--smoke', action='store_true', help='one trial each')
     parser.add_argument('--out', type=Path, default=None, help='also write the JSON here')
     parser.add_argument('--work', type=Path,
                         default=BENCH_DIR.parent / 'build' / 'bench_transport',
                         help='where the bags and process logs stay (a dated directory in it)')
     args = parser.parse_args(argv)
-    trials = 1 if args.smoke else args.trials
+    trials = 1 if args.smoke else 5 if args.quick else args.trials
     if trials < 1:
         parser.error(f'--trials {trials}: must be at least 1')
     transports = [t for t in args.transports.split(',') if t]
