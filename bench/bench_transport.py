@@ -20,9 +20,10 @@ six legs, the recorder and an observer (``bench/graph_observer.py``) both with r
 choice, as ``hexapod run`` starts them (``--recorder-transport udp``: the recorder with the
 legs' UDP-only profile). Then ``--trials`` times each, alternating:
 
-- kill: SIGKILL of L2; counted: how long after L2's last state each neighbour reported it
-  absent on ``/diagnostics``; the longest silence of any other leg in the 2 s after the
-  kill (a neighbour blocked in a send to the dead process stops ticking); after a restart
+- kill: SIGKILL of L2; counted: how long after the kill (and after L2's last state the
+  observer has) each neighbour reported it absent on ``/diagnostics``; the longest silence
+  of any other leg in the 2 s after the kill (a neighbour blocked in a send to the dead
+  process stops ticking); after a restart
   (``--restart-delay``): when every neighbour reports the new L2 present and when L2 hears
   all its neighbours, and how many of the new L2's first states the recorder and the
   observer miss (the states the new process published before the first one each of them
@@ -120,9 +121,13 @@ def kill_trial(graph: Graph, col: Collector, delay_s: float) -> Dict[str, Any]:
     last_l2 = max(t for t, _k, _p in col.states['L2'] if t <= t_kill + 0.1)
     out: Dict[str, Any] = {'kind': 'kill'}
     out['absent_reported_after_s'] = {}
+    out['absent_reported_after_kill_s'] = {}
     for leg, role in ROLE_OF_L2.items():
         absent = [t for t, f in col.presence[leg] if t > last_l2 and not f.get(role, True)]
         out['absent_reported_after_s'][leg] = round(absent[0] - last_l2, 3) if absent else None
+        # from the kill: the observer may not have heard a restarted L2's last states
+        out['absent_reported_after_kill_s'][leg] = (
+            round(absent[0] - t_kill, 3) if absent else None)
     out['longest_silence_of_others_s'] = round(max(
         longest_silence_s(col, leg, t_kill, t_kill + 2.0) for leg in LEGS if leg != 'L2'), 3)
     graph.spin_for(max(0.0, delay_s - 2.0))
@@ -230,7 +235,7 @@ def summarize(records: List[Dict[str, Any]]) -> Dict[str, Any]:
     """Return the counts over the trials of one transport."""
     kills = [r for r in records if r['kind'] == 'kill']
     freezes = [r for r in records if r['kind'] == 'freeze']
-    reports = [v for r in kills for v in r['absent_reported_after_s'].values()]
+    reports = [v for r in kills for v in r['absent_reported_after_kill_s'].values()]
     late = [v for v in reports if v is None or v > 0.30]
     missed = [r.get('recorder_missed_first_states') for r in kills]
     missed_known = [m for m in missed if m is not None]
