@@ -199,7 +199,7 @@ def test_realtime_walk_kill_and_rejoin(graph, tmp_path):
     assert graph.spin_until(lambda: len(col.states['L2']) > n_before, 60.0)
     t_back = col.states['L2'][n_before][0]
     # Rejoined = every neighbour reports L2 present again and L2 reports them all present
-    # (discovering the new process takes 0 to ~2.5 s on localhost), and it stays so.
+    # (discovering the new process takes seconds on a loaded machine), and it stays so.
     rejoined: Dict[str, float] = {}
 
     def all_rejoined() -> bool:
@@ -224,10 +224,15 @@ def test_realtime_walk_kill_and_rejoin(graph, tmp_path):
     t_hears = rejoined['L2 hears them']
     graph.spin_for(4.0)
     for leg, role in role_of_l2.items():
-        later = [f[role] for (t, f) in col.presence[leg] if t >= rejoined[leg]]
-        # connected at the end, and (a momentary stall of the fresh process aside) all along
-        assert later[-1] and sum(later) >= 0.8 * len(later), \
-            f'{leg} about L2: {later}\n{logs(graph, leg, "L2")}'
+        later = [(t, f[role]) for (t, f) in col.presence[leg] if t >= rejoined[leg]]
+        # connected at the end, and all along but for true absences (the new L2 published
+        # nothing, by its own stamps, in the timeout before the report: a stall of it)
+        false = [round(t - t_back, 3) for t, ok in later
+                 if not ok and col.published_within('L2', t - TIMEOUT_S, t)]
+        assert later[-1][1] and not false, \
+            f'{leg} reported the rejoined L2 absent at {false} s after its return ' \
+            f'(at the end: {"present" if later[-1][1] else "absent"}); {cpu.report()}\n' \
+            f'{logs(graph, leg, "L2")}'
     onsets = col.swing_onsets('L2', t_hears)
     assert len(onsets) >= 5, \
         f'L2 does not step after it heard its neighbours (ticks/s: ' \
