@@ -15,9 +15,10 @@
 """Run a (realtime) graph test N times in a row and count passes and failures.
 
 A realtime test that passes once says little on a shared 2-core machine; this runs it
-``--runs`` times, one pytest process after the other, and reports for each run the UTC
-start time, the 1-minute load average before it, the result, the duration and the first
-failing assertion line. Not part of ``make bench`` (its name does not start with
+``--runs`` times, one pytest process after the other (each with its own ``--basetemp``,
+kept next to its output: the process logs and bags of every run), and reports for each
+run the UTC start time, the 1-minute load average before it, the result, the duration and
+the first failing assertion line. Not part of ``make bench`` (its name does not start with
 ``bench_``): it takes minutes.
 
     .venv/bin/python bench/loop_realtime_test.py --runs 20 --test test/test_graph_realtime.py
@@ -49,7 +50,11 @@ def run_once(test: str, keyword: Optional[str], log: Path) -> Dict[str, Any]:
     """Run pytest on ``test`` once; return the record of the run (output kept in ``log``)."""
     started = datetime.datetime.now(datetime.timezone.utc)
     load = os.getloadavg()[0]
-    cmd = [sys.executable, '-m', 'pytest', test, '-q', '-x', '-p', 'no:cacheprovider']
+    # each run's tmp_path (process logs, bags) under its own directory next to its output,
+    # so that a failing run's bags can be read afterwards (pytest's default basetemp is
+    # shared by every pytest of the user and keeps only the last three)
+    cmd = [sys.executable, '-m', 'pytest', test, '-q', '-x', '-p', 'no:cacheprovider',
+           '--basetemp', str(log.with_suffix(''))]
     if keyword:
         cmd += ['-k', keyword]
     t0 = time.monotonic()

@@ -142,8 +142,8 @@ def assert_keeps_the_clock(col: Collector, cpu: CpuWindow, t0: float, t1: float)
     rates = col.ticks_per_s(t0, t1)
     if min(rates.values()) < 0.99 * RATE_HZ:
         bare = col.bare_per_s(t0, t1)
-        verdict = (f'the machine did not give the CPU: a bare {RATE_HZ:g} Hz timer node '
-                   f'woke only {bare} times/s in the same window'
+        verdict = (f'the machine delayed even a bare {RATE_HZ:g} Hz timer node in the same '
+                   f'window: it woke only {bare} times/s'
                    if bare < 0.99 * RATE_HZ else
                    f'a bare {RATE_HZ:g} Hz timer node kept the clock ({bare} wake-ups/s) in '
                    'the same window')
