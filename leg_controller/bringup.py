@@ -203,6 +203,7 @@ class _Child:
     before_respawn: Optional[Callable[[str], Optional[List[str]]]] = None
     reported: bool = False
     respawn_at: Optional[float] = None
+    """When to start it again (s since the graph was entered, as event times), or None."""
 
 
 @dataclass(frozen=True)
@@ -461,7 +462,6 @@ class Graph:
             RunError: a child with ``on_exit='fail'`` exited (naming it and its code).
 
         """
-        now = time.monotonic()
         for name, child in self._children.items():
             code = child.process.poll()
             if code is None or child.expected_exit:
@@ -475,9 +475,11 @@ class Graph:
                 child.reported = True
                 self._event(name, 'died', code)
                 if child.on_exit in ('respawn', 'respawn_if_killed'):
-                    child.respawn_at = now + child.respawn_delay_s
+                    # from the reported death (event time: s since the graph was entered)
+                    child.respawn_at = self.events[-1].time_s + child.respawn_delay_s
         for name, child in list(self._children.items()):
-            if child.respawn_at is not None and now >= child.respawn_at \
+            if child.respawn_at is not None \
+                    and time.monotonic() - self._t0 >= child.respawn_at \
                     and not child.expected_exit:
                 self._respawn(child)
 
