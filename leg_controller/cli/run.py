@@ -40,6 +40,8 @@ exit status:
        are named); nothing was started. Choose another --domain-id or --namespace
   5    a lockstep bag holds a tick of a leg more than once: another graph on the same
        domain and namespace published on these topics (the run is not one robot's)
+  6    lockstep: the bag lacks messages the legs published (the recorder did not store
+       them all before it was stopped); the message names the topics and the counts
   130  interrupted (Ctrl-C); the bag holds what was published until then
 """
 
@@ -244,12 +246,14 @@ def exit_status(result: Any, duplicates: bool = False) -> int:
         return 5
     if result.stopped_early:
         return 3
+    if result.shortfall:
+        return 6
     return 1 if any(e.kind == 'died' for e in result.events) else 0
 
 
 def run(args: argparse.Namespace) -> int:
     """Run the graph; print the bag location and the summary."""
-    from leg_controller.bringup import RunError, run_graph, RunOptions
+    from leg_controller.bringup import RunError, run_graph, RunOptions, shortfall_message
     from leg_controller.graph_check import GraphOccupied
     from leg_controller.nodes.leg_node import EXIT_TICK_CONFLICT
 
@@ -299,6 +303,9 @@ def run(args: argparse.Namespace) -> int:
                                              'on this domain and namespace?)' if conflict else ''))
     if result.stopped_early:
         print(f'stopped early: {result.stopped_early}')
+    if result.shortfall:
+        print(f'hexapod run: {shortfall_message(result.bag_dir, result.shortfall)}',
+              file=sys.stderr)
     if result.bag_dir is None:
         print('bag: none on this host (' + ('another host records this graph)'
                                             if args.remote_recorder else '--no-recorder)'))
