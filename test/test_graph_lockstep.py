@@ -28,8 +28,6 @@ from pathlib import Path
 import signal
 import subprocess
 import sys
-import threading
-import time
 
 import numpy as np
 import pytest
@@ -122,8 +120,8 @@ def test_a_stalled_recorder_loses_nothing_in_lockstep(tmp_path):
     until they are 1500 ticks past where it stopped, more than the 1000 messages a
     writer used to keep for an unacknowledging reader (ticks were lost then and the run
     waited out its drain timeout). The legs and the monitor run in this process
-    (``single_process``); a thread watches the monitor's tick and stops and continues the
-    recorder process.
+    (``single_process``); a timer of the monitor, spun with the graph, watches its tick and
+    stops and continues the recorder process.
     """
     from leg_controller.bringup import run_graph, RunOptions
     from leg_controller.qos import LOCKSTEP_HISTORY_DEPTH
@@ -134,26 +132,29 @@ def test_a_stalled_recorder_loses_nothing_in_lockstep(tmp_path):
 
     def on_ready(graph):
         pid, monitor = graph.pids()['recorder'], graph.node('hexapod_monitor')
+        seen['pid'] = pid
 
-        def stall():
-            deadline = time.monotonic() + 120.0
-            while monitor.min_tick() < stop_at and time.monotonic() < deadline:
-                time.sleep(0.002)
-            os.kill(pid, signal.SIGSTOP)
-            seen['stopped_at'] = monitor.min_tick()
-            try:
-                while monitor.min_tick() < seen['stopped_at'] + ahead \
-                        and time.monotonic() < deadline:
-                    time.sleep(0.01)
-                seen['continued_at'] = monitor.min_tick()
-            finally:
+        def step() -> None:
+            # a timer of the in-process monitor, run by the graph's own spin: stop the
+            # recorder at ``stop_at``, continue it once the legs are ``ahead`` further on
+            tick = monitor.min_tick()
+            if 'stopped_at' not in seen and tick >= stop_at:
+                os.kill(pid, signal.SIGSTOP)
+                seen['stopped_at'] = tick
+            elif 'stopped_at' in seen and 'continued_at' not in seen \
+                    and tick >= seen['stopped_at'] + ahead:
                 os.kill(pid, signal.SIGCONT)
+                seen['continued_at'] = tick
 
-        threading.Thread(target=stall, daemon=True).start()
+        seen['timer'] = monitor.create_timer(0.005, step)
 
-    result = run_graph(RunOptions(mode='lockstep', ticks=ticks, out_dir=tmp_path / 'bag',
-                                  initial_positions_mm=tuple(x0), single_process=True),
-                       stream=io.StringIO(), on_ready=on_ready)
+    try:
+        result = run_graph(RunOptions(mode='lockstep', ticks=ticks, out_dir=tmp_path / 'bag',
+                                      initial_positions_mm=tuple(x0), single_process=True),
+                           stream=io.StringIO(), on_ready=on_ready)
+    finally:
+        if 'stopped_at' in seen and 'continued_at' not in seen:
+            os.kill(seen['pid'], signal.SIGCONT)  # never leave a stopped process behind
     assert seen['continued_at'] - seen['stopped_at'] >= ahead, seen
     assert seen['continued_at'] < ticks, seen  # the recorder ran again before the end
     assert min(result.ticks.values()) == ticks

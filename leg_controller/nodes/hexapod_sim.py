@@ -66,9 +66,9 @@ from coordinator_msgs.msg import FootContacts
 from leg_controller import topics
 from leg_controller.kinematics.description import (
     default_description, load_description, RobotDescription)
-from leg_controller.model.params import check_value, ParameterError
+from leg_controller.model.params import ParameterError
 from leg_controller.nodes.conversions import diagnostic_array, stamp_from_ns
-from leg_controller.nodes.parameters import declare_table, run_node
+from leg_controller.nodes.parameters import check_changes, declare_table, run_node
 from leg_controller.qos import (
     CLOCK_QOS, COMMAND_QOS, DIAGNOSTICS_QOS, LOCKSTEP_COMMAND_QOS, LOCKSTEP_SIM_STATE_QOS,
     SIM_STATE_QOS)
@@ -242,15 +242,7 @@ class HexapodSimNode(Node):
 
     # ------------------------------------------------------------------ parameters
     def _check_parameters(self, params: List[Parameter]) -> SetParametersResult:
-        for p in params:
-            spec = HEXAPOD_SIM_SPECS.get(p.name)
-            if spec is None:
-                continue
-            try:
-                check_value(p.name, spec, p.value)
-            except ParameterError as exc:
-                return SetParametersResult(successful=False, reason=str(exc))
-        return SetParametersResult(successful=True)
+        return check_changes(HEXAPOD_SIM_SPECS, params)
 
     def _apply_parameters(self, params: List[Parameter]) -> None:
         for p in params:
