@@ -32,10 +32,10 @@ Discovery takes time: a new participant announces itself and the others answer w
 few tens of milliseconds on one host, but a loaded machine can take longer, and nothing can
 tell "no other graph" from "not discovered yet" but waiting. So the look lasts ``wait_s``
 (:data:`~leg_controller.bringup.CHECK_WAIT_S` by default; once a conflict is seen it ends
-when nothing new was found for :data:`SETTLE_S`, to name all there is), spinning the graph's
-executor meanwhile (no sleeps). A graph killed with SIGKILL is still listed by participants
-that knew it until its DDS lease ends, but a new participant (as this check's) never hears
-from it, so a killed run does not block the next one.
+when nothing changed for :data:`SETTLE_S` and every publisher found is named, to name all
+there is), spinning the graph's executor meanwhile (no sleeps). A graph killed with SIGKILL
+is still listed by participants that knew it until its DDS lease ends, but a new participant
+(as this check's) never hears from it, so a killed run does not block the next one.
 """
 
 import os
@@ -48,7 +48,16 @@ from leg_controller.model.topology import LEGS
 from leg_controller.topics import resolve, state_topic
 
 SETTLE_S = 0.3
-"""After a conflict is seen, look on until the list has not grown for this long (s)."""
+"""After a conflict is seen, look on until the list has not changed for this long (s)."""
+
+UNNAMED = 'discovery has not named yet'
+"""What the message says of a publisher whose node's name is not known yet.
+
+A participant's endpoints can be discovered before the message that names its nodes
+(rmw reports ``_NODE_NAME_UNKNOWN_`` meanwhile), so the look goes on while any publisher is
+unnamed, to the end of ``wait_s`` at most."""
+
+_UNKNOWN_NAMES = ('_NODE_NAME_UNKNOWN_', '_NODE_NAMESPACE_UNKNOWN_')
 
 CLAIM_PREFIX = 'hexapod_claim_'
 """Start of the name of every bring-up's claim node."""
@@ -89,7 +98,7 @@ def describe_claim(mask: int) -> str:
 
 def conflicts(namespace: str, own: Tuple[int, int, int],
               nodes: Sequence[Tuple[str, str]],
-              publishers: Dict[str, Sequence[str]]) -> List[str]:
+              publishers: Dict[str, Sequence[Optional[str]]]) -> List[str]:
     """Return what in the graph conflicts with a bring-up starting ``own``, one line each.
 
     Args:
@@ -97,7 +106,8 @@ def conflicts(namespace: str, own: Tuple[int, int, int],
         own: ``(mask, start_ns, pid)`` of the bring-up's claim (:func:`claim_mask`).
         nodes: ``(name, namespace)`` of every node seen.
         publishers: ``{absolute state topic: [full node names of its publishers]}`` for
-            the legs the bring-up starts (listed only if not named as nodes already).
+            the legs the bring-up starts (listed only if not named as nodes already);
+            ``None`` for a publisher whose node discovery has not named yet.
 
     """
     mask, start_ns, pid = own
@@ -119,7 +129,10 @@ def conflicts(namespace: str, own: Tuple[int, int, int],
             found.append(full)
     named = set(found)
     for topic, names in sorted(publishers.items()):
-        others = sorted(set(names) - named)  # publishers not named above already
+        others = sorted(set(n for n in names if n is not None) - named)  # not named above
+        unnamed = sum(1 for n in names if n is None)
+        if unnamed:
+            others.append(f'{unnamed} node(s) {UNNAMED}')
         if others:
             found.append(f'publishers on {topic}: {", ".join(others)}')
     return found
@@ -129,12 +142,14 @@ def _look(node: Any, namespace: str, own: Tuple[int, int, int]) -> List[str]:
     mask = own[0]
     nodes = [(n, ns) for n, ns in node.get_node_names_and_namespaces()
              if not (n == node.get_name() and ns == node.get_namespace())]
-    publishers = {}
+    publishers: Dict[str, Sequence[Optional[str]]] = {}
     for i, leg in enumerate(LEGS):
         if mask & (1 << i):
             topic = resolve(state_topic(leg), namespace)
-            publishers[topic] = [resolve(info.node_name, info.node_namespace)
-                                 for info in node.get_publishers_info_by_topic(topic)]
+            publishers[topic] = [
+                None if info.node_name in _UNKNOWN_NAMES or info.node_namespace in _UNKNOWN_NAMES
+                else resolve(info.node_name, info.node_namespace)
+                for info in node.get_publishers_info_by_topic(topic)]
     return conflicts(namespace, own, nodes, publishers)
 
 
@@ -172,17 +187,19 @@ def claim_graph(graph: Any, *, legs: Sequence[str] = LEGS, recorder: bool = True
 
     what = 'looking for another graph on this domain and namespace'
     if wait_s > 0.0 and graph.spin_until(look, wait_s, what, check=False):
-        # Discovery goes on: look on while the list grows (at most wait_s more), so that the
-        # message names all there is.
-        def grew() -> bool:
-            before = len(found)
+        # Discovery goes on: look on while the list changes or names a publisher whose node
+        # is not named yet (at most wait_s more), so that the message names all there is.
+        def changed() -> bool:
+            before = list(found)
             look()
-            return len(found) > before
+            return found != before
 
         deadline = time.monotonic() + wait_s
-        while time.monotonic() < deadline and graph.spin_until(
-                grew, min(SETTLE_S, max(0.0, deadline - time.monotonic())), what, check=False):
-            pass
+        while time.monotonic() < deadline:
+            settle_s = min(SETTLE_S, max(0.0, deadline - time.monotonic()))
+            if not graph.spin_until(changed, settle_s, what, check=False) \
+                    and not any(UNNAMED in line for line in found):
+                break
         if created_dir is not None and created_dir.is_dir() and not any(created_dir.iterdir()):
             created_dir.rmdir()
         domain = graph.context.get_domain_id()

@@ -41,7 +41,8 @@ from leg_controller import topics
 from leg_controller.bag.qos_yaml import default_offer
 from leg_controller.bag.reader import duplicate_ticks
 from leg_controller.bag.writer import BagWriter
-from leg_controller.graph_check import claim_mask, claim_name, conflicts, parse_claim
+from leg_controller.graph_check import (claim_graph, claim_mask, claim_name, conflicts,
+                                        GraphOccupied, parse_claim)
 from leg_controller.model.topology import LEGS
 from leg_controller.nodes.leg_node import LegControllerNode
 from leg_controller.qos import DIAGNOSTICS_QOS, LEG_STATE_QOS
@@ -215,6 +216,79 @@ def test_the_check_finds_legs_recorder_publishers_and_an_earlier_starting_run_on
     right = (claim_mask(['R1', 'R2', 'R3'], True), 2_000, 7)
     assert conflicts('', right, [(claim_name(left, 1_000, 99), '/'), ('leg_L1', '/')],
                      {}) == []
+
+
+def test_a_publisher_not_named_yet_is_said_so():
+    own = (claim_mask(LEGS, True), 2_000, 7)
+    found = conflicts('', own, [], {'/legs/L1/state': [None], '/legs/L2/state': [None, '/x']})
+    assert found == ['publishers on /legs/L1/state: 1 node(s) discovery has not named yet',
+                     'publishers on /legs/L2/state: /x, 1 node(s) discovery has not named yet']
+
+
+class _Endpoint:
+    def __init__(self, name, namespace):
+        self.node_name, self.node_namespace = name, namespace
+
+
+class _DiscoveringNode:
+    """A claim node whose graph shows a leg's publisher unnamed for ``unnamed_looks`` looks.
+
+    rmw lists a participant's endpoints before the message naming its nodes arrives (seen in
+    CI: ``_NODE_NAMESPACE_UNKNOWN_/_NODE_NAME_UNKNOWN_`` on every state topic).
+    """
+
+    def __init__(self, unnamed_looks):
+        self.looks = 0
+        self.unnamed_looks = unnamed_looks
+
+    def get_name(self):
+        return 'hexapod_claim_self'
+
+    def get_namespace(self):
+        return '/'
+
+    def get_node_names_and_namespaces(self):
+        self.looks += 1
+        return [] if self.looks <= self.unnamed_looks else [('leg_L1', '/')]
+
+    def get_publishers_info_by_topic(self, topic):
+        if topic != '/legs/L1/state':
+            return []
+        if self.looks <= self.unnamed_looks:
+            return [_Endpoint('_NODE_NAME_UNKNOWN_', '_NODE_NAMESPACE_UNKNOWN_')]
+        return [_Endpoint('leg_L1', '/')]
+
+
+class _FakeGraph:
+    namespace = ''
+
+    def __init__(self, node):
+        self.node = node
+        self.spins = 0
+
+        class _Context:
+            def get_domain_id(self):
+                return 55
+        self.context = _Context()
+
+    def create_node(self, name):
+        return self.node
+
+    def spin_until(self, condition, timeout_s, what='', check=True):
+        # one look per spin, as if each spin brought one more discovery message
+        self.spins += 1
+        return condition()
+
+
+@pytest.mark.parametrize('unnamed_looks', [1, 5])
+def test_the_check_waits_for_the_names_of_the_publishers_it_found(unnamed_looks):
+    node = _DiscoveringNode(unnamed_looks)
+    with pytest.raises(GraphOccupied) as refused:
+        claim_graph(_FakeGraph(node), wait_s=30.0)
+    message = str(refused.value)
+    assert 'found /leg_L1.' in message, message
+    assert 'not named yet' not in message and '_UNKNOWN_' not in message
+    assert node.looks > unnamed_looks
 
 
 # --------------------------------------------------------------------- bags with a tick twice
