@@ -31,8 +31,9 @@ too). For every leg and topic, with the first of the leg's ``/diagnostics`` repo
 bag that was published after the recorder had received that leg's first state and
 influence (so the recorder was subscribed by then): the bag must hold exactly ``final -
 at_report`` of that leg's messages published after the report (publish time, the system
-clock of both) and at most ``at_report`` before it. What is missing then was published
-before the recorder subscribed (the first fraction of a second). The bag is read with the
+clock of both) and exactly ``at_report`` before it, so every message the leg published:
+a realtime leg's writers replay their last seconds to a recorder that subscribes late
+(:func:`leg_controller.qos.realtime_publisher_qos`). The bag is read with the
 project's reader (every message, ticks and publish times) and with ``rosbags`` (counts
 from the connections and by iterating); both and ``metadata.yaml`` must agree.
 
@@ -160,10 +161,10 @@ def count_check(publish_ns: Sequence[int], report_ns: Optional[int],
         published_final: the count at exit.
 
     Returns:
-        ``recorded``, ``published``, ``not_recorded`` (published - recorded: before the
-        recorder subscribed if the check passes), ``after_report`` / ``expected_after_report``,
-        ``before_report``, and ``passed``: every message published after the report is in
-        the bag and none more, and the bag holds no more before it than were published.
+        ``recorded``, ``published``, ``not_recorded`` (published - recorded),
+        ``after_report`` / ``expected_after_report``, ``before_report``, and ``passed``:
+        every message published after the report is in the bag and none more, and so is
+        every message published before it (``at_report``), none more.
 
     """
     p = np.asarray(publish_ns, dtype=np.int64)
@@ -182,11 +183,14 @@ def count_check(publish_ns: Sequence[int], report_ns: Optional[int],
     out.update({'after_report': after, 'expected_after_report':
                 published_final - published_at_report, 'before_report': int(p.size) - after})
     out['passed'] = bool(after == published_final - published_at_report
-                         and p.size - after <= published_at_report)
-    if not out['passed']:
-        out['why'] = ('messages published after the report are missing from the bag'
-                      if after < published_final - published_at_report else
-                      'the bag holds more messages than the leg published')
+                         and p.size - after == published_at_report)
+    if after < published_final - published_at_report:
+        out['why'] = 'messages published after the report are missing from the bag'
+    elif after > published_final - published_at_report or p.size - after > published_at_report:
+        out['why'] = 'the bag holds more messages than the leg published'
+    elif not out['passed']:
+        out['why'] = (f'{published_at_report - (p.size - after)} messages published before '
+                      'the report (before the recorder subscribed?) are missing from the bag')
     return out
 
 

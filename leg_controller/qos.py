@@ -17,6 +17,8 @@
 Import only from ROS code (this module needs rclpy); the model core never imports it.
 """
 
+import math
+
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 LOCKSTEP_HISTORY_DEPTH = 1000
@@ -37,7 +39,7 @@ LEG_STATE_QOS = QoSProfile(
     reliability=ReliabilityPolicy.RELIABLE,
     durability=DurabilityPolicy.VOLATILE,
 )
-"""``legs/<ID>/state``: the publisher in realtime, and lockstep subscribers.
+"""``legs/<ID>/state``: lockstep subscribers (realtime publishers: :func:`realtime_publisher_qos`).
 
 Reliable and deep: a lockstep node waits for every tick, and in both modes the recorder
 (:data:`RECORDER_QOS`) must lose none."""
@@ -62,6 +64,38 @@ def lockstep_publisher_qos(max_ticks: int) -> QoSProfile:
                       depth=max(depth, LOCKSTEP_HISTORY_DEPTH),
                       reliability=LEG_STATE_QOS.reliability,
                       durability=LEG_STATE_QOS.durability)
+
+
+REALTIME_REPLAY_S = 15.0
+"""Seconds of its newest messages a realtime leg's writers keep for a late recorder.
+
+Discovery of a new process takes 0.1 s on an idle machine and 2-11 s were measured for a
+restarted leg on a loaded one; the recorder subscribes to a topic only once it discovered
+it. Messages published before a reader matched are lost to a volatile writer."""
+
+
+def realtime_publisher_qos(rate_hz: float) -> QoSProfile:
+    """Return the QoS of a realtime leg's state and influence publishers.
+
+    As :data:`LEG_STATE_QOS` (reliable, deep), but transient local with a history of the
+    last :data:`REALTIME_REPLAY_S` seconds at ``rate_hz`` (at least
+    :data:`LOCKSTEP_HISTORY_DEPTH`, at most :data:`LOCKSTEP_RUN_HISTORY_LIMIT` messages): a
+    reader that asks for transient local, as the recorder (and ``ros2 bag record``) does when
+    every publisher offers it, gets on matching what the leg published before, so that a
+    walk's first states and a restarted leg's are in the bag however long discovery took.
+    Volatile readers (the neighbours: :data:`REALTIME_NEIGHBOUR_QOS`) get no replay.
+
+    Raises:
+        ValueError: ``rate_hz`` is not finite and positive.
+
+    """
+    if not (rate_hz > 0.0 and rate_hz < float('inf')):
+        raise ValueError(f'rate_hz {rate_hz!r} must be finite and > 0')
+    depth = min(max(int(math.ceil(rate_hz * REALTIME_REPLAY_S)), LOCKSTEP_HISTORY_DEPTH),
+                LOCKSTEP_RUN_HISTORY_LIMIT)
+    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth,
+                      reliability=LEG_STATE_QOS.reliability,
+                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
 REALTIME_NEIGHBOUR_QOS = QoSProfile(

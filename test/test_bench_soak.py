@@ -64,14 +64,18 @@ def test_rss_of_this_process_is_read_and_a_missing_process_gives_none():
     assert read_rss_kib(2 ** 22 + 12345) is None  # above the kernel's pid_max limit
 
 
-def test_count_check_passes_only_when_everything_after_the_report_is_in_the_bag():
-    # the leg published 10, 4 of them before the report at t = 100; the bag misses one
-    # of those 4 (published before the recorder subscribed)
-    publish = [52, 80, 99, 110, 120, 130, 140, 150, 160]
+def test_count_check_passes_only_when_every_published_message_is_in_the_bag():
+    # the leg published 10, 4 of them before the report at t = 100
+    publish = [30, 52, 80, 99, 110, 120, 130, 140, 150, 160]
     ok = count_check(publish, report_ns=100, published_at_report=4, published_final=10)
-    assert ok['passed'] is True
+    assert ok['passed'] is True and 'why' not in ok
     assert (ok['recorded'], ok['not_recorded'], ok['after_report'], ok['before_report']) == (
-        9, 1, 6, 3)
+        10, 0, 6, 4)
+    # one of the 4 before the report missing (published before the recorder subscribed)
+    early = count_check(publish[1:], 100, 4, 10)
+    assert early['passed'] is False and early['not_recorded'] == 1
+    assert '1 messages published before the report' in early['why']
+    publish = publish[1:]
     # one message after the report missing: fails, whatever the total says
     lost = count_check([m for m in publish if m != 130], 100, 4, 10)
     assert lost['passed'] is False and 'missing' in lost['why']

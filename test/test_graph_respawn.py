@@ -25,8 +25,10 @@ import os
 import signal
 import threading
 
+import numpy as np
 from rosbags.rosbag2 import Reader
 
+from leg_controller.bag.reader import leg_states_from_bag
 from leg_controller.bringup import next_bag_dir, run_graph, RunOptions
 from leg_controller.model import LEGS
 
@@ -35,6 +37,9 @@ KILL_LEG_AT_S = 2.0
 """After the graph is ready (every leg heard): SIGKILL L2; once the monitor hears the new
 L2 (a new process takes 1 to 5 s to start on a loaded machine), SIGKILL the recorder."""
 DELAY_S = 0.5
+RECORDER_KILL_AFTER_S = 2.0
+"""The recorder is killed this long after it holds 20 states of the new L2: longer than the
+last chunk and flush period (1 s + 0.5 s) that a recovered bag can lose."""
 
 
 def _rosbags_counts(bag_dir):
@@ -67,7 +72,7 @@ def test_respawn_a_killed_leg_and_a_killed_recorder(tmp_path):
             if stop.wait(0.05):
                 return
         heard_new_l2.set()
-        if stop.wait(1.0):
+        if stop.wait(RECORDER_KILL_AFTER_S):
             return
         killed['recorder'] = graph.pids()['recorder']
         os.kill(killed['recorder'], signal.SIGKILL)
@@ -112,3 +117,8 @@ def test_respawn_a_killed_leg_and_a_killed_recorder(tmp_path):
             assert second.get(f'/legs/{leg}/state', 0) > 0, ('second bag', leg, second)
     # The first bag was recovered in place (the killed file kept next to it).
     assert list(out.glob('*.mcap.damaged'))
+    # It holds the restarted L2 from its first state on (tick 0 twice, one of each process),
+    # however long the recorder took to discover the new process: a realtime leg's writers
+    # replay their last seconds to the recorder when it matches (qos.realtime_publisher_qos).
+    ticks = leg_states_from_bag(result.bags[0])['L2']['tick']
+    assert np.count_nonzero(ticks == 0) == 2, ticks[:5]

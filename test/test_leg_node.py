@@ -232,3 +232,50 @@ def test_stamp_conversions_round_trip():
     t = stamp_from_ns(12_345_678_901)
     assert (t.sec, t.nanosec) == (12, 345_678_901)
     assert stamp_to_s(t) == pytest.approx(12.345678901, abs=1e-9)
+
+
+def test_realtime_writers_replay_the_walk_to_a_late_recorder_only(context):
+    """A late reader asking for transient local gets the states from the first tick on.
+
+    The recorder asks for it when every publisher offers it; a neighbour's best-effort
+    volatile reader gets no backlog (its first state is a recent one).
+    """
+    from rclpy.qos import DurabilityPolicy
+
+    from leg_controller.nodes.recorder import adapt_request_to_offers
+    from leg_controller.qos import (
+        LOCKSTEP_HISTORY_DEPTH, LOCKSTEP_RUN_HISTORY_LIMIT, REALTIME_NEIGHBOUR_QOS,
+        REALTIME_REPLAY_S, realtime_publisher_qos)
+
+    # the depth: REALTIME_REPLAY_S of ticks, bounded both ways (discovery does not carry it)
+    assert realtime_publisher_qos(200.0).depth == int(200 * REALTIME_REPLAY_S)
+    assert realtime_publisher_qos(1.0).depth == LOCKSTEP_HISTORY_DEPTH
+    assert realtime_publisher_qos(5000.0).depth == min(5000 * REALTIME_REPLAY_S,
+                                                       LOCKSTEP_RUN_HISTORY_LIMIT)
+    for bad in (0.0, -1.0, float('nan'), float('inf')):
+        with pytest.raises(ValueError, match='rate_hz'):
+            realtime_publisher_qos(bad)
+
+    node = make_node(context, 'L1', mode='realtime', rate_hz=100.0)
+    peer = rclpy.create_node('late_peer', context=context)
+    ex = SingleThreadedExecutor(context=context)
+    ex.add_node(node)
+    ex.add_node(peer)
+    try:
+        topic = '/' + state_topic('L1')
+        assert spin_until(ex, lambda: node.controller.state.tick >= 50)
+        offers = [i.qos_profile for i in peer.get_publishers_info_by_topic(topic)]
+        assert [o.durability for o in offers] == [DurabilityPolicy.TRANSIENT_LOCAL]
+        request = adapt_request_to_offers(offers)
+        assert request.durability == DurabilityPolicy.TRANSIENT_LOCAL
+        late, neighbour = [], []
+        peer.create_subscription(LegState, topic, late.append, request)
+        peer.create_subscription(LegState, topic, neighbour.append, REALTIME_NEIGHBOUR_QOS)
+        tick_at_subscribe = node.controller.state.tick
+        assert spin_until(ex, lambda: len(late) > tick_at_subscribe + 5 and neighbour)
+        assert [m.tick for m in late[:tick_at_subscribe]] == list(range(tick_at_subscribe))
+        assert neighbour[0].tick >= tick_at_subscribe
+    finally:
+        ex.shutdown()
+        node.destroy_node()
+        peer.destroy_node()

@@ -95,8 +95,8 @@ from leg_controller.nodes.parameters import declare_table
 from leg_controller.nodes.polling import PolledCallbackGroup, PollingNode, take_pending
 from leg_controller.nodes.transport import TRANSPORTS, use_transport
 from leg_controller.qos import (
-    COMMAND_QOS, DIAGNOSTICS_QOS, FOOT_CONTACTS_INPUT_QOS, INFLUENCE_QOS, LEG_STATE_QOS,
-    lockstep_publisher_qos, REALTIME_NEIGHBOUR_QOS)
+    COMMAND_QOS, DIAGNOSTICS_QOS, FOOT_CONTACTS_INPUT_QOS, LEG_STATE_QOS,
+    lockstep_publisher_qos, REALTIME_NEIGHBOUR_QOS, realtime_publisher_qos)
 from leg_controller.topics import (
     CMD_VEL, DIAGNOSTICS, FOOT_CONTACTS, influence_topic, state_topic)
 
@@ -165,9 +165,10 @@ class LegControllerNode(PollingNode):
 
         self._published = {'states': 0, 'influences': 0}
 
-        # lockstep: the writers keep a whole run for a recorder that lags (see qos.py)
-        pub_qos = (LEG_STATE_QOS, INFLUENCE_QOS) if self._mode == 'realtime' else (
-            (lockstep_publisher_qos(self._max_ticks),) * 2)
+        # lockstep: the writers keep a whole run for a recorder that lags; realtime: the
+        # last seconds for a recorder that discovers this leg late (see qos.py)
+        pub_qos = ((realtime_publisher_qos(self._rate_hz),) * 2 if self._mode == 'realtime'
+                   else (lockstep_publisher_qos(self._max_ticks),) * 2)
         self._state_pub = self.create_publisher(LegState, state_topic(leg), pub_qos[0])
         self._influence_pub = self.create_publisher(Influence, influence_topic(leg),
                                                     pub_qos[1])
