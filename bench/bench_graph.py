@@ -74,6 +74,7 @@ from graph_probe import (  # noqa: E402,I100 - the bench directory is not a pack
 from leg_controller.bringup import (  # noqa: E402,I100,I202
     Graph, run_graph, RunOptions, spin_until)
 from leg_controller.model.topology import LEGS, senders  # noqa: E402
+from leg_controller.nodes.transport import transport_for_mode  # noqa: E402
 
 LOCKSTEP_TARGET_TICKS_PER_S = 1000.0
 """Target: at least 1000 lockstep ticks/s with six processes and the recorder (2 cores)."""
@@ -209,7 +210,8 @@ def hop_delays_us(states: Dict[str, Any], ticks: int) -> np.ndarray:
 
 
 def measure_lockstep(ticks: int, domain: int, work: Path, *, single_process: bool,
-                     record: bool, executor: Optional[str] = None) -> Dict[str, Any]:
+                     record: bool, executor: Optional[str] = None,
+                     transport: Optional[str] = None) -> Dict[str, Any]:
     """Run :func:`run_graph` in lockstep and return its rate, CPU and bag completeness."""
     marks: Dict[str, Any] = {}
 
@@ -225,7 +227,8 @@ def measure_lockstep(ticks: int, domain: int, work: Path, *, single_process: boo
     t0 = time.monotonic()
     opts = RunOptions(mode='lockstep', ticks=ticks, out_dir=out_dir, domain_id=domain,
                       single_process=single_process, record=record,
-                      **({'executor': executor} if executor else {}))
+                      **({'executor': executor} if executor else {}),
+                      **({'transport': transport} if transport else {}))
     result = run_graph(opts, stream=tap, on_ready=on_ready)
     total_s = time.monotonic() - t0
     returned_ns = time.time_ns()
@@ -235,6 +238,8 @@ def measure_lockstep(ticks: int, domain: int, work: Path, *, single_process: boo
         raise RuntimeError(f'the run ended early: ticks {result.ticks}')
     entry: Dict[str, Any] = {
         'domain_id': domain, 'leg_executor': opts.executor,
+        'leg_transport': 'in process' if single_process else transport_for_mode(
+            opts.transport, 'lockstep'),
         'ticks': ticks, 'legs_as': 'one process' if single_process
         else 'six processes', 'recorder': record, 'loadavg_before': load_before,
         'run_graph_total_s': round(total_s, 2),
@@ -347,7 +352,8 @@ def _float(values: Dict[str, Any], key: str) -> Optional[float]:
 
 
 def measure_realtime(rate_hz: float, window_s: float, domain: int, work: Path,
-                     executor: Optional[str] = None) -> Dict[str, Any]:
+                     executor: Optional[str] = None,
+                     transport: Optional[str] = None) -> Dict[str, Any]:
     """Run six realtime leg processes, the recorder and a Monitor; see the module doc."""
     import yaml
 
@@ -359,13 +365,16 @@ def measure_realtime(rate_hz: float, window_s: float, domain: int, work: Path,
     from leg_controller.topics import DIAGNOSTICS, influence_topic, resolve, state_topic
 
     opts = RunOptions(mode='realtime', rate_hz=rate_hz, duration_s=window_s,
-                      **({'executor': executor} if executor else {}))
+                      **({'executor': executor} if executor else {}),
+                      **({'transport': transport} if transport else {}))
     bag_dir = work / 'bag'
     custom = {'mode': 'realtime', 'dt_s': repr(1.0 / rate_hz), 'legs': ' '.join(LEGS),
               'tool': 'bench_graph'}
     load_before = load_average()
     entry: Dict[str, Any] = {'rate_hz': rate_hz, 'domain_id': domain,
-                             'leg_executor': opts.executor, 'loadavg_before': load_before}
+                             'leg_executor': opts.executor,
+                             'leg_transport': transport_for_mode(opts.transport, 'realtime'),
+                             'loadavg_before': load_before}
     with Graph(domain_id=domain, log_dir=work) as graph:
         # as hexapod run's: progress from the recorder, no state subscription of its own
         monitor = graph.add_monitor(from_recorder=True)
@@ -800,22 +809,29 @@ def notes(result: Dict[str, Any]) -> List[str]:
 
 
 def lockstep_plan(args: argparse.Namespace) -> List[Any]:
-    """Return ``(name, single_process, record, repeats, executor)`` of each lockstep run.
+    """Return ``(name, single_process, record, repeats, executor, transport)`` of each run.
 
-    The three main runs with the default (or ``--executor``) leg executor, and, when none
-    was forced, both graphs once with each other executor.
+    The three main runs with the default (or ``--executor``, ``--transport``) leg executor
+    and transport, and, when none was forced, both graphs once with each other executor and
+    the six processes once with each other transport.
     """
     from leg_controller.nodes.leg_node import EXECUTORS
+    from leg_controller.nodes.transport import TRANSPORTS
 
-    plan: List[Any] = [('multi_process', False, True, args.repeats, args.executor),
-                       ('single_process', True, True, args.repeats, args.executor),
-                       ('multi_process_no_recorder', False, False, 1, args.executor)]
+    ex, tr = args.executor, args.transport
+    plan: List[Any] = [('multi_process', False, True, args.repeats, ex, tr),
+                       ('single_process', True, True, args.repeats, ex, tr),
+                       ('multi_process_no_recorder', False, False, 1, ex, tr)]
     default = RunOptions().executor
-    if args.executor is None:
+    if ex is None:
         for other in EXECUTORS:
             if other != default:
-                plan += [(f'multi_process_{other}_executor', False, True, 1, other),
-                         (f'single_process_{other}_executor', True, True, 1, other)]
+                plan += [(f'multi_process_{other}_executor', False, True, 1, other, tr),
+                         (f'single_process_{other}_executor', True, True, 1, other, tr)]
+    if tr is None:
+        used = transport_for_mode(RunOptions().transport, 'lockstep')
+        plan += [(f'multi_process_{other}_transport', False, True, 1, ex, other)
+                 for other in TRANSPORTS if other != used]
     return plan
 
 
@@ -876,20 +892,21 @@ def run(args: argparse.Namespace) -> Dict[str, Any]:
                 'pingpong (EventsExecutor)', lambda: measure_pingpong(
                     base + 1, args.round_trips, 3, fresh('pingpong_events'), events=True))
         domain = base + 2
-        for name, single, record, repeats, executor in (
+        for name, single, record, repeats, executor, transport in (
                 lockstep_plan(args) if 'lockstep' in only else ()):
             runs = []
             for i in range(repeats):
                 runs.append(guarded(f'lockstep {name} #{i + 1}', lambda d=domain, i=i: (
                     measure_lockstep(args.ticks, d, fresh(f'{name}_{i}'),
                                      single_process=single, record=record,
-                                     executor=executor))))
+                                     executor=executor, transport=transport))))
                 domain += 1
             result['lockstep'][name] = summarize_lockstep(runs)
         for rate in args.rates if 'realtime' in only else ():
             key = f'{rate:g}_hz'
             result['realtime'][key] = guarded(f'realtime {key}', lambda r=rate, d=domain: (
-                measure_realtime(r, args.window_s, d, fresh(f'realtime_{r:g}'), args.executor)))
+                measure_realtime(r, args.window_s, d, fresh(f'realtime_{r:g}'), args.executor,
+                                 args.transport)))
             domain += 1
         if 'micro' in only:
             result['micro'] = guarded('micro', lambda: measure_micro(domain, args.micro_n))
@@ -926,6 +943,8 @@ def main(argv: Optional[List[str]] = None) -> int:
                         help='first ROS_DOMAIN_ID (the bench uses about 10 from there)')
     parser.add_argument('--executor', default=None,
                         help="the legs' executor (RunOptions.executor; default: run_graph's)")
+    parser.add_argument('--transport', default=None, choices=('auto', 'udp', 'rmw'),
+                        help="the legs' transport (RunOptions.transport; default: run_graph's)")
     parser.add_argument('--rates', default=None,
                         help='comma-separated realtime rates in Hz (default 200,1000)')
     parser.add_argument('--only', default=None,

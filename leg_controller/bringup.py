@@ -49,6 +49,7 @@ from leg_controller.model.params import (
     DEFAULT_INITIAL_POSITIONS_MM, Params, read_params_file, SPECS)
 from leg_controller.model.topology import LEGS
 from leg_controller.multihost import start_subscribers, waiting_description, watched_legs
+from leg_controller.nodes.transport import transport_for_mode
 from leg_controller.topics import normalise_namespace
 
 STARTUP_TIMEOUT_S = 60.0
@@ -183,6 +184,9 @@ class RunOptions:
     single_process: bool = False
     record: bool = True
     executor: str = 'auto'
+    transport: str = 'auto'
+    """Transport of the leg processes (:data:`~leg_controller.nodes.transport.RUN_TRANSPORTS`;
+    ``auto``: :func:`~leg_controller.nodes.transport.transport_for_mode`)."""
     extra_leg_args: Sequence[str] = ()
     namespace: str = ''
     respawn: bool = False
@@ -435,7 +439,9 @@ class Graph:
                 file_args = (['--params-file', str(opts.params_file)]
                              if opts.params_file is not None else [])
                 self.start_node('leg_node', f'leg_{leg}', params,
-                                before_ros_args=['--executor', opts.executor],
+                                before_ros_args=['--executor', opts.executor,
+                                                 '--transport', transport_for_mode(
+                                                     opts.transport, opts.mode)],
                                 after_ros_args=file_args + list(opts.extra_leg_args),
                                 **policy)
                 continue
@@ -727,6 +733,10 @@ def complete_options(opts: RunOptions, params: Params) -> RunOptions:
 
     if opts.mode not in ('lockstep', 'realtime'):
         raise RunError(f'mode {opts.mode!r} is not lockstep or realtime')
+    try:
+        transport_for_mode(opts.transport, opts.mode)
+    except ValueError as exc:
+        raise RunError(str(exc)) from None
     ticks, duration_s = opts.ticks, opts.duration_s
     if opts.mode == 'lockstep' and not ticks:
         if not duration_s:

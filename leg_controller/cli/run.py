@@ -188,6 +188,11 @@ def register(subparsers: Any) -> None:
                             'and ROS_STATIC_PEERS')
     p.add_argument('--executor', choices=('auto', 'events', 'single'), default='auto',
                    help='rclpy executor of the legs (default auto: the C++ EventsExecutor)')
+    p.add_argument('--transport', choices=('auto', 'udp', 'rmw'), default='auto',
+                   help='transport of the leg processes: udp (UDPv4 only, also on one host), '
+                        'rmw (the choice of rmw: shared memory on one host); default auto: udp '
+                        'in realtime (a killed leg cannot stall its neighbours), rmw in '
+                        'lockstep (cheaper per message)')
     p.add_argument('--no-summary', action='store_true', help='skip the gait summary')
     p.add_argument('--respawn', action='store_true',
                    help='realtime: restart a leg process that dies (as ROS launch respawn)')
@@ -274,7 +279,8 @@ def run(args: argparse.Namespace) -> int:
                       out_dir=args.out, domain_id=args.domain_id,
                       single_process=args.single_process, record=record, legs=legs,
                       remote_recorder=args.remote_recorder,
-                      executor=args.executor, namespace=args.namespace,
+                      executor=args.executor, transport=args.transport,
+                      namespace=args.namespace,
                       respawn=args.respawn, respawn_delay_s=args.respawn_delay,
                       check_wait_s=args.check_wait,
                       sim=args.sim, sim_time=args.sim_time,
