@@ -91,22 +91,76 @@ def leg_state_progress(data: bytes) -> Tuple[int, int, int]:
 
 def msg_to_snapshot(msg: LegState) -> LegSnapshot:
     """Return the state carried by a ``LegState``; raise ``ValueError`` naming a bad field."""
-    if msg.leg not in LEGS:
-        raise ValueError(f'LegState.leg = {msg.leg!r} is not one of {", ".join(LEGS)}')
-    if msg.phase not in (LegState.STANCE, LegState.SWING):
-        raise ValueError(f'LegState.phase = {msg.phase} of {msg.leg} is not STANCE (0) or '
+    return _checked_snapshot(
+        msg.leg, msg.tick, msg.phase, msg.position, msg.velocity, msg.retraction_velocity,
+        msg.protraction_velocity, msg.retracted_distance, msg.pep_threshold, msg.aep_threshold)
+
+
+def _checked_snapshot(leg: str, tick: int, phase: int, position: float, velocity: float,
+                      retraction_velocity: float, protraction_velocity: float,
+                      retracted_distance: float, pep_threshold: float,
+                      aep_threshold: float) -> LegSnapshot:
+    """Return the snapshot of ``LegState`` fields; raise ``ValueError`` naming a bad one."""
+    if leg not in LEGS:
+        raise ValueError(f'LegState.leg = {leg!r} is not one of {", ".join(LEGS)}')
+    if phase not in (LegState.STANCE, LegState.SWING):
+        raise ValueError(f'LegState.phase = {phase} of {leg} is not STANCE (0) or '
                          f'SWING (1)')
-    for name in ('velocity', 'pep_threshold', 'aep_threshold'):  # the rest: validate()
-        if not math.isfinite(getattr(msg, name)):
-            raise ValueError(f'LegState.{name} of {msg.leg} is not finite')
+    for name, value in (('velocity', velocity), ('pep_threshold', pep_threshold),
+                        ('aep_threshold', aep_threshold)):  # the rest: validate()
+        if not math.isfinite(value):
+            raise ValueError(f'LegState.{name} of {leg} is not finite')
     snap = LegSnapshot(
-        leg=msg.leg, tick=int(msg.tick), swing=msg.phase == LegState.SWING,
-        position_mm=float(msg.position), retracted_mm=float(msg.retracted_distance),
-        retraction_velocity_mm_s=float(msg.retraction_velocity),
-        protraction_velocity_mm_s=float(msg.protraction_velocity),
-        pep_threshold_mm=float(msg.pep_threshold), aep_threshold_mm=float(msg.aep_threshold))
+        leg=leg, tick=int(tick), swing=phase == LegState.SWING,
+        position_mm=float(position), retracted_mm=float(retracted_distance),
+        retraction_velocity_mm_s=float(retraction_velocity),
+        protraction_velocity_mm_s=float(protraction_velocity),
+        pep_threshold_mm=float(pep_threshold), aep_threshold_mm=float(aep_threshold))
     snap.validate()
     return snap
+
+
+_STAMP = {e: struct.Struct(e + 'iII') for e in _CDR_ENDIAN.values()}
+_UINT32 = {e: struct.Struct(e + 'I') for e in _CDR_ENDIAN.values()}
+_TICK_PHASE = {e: struct.Struct(e + 'QB') for e in _CDR_ENDIAN.values()}
+_FLOATS = {e: struct.Struct(e + '7d') for e in _CDR_ENDIAN.values()}
+
+
+def snapshot_from_cdr(data: bytes) -> Tuple[LegSnapshot, float]:
+    """Return the state and the header stamp (s) of a serialized ``LegState``.
+
+    What a leg needs of each neighbour state, read in place from the CDR bytes (the layout
+    of ``LegState.msg``) instead of building a message object first: the same snapshot and
+    the same checks as :func:`msg_to_snapshot` of the deserialized message (the tests
+    compare the two on generated messages), at a fraction of the cost.
+
+    Raises:
+        ValueError: ``data`` is not a plain-CDR ``LegState`` (too short, another encoding,
+            a string that is not UTF-8), or a field is bad (as :func:`msg_to_snapshot`).
+
+    """
+    endian = _CDR_ENDIAN.get(bytes(data[:2]))
+    if endian is None:
+        raise ValueError(f'not a plain CDR message (encapsulation {bytes(data[:2])!r})')
+    try:
+        sec, nanosec, frame_len = _STAMP[endian].unpack_from(data, 4)
+        at = 16 + frame_len  # the body starts at 4; alignment counts from there
+        at += -(at - 4) % 4
+        (leg_len,) = _UINT32[endian].unpack_from(data, at)
+        if leg_len < 1 or at + 4 + leg_len > len(data):
+            raise ValueError(f'LegState.leg has a length of {leg_len} in {len(data)} bytes')
+        leg = bytes(data[at + 4:at + 3 + leg_len]).decode('utf-8')
+        at += 4 + leg_len
+        at += -(at - 4) % 8
+        tick, phase = _TICK_PHASE[endian].unpack_from(data, at)
+        at += 9
+        at += -(at - 4) % 8
+        floats = _FLOATS[endian].unpack_from(data, at)
+    except struct.error:
+        raise ValueError(f'{len(data)} bytes are too short for a LegState') from None
+    except UnicodeDecodeError:
+        raise ValueError('LegState.leg is not UTF-8') from None
+    return _checked_snapshot(leg, tick, phase, *floats), sec + nanosec * 1e-9
 
 
 def influence_to_msg(result: StepResult, senders: Mapping[str, str], stamp: Time,

@@ -89,8 +89,7 @@ from leg_controller.model.topology import LEGS, neighbours
 from leg_controller.multihost import lockstep_waiting_message
 from leg_controller.node_params import leg_node_defaults, LEG_NODE_SPECS, read_only_names
 from leg_controller.nodes.conversions import (
-    diagnostic_array, influence_to_msg, msg_to_snapshot, snapshot_to_msg, stamp_from_ns,
-    stamp_to_s)
+    diagnostic_array, influence_to_msg, snapshot_from_cdr, snapshot_to_msg, stamp_from_ns)
 from leg_controller.nodes.parameters import declare_table
 from leg_controller.nodes.polling import PolledCallbackGroup, PollingNode, take_pending
 from leg_controller.nodes.transport import TRANSPORTS, use_transport
@@ -182,8 +181,8 @@ class LegControllerNode(PollingNode):
         neighbour_qos = REALTIME_NEIGHBOUR_QOS if realtime else LEG_STATE_QOS
         self._subs = {
             role: self.create_subscription(LegState, state_topic(n),
-                                           lambda msg, role=role: self._on_neighbour(role, msg),
-                                           neighbour_qos, callback_group=group)
+                                           lambda data, role=role: self._on_neighbour(role, data),
+                                           neighbour_qos, callback_group=group, raw=True)
             for role, n in self._roles.items()}
         self._cmd_sub = self.create_subscription(Twist, CMD_VEL, self._on_cmd_vel, COMMAND_QOS)
         self._contacts = ContactWatch(self._contact_timeout_s)
@@ -372,11 +371,16 @@ class LegControllerNode(PollingNode):
                                                          self._influence_msg))
             self._published['influences'] += 1
 
-    def _on_neighbour(self, role: str, msg: LegState, now_s: Optional[float] = None) -> None:
-        """Take a neighbour's state (realtime: ``now_s`` is the tick's time, default now)."""
+    def _on_neighbour(self, role: str, data: bytes, now_s: Optional[float] = None) -> None:
+        """Take a neighbour's serialized state (realtime: ``now_s`` is the tick's time).
+
+        The subscriptions are raw: the state is read in place from the CDR bytes
+        (:func:`~leg_controller.nodes.conversions.snapshot_from_cdr`), with the checks of a
+        deserialized message, at a third of the cost.
+        """
         expected = self._roles[role]
         try:
-            snap = msg_to_snapshot(msg)
+            snap, stamp_s = snapshot_from_cdr(data)
         except ValueError as exc:
             self._reject('state_invalid', f'on the state topic of {expected}: {exc}')
             return
@@ -386,7 +390,7 @@ class LegControllerNode(PollingNode):
             return
         if self._mode == 'realtime':
             self._watch.heard(role, snap, self._now_s() if now_s is None else now_s,
-                              stamp_to_s(msg.header.stamp))
+                              stamp_s)
             return
         if self.failure is not None:
             return
@@ -469,8 +473,8 @@ class LegControllerNode(PollingNode):
         now = self._now_s()
         for role, sub in self._subs.items():
             # the history holds the newest state only: one take, not a second empty one
-            for msg, _info in take_pending(sub, REALTIME_NEIGHBOUR_QOS.depth):
-                self._on_neighbour(role, msg, now)
+            for data, _info in take_pending(sub, REALTIME_NEIGHBOUR_QOS.depth):
+                self._on_neighbour(role, data, now)
         if not self._started:
             self._started = True
             self._tick_clock.start(self._controller.state.tick, now)
