@@ -48,7 +48,8 @@ from leg_controller.model.metrics import GAIT_WINDOW_S, live_gait_window
 from leg_controller.model.params import (
     DEFAULT_INITIAL_POSITIONS_MM, Params, read_params_file, SPECS)
 from leg_controller.model.topology import LEGS
-from leg_controller.multihost import start_subscribers, waiting_description, watched_legs
+from leg_controller.multihost import (
+    monitor_name, start_subscribers, waiting_description, watched_legs)
 from leg_controller.nodes.transport import transport_for_mode
 from leg_controller.topics import normalise_namespace
 
@@ -472,17 +473,20 @@ class Graph:
         return self.add_node(name, rclpy.create_node(
             name, context=self.context, namespace=self.namespace or '/'))
 
-    def add_monitor(self, legs: Sequence[str] = LEGS, from_recorder: bool = False) -> Any:
+    def add_monitor(self, legs: Sequence[str] = LEGS, from_recorder: bool = False,
+                    node_name: str = 'hexapod_monitor') -> Any:
         """Return the graph's :class:`~leg_controller.nodes.monitor.Monitor` of ``legs``.
 
         ``from_recorder``: it takes the legs' progress from the recorder's status and
-        subscribes to no state topic.
+        subscribes to no state topic. ``node_name``: its ROS name (one per host:
+        :func:`~leg_controller.multihost.monitor_name`); :meth:`node` finds it as
+        ``hexapod_monitor`` whatever its name.
         """
         from leg_controller.nodes.monitor import Monitor
 
         return self.add_node('hexapod_monitor', Monitor(
-            legs=legs, from_recorder=from_recorder, context=self.context,
-            namespace=self.namespace or '/'))
+            legs=legs, from_recorder=from_recorder, node_name=node_name,
+            context=self.context, namespace=self.namespace or '/'))
 
     # ------------------------------------------------------------------------- watching
     def pids(self) -> Dict[str, int]:
@@ -893,7 +897,8 @@ def run_graph(opts: RunOptions, *, stream: TextIO = sys.stderr,
         claim_graph(graph, legs=opts.legs, recorder=opts.record, wait_s=opts.check_wait_s,
                     created_dir=out_dir)
         monitor = graph.add_monitor(watched_legs(opts.legs, opts.record),
-                                    from_recorder=opts.record)
+                                    from_recorder=opts.record,
+                                    node_name=monitor_name(opts.legs, opts.record))
         exact = opts.mode == 'lockstep'
         body = simrun.SimBody(graph, opts, params) if opts.sim else None
 

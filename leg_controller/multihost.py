@@ -136,6 +136,21 @@ def start_subscribers(record_here: bool, recorded_elsewhere: bool) -> Tuple[int,
     return 1 + int(recorded_elsewhere), int(recorded)
 
 
+def monitor_name(legs: Sequence[str], record_here: bool) -> str:
+    """Return the node name of a host's monitor: one name per host of one graph.
+
+    ``hexapod_monitor`` where all six legs and the recorder run (one host); on a host of a
+    graph spread over several, the legs it starts and ``recorder`` if it records are
+    appended (``hexapod_monitor_L1_L2_L3``, ``hexapod_monitor_R1_R2_R3_recorder``,
+    ``hexapod_monitor_recorder``), so that no two hosts' monitors share a name (ROS 2 warns
+    of such nodes, and their parameter services collide).
+    """
+    here = [leg for leg in LEGS if leg in legs]
+    if len(here) == len(LEGS) and record_here:
+        return 'hexapod_monitor'
+    return '_'.join(['hexapod_monitor'] + here + (['recorder'] if record_here else []))
+
+
 def watched_legs(legs: Sequence[str], record_here: bool) -> Tuple[str, ...]:
     """Return the legs whose states this host's monitor follows: all six where it records."""
     return tuple(LEGS) if record_here else tuple(legs)

@@ -24,8 +24,8 @@ import pytest
 
 from leg_controller.bringup import check_hosts, leg_parameters, RunError, RunOptions
 from leg_controller.multihost import (
-    discovery_environment, lockstep_waiting_message, parse_discovery, parse_legs,
-    start_subscribers, waiting_description, watched_legs)
+    discovery_environment, lockstep_waiting_message, monitor_name, parse_discovery,
+    parse_legs, start_subscribers, waiting_description, watched_legs)
 from leg_controller.nodes.transport import profile_path, transport_environment
 
 
@@ -37,6 +37,15 @@ def test_parse_legs_orders_and_checks_names():
         parse_legs('L2,L2')
     with pytest.raises(ValueError, match='expected leg names'):
         parse_legs(' , ')
+
+
+def test_each_host_of_a_graph_names_its_monitor_apart():
+    from leg_controller.model.topology import LEGS
+    assert monitor_name(LEGS, True) == 'hexapod_monitor'  # one host: the usual name
+    names = {monitor_name(['L1', 'L2', 'L3'], False), monitor_name(['R3', 'R1', 'R2'], True),
+             monitor_name([], True), monitor_name(LEGS, False)}
+    assert names == {'hexapod_monitor_L1_L2_L3', 'hexapod_monitor_R1_R2_R3_recorder',
+                     'hexapod_monitor_recorder', 'hexapod_monitor_L1_L2_L3_R1_R2_R3'}
 
 
 def test_discovery_settings_become_ros_variables():

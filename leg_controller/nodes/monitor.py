@@ -70,9 +70,9 @@ class Monitor(PollingNode):
     """
 
     def __init__(self, recorder_name: str = 'recorder', legs: Sequence[str] = LEGS,
-                 from_recorder: bool = False,
+                 from_recorder: bool = False, node_name: str = 'hexapod_monitor',
                  **kwargs: Any) -> None:
-        super().__init__('hexapod_monitor', **kwargs)
+        super().__init__(node_name, **kwargs)
         ns = self.get_namespace()
         self._legs = tuple(leg for leg in LEGS if leg in legs)
         self._last_state_s = 0.0

@@ -56,7 +56,7 @@ from leg_controller.model.params import DEFAULT_INITIAL_POSITIONS_MM, Params
 from leg_controller.model.topology import LEGS, neighbours
 from leg_controller.model.trajectory import Trajectory
 from leg_controller.sim.body_metrics import body_metrics, BodySeries, roll_pitch_yaw_rad
-from leg_controller.sim.openloop import _Samples, SimRecord
+from leg_controller.sim.openloop import SampleLog, SimRecord
 from leg_controller.sim.physics import HexapodPhysics
 from leg_controller.sim.settings import HEXAPOD_SIM_SPECS
 
@@ -163,7 +163,7 @@ def run_closed_loop(physics: HexapodPhysics, params: Params,
     legs = [LegController(leg, params, float(x0[i])) for i, leg in enumerate(LEGS)]
     roles = [neighbours(leg) for leg in LEGS]
     commander = JointCommander(physics.description)
-    samples = _Samples()
+    samples = SampleLog()
     samples.take(physics)
     period = physics.steps_for(dt)
     t = int(steps) + 1

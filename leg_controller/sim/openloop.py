@@ -95,7 +95,7 @@ def trajectory_states(trajectory: Trajectory, params: Params,
             for i, leg in enumerate(LEGS)}
 
 
-class _Samples:
+class SampleLog:
     """Growing lists of samples, turned into a :class:`SimRecord` at the end."""
 
     def __init__(self) -> None:
@@ -146,7 +146,7 @@ def run_open_loop(physics: HexapodPhysics, trajectory: Trajectory, params: Param
     if settle_s > 0.0:
         physics.settle(settle_s)
     commander = JointCommander(physics.description)
-    samples = _Samples()
+    samples = SampleLog()
     samples.take(physics)
     steps = physics.steps_for(trajectory.dt)
     for tick in range(trajectory.ticks):
