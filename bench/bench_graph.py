@@ -74,7 +74,6 @@ from graph_probe import (  # noqa: E402,I100 - the bench directory is not a pack
 from leg_controller.bringup import (  # noqa: E402,I100,I202
     Graph, run_graph, RunOptions, spin_until)
 from leg_controller.model.topology import LEGS, senders  # noqa: E402
-from leg_controller.nodes.transport import transport_for_mode  # noqa: E402
 
 LOCKSTEP_TARGET_TICKS_PER_S = 1000.0
 """Target: at least 1000 lockstep ticks/s with six processes and the recorder (2 cores)."""
@@ -238,8 +237,7 @@ def measure_lockstep(ticks: int, domain: int, work: Path, *, single_process: boo
         raise RuntimeError(f'the run ended early: ticks {result.ticks}')
     entry: Dict[str, Any] = {
         'domain_id': domain, 'leg_executor': opts.executor,
-        'leg_transport': 'in process' if single_process else transport_for_mode(
-            opts.transport, 'lockstep'),
+        'leg_transport': 'in process' if single_process else opts.transport,
         'ticks': ticks, 'legs_as': 'one process' if single_process
         else 'six processes', 'recorder': record, 'loadavg_before': load_before,
         'run_graph_total_s': round(total_s, 2),
@@ -373,7 +371,7 @@ def measure_realtime(rate_hz: float, window_s: float, domain: int, work: Path,
     load_before = load_average()
     entry: Dict[str, Any] = {'rate_hz': rate_hz, 'domain_id': domain,
                              'leg_executor': opts.executor,
-                             'leg_transport': transport_for_mode(opts.transport, 'realtime'),
+                             'leg_transport': opts.transport,
                              'loadavg_before': load_before}
     with Graph(domain_id=domain, log_dir=work) as graph:
         # as hexapod run's: progress from the recorder, no state subscription of its own
@@ -829,7 +827,7 @@ def lockstep_plan(args: argparse.Namespace) -> List[Any]:
                 plan += [(f'multi_process_{other}_executor', False, True, 1, other, tr),
                          (f'single_process_{other}_executor', True, True, 1, other, tr)]
     if tr is None:
-        used = transport_for_mode(RunOptions().transport, 'lockstep')
+        used = RunOptions().transport
         plan += [(f'multi_process_{other}_transport', False, True, 1, ex, other)
                  for other in TRANSPORTS if other != used]
     return plan
@@ -943,7 +941,7 @@ def main(argv: Optional[List[str]] = None) -> int:
                         help='first ROS_DOMAIN_ID (the bench uses about 10 from there)')
     parser.add_argument('--executor', default=None,
                         help="the legs' executor (RunOptions.executor; default: run_graph's)")
-    parser.add_argument('--transport', default=None, choices=('auto', 'udp', 'rmw'),
+    parser.add_argument('--transport', default=None, choices=('udp', 'rmw'),
                         help="the legs' transport (RunOptions.transport; default: run_graph's)")
     parser.add_argument('--rates', default=None,
                         help='comma-separated realtime rates in Hz (default 200,1000)')

@@ -50,7 +50,7 @@ from leg_controller.model.params import (
 from leg_controller.model.topology import LEGS
 from leg_controller.multihost import (
     monitor_name, start_subscribers, waiting_description, watched_legs)
-from leg_controller.nodes.transport import transport_for_mode
+from leg_controller.nodes.transport import TRANSPORTS
 from leg_controller.topics import normalise_namespace
 
 STARTUP_TIMEOUT_S = 60.0
@@ -185,9 +185,11 @@ class RunOptions:
     single_process: bool = False
     record: bool = True
     executor: str = 'auto'
-    transport: str = 'auto'
-    """Transport of the leg processes (:data:`~leg_controller.nodes.transport.RUN_TRANSPORTS`;
-    ``auto``: :func:`~leg_controller.nodes.transport.transport_for_mode`)."""
+    transport: str = 'udp'
+    """Transport of the leg processes (:data:`~leg_controller.nodes.transport.TRANSPORTS`):
+    ``udp`` in both modes by default. ``rmw`` (shared memory on one host) costs less per
+    message, but a process killed while holding its shared-memory port's lock stalls the
+    processes that send to it, and the stale ports outlive it (README, "Known limits")."""
     extra_leg_args: Sequence[str] = ()
     namespace: str = ''
     respawn: bool = False
@@ -441,8 +443,7 @@ class Graph:
                              if opts.params_file is not None else [])
                 self.start_node('leg_node', f'leg_{leg}', params,
                                 before_ros_args=['--executor', opts.executor,
-                                                 '--transport', transport_for_mode(
-                                                     opts.transport, opts.mode)],
+                                                 '--transport', opts.transport],
                                 after_ros_args=file_args + list(opts.extra_leg_args),
                                 **policy)
                 continue
@@ -737,10 +738,8 @@ def complete_options(opts: RunOptions, params: Params) -> RunOptions:
 
     if opts.mode not in ('lockstep', 'realtime'):
         raise RunError(f'mode {opts.mode!r} is not lockstep or realtime')
-    try:
-        transport_for_mode(opts.transport, opts.mode)
-    except ValueError as exc:
-        raise RunError(str(exc)) from None
+    if opts.transport not in TRANSPORTS:
+        raise RunError(f'transport {opts.transport!r} is not one of {", ".join(TRANSPORTS)}')
     ticks, duration_s = opts.ticks, opts.duration_s
     if opts.mode == 'lockstep' and not ticks:
         if not duration_s:

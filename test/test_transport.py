@@ -29,8 +29,7 @@ import time
 import pytest
 
 from leg_controller.nodes.transport import (
-    discovery_range, profile_path, transport_environment, transport_for_mode,
-    UDP_LOCALHOST_PROFILE)
+    discovery_range, profile_path, transport_environment, UDP_LOCALHOST_PROFILE)
 
 PROFILE = '/somewhere/profile.xml'
 
@@ -62,16 +61,10 @@ def test_rmw_choice_changes_nothing_and_bad_kind_is_refused():
         transport_environment('shm', {}, PROFILE)
 
 
-def test_auto_transport_is_udp_in_realtime_and_rmw_in_lockstep():
-    assert transport_for_mode('auto', 'realtime') == 'udp'
-    assert transport_for_mode('auto', 'lockstep') == 'rmw'
-    for kind in ('udp', 'rmw'):  # a choice of the user's is kept in both modes
-        assert transport_for_mode(kind, 'realtime') == transport_for_mode(kind, 'lockstep') \
-            == kind
-    with pytest.raises(ValueError, match="transport 'shm' is not one of auto, udp, rmw"):
-        transport_for_mode('shm', 'lockstep')
-    with pytest.raises(ValueError, match='mode'):
-        transport_for_mode('auto', 'fast')
+def test_run_starts_legs_on_udp_unless_told_otherwise():
+    from leg_controller.bringup import RunOptions
+
+    assert RunOptions().transport == 'udp'  # a killed leg must not stall the others
 
 
 def test_run_refuses_an_unknown_transport():

@@ -188,11 +188,11 @@ def register(subparsers: Any) -> None:
                             'and ROS_STATIC_PEERS')
     p.add_argument('--executor', choices=('auto', 'events', 'single'), default='auto',
                    help='rclpy executor of the legs (default auto: the C++ EventsExecutor)')
-    p.add_argument('--transport', choices=('auto', 'udp', 'rmw'), default='auto',
-                   help='transport of the leg processes: udp (UDPv4 only, also on one host), '
-                        'rmw (the choice of rmw: shared memory on one host); default auto: udp '
-                        'in realtime (a killed leg cannot stall its neighbours), rmw in '
-                        'lockstep (cheaper per message)')
+    p.add_argument('--transport', choices=('udp', 'rmw'), default='udp',
+                   help='transport of the leg processes: udp (default: UDPv4 only, also on '
+                        'one host, so that a killed leg cannot stall its neighbours), rmw '
+                        '(the choice of rmw: shared memory on one host; about 5 %% faster '
+                        'in lockstep, but see README "Known limits")')
     p.add_argument('--no-summary', action='store_true', help='skip the gait summary')
     p.add_argument('--respawn', action='store_true',
                    help='realtime: restart a leg process that dies (as ROS launch respawn)')

@@ -47,31 +47,6 @@ from typing import Dict, Mapping, Optional
 TRANSPORTS = ('udp', 'rmw')
 """``udp``: UDPv4 only (default of ``leg_node``); ``rmw``: leave the choice to rmw."""
 
-RUN_TRANSPORTS = ('auto',) + TRANSPORTS
-"""What ``hexapod run --transport`` takes: ``auto`` is :func:`transport_for_mode`."""
-
-
-def transport_for_mode(kind: str, mode: str) -> str:
-    """Return the transport of a leg process: ``kind``, or for ``auto`` the one of ``mode``.
-
-    ``auto``: ``udp`` in realtime, where a leg may be killed and restarted while its
-    neighbours walk on (the shared-memory lock of the module docstring would stall them);
-    ``rmw`` in lockstep, where a leg that dies stops the graph anyway (no respawn) and a
-    message costs less over shared memory than over UDP (bench/README.md, lockstep).
-
-    Raises:
-        ValueError: ``kind`` is not one of :data:`RUN_TRANSPORTS` or ``mode`` is unknown.
-
-    """
-    if kind not in RUN_TRANSPORTS:
-        raise ValueError(f'transport {kind!r} is not one of {", ".join(RUN_TRANSPORTS)}')
-    if mode not in ('lockstep', 'realtime'):
-        raise ValueError(f'mode {mode!r} is not lockstep or realtime')
-    if kind != 'auto':
-        return kind
-    return 'rmw' if mode == 'lockstep' else 'udp'
-
-
 FASTDDS_RMWS = ('rmw_fastrtps_cpp', 'rmw_fastrtps_dynamic_cpp')
 
 USER_SETTINGS = ('FASTRTPS_DEFAULT_PROFILES_FILE', 'FASTDDS_DEFAULT_PROFILES_FILE',
