@@ -31,7 +31,7 @@ from pathlib import Path
 import signal
 import subprocess
 import sys
-import time
+import threading
 from typing import Dict, List
 
 import pytest
@@ -107,17 +107,41 @@ def test_three_hosts_equal_simulator(network, tmp_path, discovery):
     assert_bag_equals_simulation(bag, x0, TICKS)
 
 
-def _read_until(proc: subprocess.Popen, wanted: List[str], timeout_s: float) -> str:
-    """Return the output of ``proc`` up to the line that completes ``wanted`` (all seen)."""
-    seen, lines = set(), []
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline and len(seen) < len(wanted):
-        line = proc.stdout.readline()
-        if not line:
-            break
-        lines.append(line)
-        seen |= {w for w in wanted if w in line}
-    return ''.join(lines)
+class _Output:
+    """All the output of a process, read by a thread of its own as it comes.
+
+    The process must never block on a full pipe: a waiting bring-up and its legs log every
+    5 s, and a pipe that nobody reads fills (64 KiB) and stalls them, also in their
+    shutdown after Ctrl-C.
+    """
+
+    def __init__(self, proc: subprocess.Popen) -> None:
+        self._lines: List[str] = []
+        self._changed = threading.Condition()
+        self._thread = threading.Thread(target=self._read, args=(proc,), daemon=True)
+        self._thread.start()
+
+    def _read(self, proc: subprocess.Popen) -> None:
+        for line in proc.stdout:
+            with self._changed:
+                self._lines.append(line)
+                self._changed.notify_all()
+        with self._changed:
+            self._lines.append('')  # the end of the output
+            self._changed.notify_all()
+
+    def wait_for(self, wanted: List[str], timeout_s: float) -> str:
+        """Return the output once every string of ``wanted`` was seen (or the timeout)."""
+        with self._changed:
+            self._changed.wait_for(lambda: all(w in ''.join(self._lines) for w in wanted)
+                                   or (self._lines and self._lines[-1] == ''), timeout_s)
+            return ''.join(self._lines)
+
+    def text(self, timeout_s: float = 10.0) -> str:
+        """Return all the output, after the process closed it (or the timeout)."""
+        self._thread.join(timeout_s)
+        with self._changed:
+            return ''.join(self._lines)
 
 
 @pytest.mark.timeout(300)
@@ -127,8 +151,9 @@ def test_localhost_discovery_crosses_nothing_and_says_what_it_waits_for(network,
         'recorder': network.run(2, ['--ticks', '50', '--only-recorder',
                                     '--out', str(tmp_path / 'bag')]),
     }
+    outputs = {name: _Output(proc) for name, proc in procs.items()}
     try:
-        left = _read_until(procs['left'], [
+        left = outputs['left'].wait_for([
             # a leg: its contralateral neighbour is on another host, and so is the recorder
             '[leg_L1]: waiting to start (tick 0): no publisher on /legs/R1/state '
             '(0 publishers matched)',
@@ -136,7 +161,7 @@ def test_localhost_discovery_crosses_nothing_and_says_what_it_waits_for(network,
             # the bring-up
             'not discovered on any host: R1 R2 R3; no recorder subscribed yet',
         ], 120.0)
-        recorder = _read_until(procs['recorder'], [
+        recorder = outputs['recorder'].wait_for([
             'not discovered on any host: L1 L2 L3 R1 R2 R3'], 60.0)
     finally:
         _stop(procs)
@@ -144,4 +169,6 @@ def test_localhost_discovery_crosses_nothing_and_says_what_it_waits_for(network,
     assert 'not discovered on any host: R1 R2 R3; no recorder subscribed yet' in left, left
     assert 'discovery LOCALHOST' in left
     assert 'not discovered on any host: L1 L2 L3 R1 R2 R3' in recorder, recorder
-    assert procs['left'].returncode == 130 and procs['recorder'].returncode == 130
+    for name, proc in procs.items():  # Ctrl-C ends each run cleanly (exit 130)
+        assert proc.returncode == 130, f'{name} exited {proc.returncode}:\n' \
+            + outputs[name].text()[-4000:]
