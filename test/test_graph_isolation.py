@@ -19,8 +19,9 @@ legs publish (seen by an observer node: no sleep), ``hexapod run`` on the same d
 namespace must exit 4 naming the domain, the nodes it found and the options to choose
 another graph, having started nothing (its ``--out`` is not left behind); the same command
 with another ``--namespace`` (and no recorder, to be quick) runs to its end (exit 0) next
-to the first graph, which walks
-on undisturbed. A lockstep leg process that gets a neighbour's
+to the first graph, which walks on undisturbed; the first graph, started with SIGINT
+ignored (as a non-interactive shell starts a background job), still ends with exit 130 on
+SIGINT. A lockstep leg process that gets a neighbour's
 tick twice exits with ``EXIT_TICK_CONFLICT`` and says why.
 """
 
@@ -46,9 +47,12 @@ def hexapod_run(*args):
 
 def test_a_second_run_on_the_same_domain_and_namespace_refuses_another_namespace_runs(
         tmp_path, context):
+    # Started with SIGINT ignored, as a non-interactive shell starts a background job (and
+    # as CI may start this suite): Ctrl-C must still stop it cleanly (exit 130).
     first = subprocess.Popen(hexapod_run('--single-process', '--no-record', '--ticks',
                                          '100000000'),
-                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                             preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_IGN))
     observer = rclpy.create_node('isolation_observer', context=context)
     ex = SingleThreadedExecutor(context=context)
     ex.add_node(observer)
@@ -85,16 +89,19 @@ def test_a_second_run_on_the_same_domain_and_namespace_refuses_another_namespace
         assert 'ticks reached: L1 50, L2 50, L3 50, R1 50, R2 50, R3 50' in third.stdout
         assert first.poll() is None, 'the first graph stopped'
         print(f'refused after {refused_after_s:.2f} s (process start included), named {named}')
+        first.send_signal(signal.SIGINT)
+        out, err = first.communicate(timeout=60)
+        assert first.returncode == 130, f'exit {first.returncode}:\n{out[-2000:]}{err[-2000:]}'
     finally:
         ex.shutdown()
         observer.destroy_node()
-        if first.poll() is None:  # (its exit status is not checked here)
+        if first.poll() is None:  # a failure above: stop it
             first.send_signal(signal.SIGINT)
-        try:
-            first.communicate(timeout=60)
-        except subprocess.TimeoutExpired:
-            first.kill()
-            first.communicate()
+            try:
+                first.communicate(timeout=60)
+            except subprocess.TimeoutExpired:
+                first.kill()
+                first.communicate()
 
 
 def test_a_lockstep_leg_process_exits_3_naming_the_neighbour_that_sent_a_tick_twice(context):

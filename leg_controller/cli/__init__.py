@@ -21,6 +21,7 @@ Each subcommand lives in its own module of this package and exposes
 
 import argparse
 import importlib
+import signal
 import sys
 from typing import List, Optional
 
@@ -51,6 +52,10 @@ def main(argv: Optional[List[str]] = None) -> int:
     """Parse ``argv`` and run the chosen subcommand; return its exit code."""
     parser = build_parser()
     args = parser.parse_args(argv)
+    # SIGINT stops a run cleanly (Ctrl-C, and what supervisors and tests send), also when
+    # this process was started with SIGINT ignored, as a non-interactive shell starts its
+    # background jobs: Python then keeps ignoring it, and a run would go on until killed.
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     try:
         return int(args.func(args))
     except KeyboardInterrupt:
