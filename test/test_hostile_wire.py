@@ -59,8 +59,6 @@ from hypothesis import given, HealthCheck, Phase, settings
 from hypothesis import strategies as st
 import pytest
 from rcl_interfaces.msg import Log
-import rclpy
-from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
@@ -68,9 +66,10 @@ from coordinator_msgs.msg import FootContacts, Influence, LegState
 from leg_controller import topics
 from leg_controller.model.controller import MAX_TICK, POSITION_LIMIT_MM
 from leg_controller.model.topology import LEGS, neighbours
-from leg_controller.nodes.leg_node import LegControllerNode, REJECTIONS
+from leg_controller.nodes.leg_node import REJECTIONS
 from leg_controller.qos import (
     COMMAND_QOS, DIAGNOSTICS_QOS, INFLUENCE_QOS, LEG_STATE_QOS, SIM_STATE_QOS)
+from leg_rig import leg_with_neighbour_peer  # noqa: I100,I201 - a helper of the tests
 
 LEG = 'L2'
 ROLES = {role: leg for role, leg in neighbours(LEG).items() if leg is not None}
@@ -276,18 +275,9 @@ class Rig:
     def __init__(self, context, mode):
         # touch-down from contact on, so that the leg hears hexapod/foot_contacts (no
         # report arrives in the state tests: the contact is unknown, the threshold rules)
-        overrides = [Parameter('mode', value=mode),
-                     Parameter('touchdown_from_contact', value=True)]
-        if mode == 'realtime':
-            overrides.append(Parameter('rate_hz', value=100.0))
-        self.node = LegControllerNode(LEG, parameter_overrides=overrides, context=context)
-        self.peer = rclpy.create_node('hostile_peer', context=context)
-        self.ex = SingleThreadedExecutor(context=context)
-        self.ex.add_node(self.node)
-        self.ex.add_node(self.peer)
-        self.pubs = {role: self.peer.create_publisher(LegState, topics.state_topic(leg),
-                                                      LEG_STATE_QOS)
-                     for role, leg in ROLES.items()}
+        self.node, self.peer, self.ex, self.pubs = leg_with_neighbour_peer(
+            context, LEG, 'hostile_peer', mode, realtime_rate_hz=100.0,
+            overrides=[Parameter('touchdown_from_contact', value=True)])
         self.cmd = self.peer.create_publisher(Twist, topics.CMD_VEL, COMMAND_QOS)
         self.contacts = self.peer.create_publisher(FootContacts, topics.FOOT_CONTACTS,
                                                    SIM_STATE_QOS)

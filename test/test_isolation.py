@@ -30,9 +30,6 @@ import time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 import pytest
 from rcl_interfaces.msg import Log
-import rclpy
-from rclpy.executors import SingleThreadedExecutor
-from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import serialize_message
 
@@ -44,8 +41,8 @@ from leg_controller.bag.writer import BagWriter
 from leg_controller.graph_check import (claim_graph, claim_mask, claim_name, conflicts,
                                         GraphOccupied, parse_claim)
 from leg_controller.model.topology import LEGS
-from leg_controller.nodes.leg_node import LegControllerNode
 from leg_controller.qos import DIAGNOSTICS_QOS, LEG_STATE_QOS
+from leg_rig import leg_with_neighbour_peer  # noqa: I100,I201 - a helper of the tests
 
 LEG = 'L1'
 ROLES = {'caudal': 'L2', 'contra': 'R1'}
@@ -63,17 +60,9 @@ class Rig:
     """Leg L1 in-process and a peer publishing on its neighbours' topics, listening to it."""
 
     def __init__(self, context, mode='lockstep'):
-        overrides = [Parameter('mode', value=mode)]
-        if mode == 'realtime':
-            overrides.append(Parameter('rate_hz', value=50.0))
-        self.node = LegControllerNode(LEG, parameter_overrides=overrides, context=context)
-        self.peer = rclpy.create_node('isolation_peer', context=context)
-        self.ex = SingleThreadedExecutor(context=context)
-        self.ex.add_node(self.node)
-        self.ex.add_node(self.peer)
-        self.pubs = {role: self.peer.create_publisher(LegState, topics.state_topic(leg),
-                                                      LEG_STATE_QOS)
-                     for role, leg in ROLES.items()}
+        self.node, self.peer, self.ex, self.pubs = leg_with_neighbour_peer(
+            context, LEG, 'isolation_peer', mode, realtime_rate_hz=50.0)
+        assert set(self.pubs) == set(ROLES)
         self.states, self.diagnostics, self.logs = [], [], []
         own = topics.state_topic(LEG)
         # a lockstep leg starts once its topic has as many subscribers as it has neighbours
