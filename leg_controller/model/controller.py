@@ -131,8 +131,7 @@ class LegController:
         if not math.isfinite(initial_position_mm):
             raise ParameterError(
                 f'initial position of {leg} = {initial_position_mm!r} is not finite')
-        self._params = params
-        self._receiver = receiver_constants(params, self._segment)
+        self._set_constants(params)
         vr = (params.retraction_velocity_mm_s(leg) if retraction_velocity_mm_s is None
               else float(retraction_velocity_mm_s))
         self._check_speed(vr)
@@ -167,10 +166,20 @@ class LegController:
         """Return the name of the neighbour in ``role`` (or None)."""
         return self._neighbours[role]
 
-    def set_params(self, params: Params) -> None:
-        """Use new (already validated) parameters from the next tick on; keep the state."""
+    def _set_constants(self, params: Params) -> None:
+        """Take ``params`` and what follows from them alone (per tick, only looked up)."""
         self._params = params
         self._receiver = receiver_constants(params, self._segment)
+        # each role's frame origin, and the neutral sender that stands for an absent one
+        self._origins = {role: float(params.segment_origin_mm[segment(n)])
+                         for role, n in self._neighbours.items() if n is not None}
+        self._absent = Senders(present=False, swing=False, position_mm=params.pep_mm,
+                               retracted_mm=0.0, speed_ratio=params.retraction_ratio,
+                               origin_mm=0.0)
+
+    def set_params(self, params: Params) -> None:
+        """Use new (already validated) parameters from the next tick on; keep the state."""
+        self._set_constants(params)
         self._state = replace(self._state,
                               protraction_velocity_mm_s=params.protraction_velocity_mm_s)
 
@@ -192,19 +201,17 @@ class LegController:
         self._state = replace(self._state, tick=int(tick))
 
     def _senders(self, role: str, snap: Optional[LegSnapshot]) -> Senders:
-        p = self._params
         if snap is None:
-            return Senders(present=False, swing=False, position_mm=p.pep_mm, retracted_mm=0.0,
-                           speed_ratio=p.retraction_ratio, origin_mm=0.0)
+            return self._absent
         expected = self._neighbours[role]
         if snap.leg != expected:
             raise ValueError(f'{self.leg}: state of {snap.leg} given as its {role} neighbour, '
                              f'expected {expected}')
-        origin = p.segment_origin_mm[segment(snap.leg)]
         return Senders(present=True, swing=snap.swing, position_mm=snap.position_mm,
                        retracted_mm=snap.retracted_mm,
-                       speed_ratio=snap.retraction_velocity_mm_s / p.protraction_velocity_mm_s,
-                       origin_mm=origin)
+                       speed_ratio=(snap.retraction_velocity_mm_s
+                                    / self._params.protraction_velocity_mm_s),
+                       origin_mm=self._origins[role])
 
     @property
     def lift_off_mm(self) -> float:
@@ -258,12 +265,13 @@ class LegController:
         x, r = mech.move(swing, s.position_mm, s.retracted_mm,
                          s.retraction_velocity_mm_s * dt,
                          p.protraction_velocity_mm_s * dt)
-        values = Influences(*(float(v) for v in (
-            inf.m1_caudal_mm, inf.m2_caudal_mm, inf.m3_rostral_mm, inf.m1_contra_mm,
-            inf.m2_contra_mm, inf.m4_contra_mm, inf.pep_unclamped_mm, inf.pep_threshold_mm,
-            inf.aep_threshold_mm)))
-        self._state = replace(s, tick=s.tick + 1, swing=swing, position_mm=float(x),
-                              retracted_mm=float(r), pep_threshold_mm=values.pep_threshold_mm,
-                              aep_threshold_mm=values.aep_threshold_mm)
+        values = Influences(
+            float(inf.m1_caudal_mm), float(inf.m2_caudal_mm), float(inf.m3_rostral_mm),
+            float(inf.m1_contra_mm), float(inf.m2_contra_mm), float(inf.m4_contra_mm),
+            float(inf.pep_unclamped_mm), float(inf.pep_threshold_mm),
+            float(inf.aep_threshold_mm))
+        self._state = LegSnapshot(
+            s.leg, s.tick + 1, swing, float(x), float(r), s.retraction_velocity_mm_s,
+            s.protraction_velocity_mm_s, values.pep_threshold_mm, values.aep_threshold_mm)
         present = {role: snaps[role] is not None for role in ROLES}
         return StepResult(self._state, values, present)

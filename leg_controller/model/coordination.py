@@ -35,7 +35,7 @@ from typing import Any
 
 import numpy as np
 
-from leg_controller.model import mechanisms as mech
+from leg_controller.model import mechanisms as mech, ops
 from leg_controller.model.params import Params
 
 
@@ -106,6 +106,12 @@ class Influences:
 
 def receiver_constants(params: Params, segment: Any, origin: Any = None) -> Receiver:
     """Return the :class:`Receiver` constants for a segment index (or an array of them)."""
+    if isinstance(segment, int):  # one leg: Python floats (the fast path of model.ops)
+        return Receiver(origin_mm=(float(params.segment_origin_mm[segment]) if origin is None
+                                   else origin),
+                        m2_contra_shift_mm=params.m2_shift_mm * float(
+                            params.m2_contra_strength[segment]),
+                        m4_strength=float(params.m3_contra_strength[segment]))
     seg = np.asarray(segment)
     m2c = np.asarray(params.m2_contra_strength, dtype=np.float64)[seg]
     m4k = np.asarray(params.m3_contra_strength, dtype=np.float64)[seg]
@@ -161,9 +167,10 @@ def coordinate(params: Params, receiver: Receiver, rostral: Senders, caudal: Sen
                                      rostral.origin_mm, receiver.origin_mm, p.target_gap_mm,
                                      p.target_fixed_mm)
             # exact select: target where the rostral leg is present, else the intrinsic AEP
-            aep = np.add(target * present, p.aep_mm * np.logical_not(present), out=out_aep)
+            aep = ops.add(target * present, p.aep_mm * ops.logical_not(present),
+                          out=out_aep)
     else:
-        aep = np.add(p.aep_mm, 0.0 * rostral.position_mm, out=out_aep)
+        aep = ops.add(p.aep_mm, 0.0 * rostral.position_mm, out=out_aep)
     # From the contralateral partner: mechanisms 1, 2 (contralateral versions) and 4.
     u_x = mech.normalised_position(contra.position_mm, p.pep_mm, amp)
     u_po = (mech.contra_po_position(contra.speed_ratio, p.contra_po_floor)

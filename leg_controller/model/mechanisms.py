@@ -25,6 +25,9 @@ a leg node and on the vectorised path of the batch simulator, on every CPU: the 
 transcendental function the model needs, ``tanh``, is therefore computed by
 :func:`portable_tanh` and not by ``np.tanh``/``math.tanh`` (whose SIMD and scalar
 implementations differ in the last bit).
+The elementwise operations go through :mod:`leg_controller.model.ops`, which computes them
+with Python's operators on a leg's Python floats (the same IEEE operations, the same results,
+at a fraction of a NumPy call's cost) and with NumPy on arrays.
 
 Conventions: positions in mm in the leg's own frame, forward positive; ``u`` is a sender's
 normalised position ``(x - pep) / A`` (1 at its AEP, 0 at its PEP); ``q = vr / vp`` its speed
@@ -40,11 +43,7 @@ from typing import Any, Tuple, Union
 import numpy as np
 import numpy.typing as npt
 
-# The clip ufunc itself: one pass, without np.clip's Python-level overhead (NumPy 2 keeps it
-# in numpy._core.umath, NumPy 1 in numpy.core.umath; np.clip is the fallback).
-_umath: Any = getattr(getattr(np, '_core', None), 'umath', None) or getattr(
-    getattr(np, 'core', None), 'umath', None)
-_clip: Any = getattr(_umath, 'clip', None) or np.clip
+from leg_controller.model import ops
 
 ArrayLike = Union[float, np.floating, npt.NDArray[np.float64]]
 BoolLike = Union[bool, np.bool_, npt.NDArray[np.bool_]]
@@ -79,6 +78,7 @@ def _tanh_table() -> npt.NDArray[np.float64]:
 
 
 _TANH_TABLE = _tanh_table()
+_TANH_LIST = _TANH_TABLE.tolist()  # the same values as Python floats (the scalar path)
 _TANH_TABLE_OFFSET = int(_TANH_SATURATION * _TANH_STEPS_PER_UNIT)
 
 
@@ -92,10 +92,18 @@ def portable_tanh(z: ArrayLike) -> Any:
     rounded, odd-symmetric table and ``t = tanh(r)`` from its degree-5 Taylor polynomial.
     Odd symmetry is exact: ``portable_tanh(-z) == -portable_tanh(z)`` (except that both
     zeros give ``+0.0``). Absolute error below 1e-15 against ``math.tanh`` (at most about 4
-    units in the last place). Works on scalars (returns ``np.float64``) and arrays; 18
-    elementwise operations.
+    units in the last place). Works on scalars (a Python float gives a Python float, other
+    scalars ``np.float64``) and arrays; 18 elementwise operations, the same on every path.
     """
-    c = _clip(np.asarray(z, dtype=np.float64), -_TANH_SATURATION, _TANH_SATURATION)
+    if type(z) is float:  # one leg's tick: the same operations on Python floats
+        c = ops.clip(z, -_TANH_SATURATION, _TANH_SATURATION)
+        j = ops.rint(c * float(_TANH_STEPS_PER_UNIT))
+        r = c - j * (1.0 / _TANH_STEPS_PER_UNIT)
+        big_t = _TANH_LIST[int(j) + _TANH_TABLE_OFFSET]
+        s = r * r
+        t = r + (r * s) * (_TANH_C3 + _TANH_C5 * s)
+        return (big_t + t) / (1.0 + big_t * t)
+    c = ops.np_clip(np.asarray(z, dtype=np.float64), -_TANH_SATURATION, _TANH_SATURATION)
     if type(c) is not np.ndarray:  # scalar input: numpy scalars, no buffers to reuse
         j = np.rint(c * float(_TANH_STEPS_PER_UNIT))
         r = c - j * (1.0 / _TANH_STEPS_PER_UNIT)
@@ -136,12 +144,12 @@ def normalised_position(position_mm: ArrayLike, pep_mm: float, amplitude_mm: flo
 
 def neutral_position(speed_ratio: ArrayLike) -> Any:
     """Return ``uET = clamp(q, 0.05, 0.95)``: where mechanism 3 is neutral (Fig. 2, ET)."""
-    return np.minimum(np.maximum(speed_ratio, 0.05), 0.95)
+    return ops.minimum(ops.maximum(speed_ratio, 0.05), 0.95)
 
 
 def contra_po_position(speed_ratio: ArrayLike, po_floor: float) -> Any:
     """Return ``uPO = clamp(max(q, floor), 0.001, 1)``: the PO point of mechanism 4."""
-    return np.minimum(np.maximum(np.maximum(speed_ratio, po_floor), 0.001), 1.0)
+    return ops.minimum(ops.maximum(ops.maximum(speed_ratio, po_floor), 0.001), 1.0)
 
 
 # ------------------------------------------------------------------- mechanisms
@@ -151,7 +159,7 @@ def inhibition_during_swing(sender_swing: BoolLike, shift_mm: float) -> Any:
     Ipsilateral caudal -> rostral with ``m1_shift_mm``; contralateral with
     ``m1_contra_shift_mm`` (0 = off).
     """
-    return np.asarray(sender_swing) * -shift_mm
+    return ops.asarray(sender_swing) * -shift_mm
 
 
 def excitation_at_stance_start(sender_swing: BoolLike, retracted_mm: ArrayLike,
@@ -163,7 +171,7 @@ def excitation_at_stance_start(sender_swing: BoolLike, retracted_mm: ArrayLike,
     the retraction speed). Ipsilateral caudal -> rostral with ``m2_shift_mm``; contralateral
     with ``m2_shift_mm * m2_contra_strength[segment]``.
     """
-    active = np.logical_not(sender_swing) & (retracted_mm >= onset_mm) & (
+    active = ops.logical_not(sender_swing) & (retracted_mm >= onset_mm) & (
         retracted_mm <= onset_mm + width_mm)
     return active * shift_mm
 
@@ -176,8 +184,8 @@ def position_dependent_excitation(sender_swing: BoolLike, u: ArrayLike, u_et: Ar
     ``gain_mm = m3_ipsi_gain * A``: excitation grows as the sender retracts past its neutral
     position ET, a small inhibition while it is in front of it; 0 while the sender swings.
     """
-    s = gain_mm * np.maximum(portable_tanh((u_et - u) / width), -inhibition)
-    return s * np.logical_not(sender_swing)
+    s = gain_mm * ops.maximum(portable_tanh((u_et - u) / width), -inhibition)
+    return s * ops.logical_not(sender_swing)
 
 
 def contralateral_excitation(sender_swing: BoolLike, u: ArrayLike, u_po: ArrayLike,
@@ -193,8 +201,8 @@ def contralateral_excitation(sender_swing: BoolLike, u: ArrayLike, u_po: ArrayLi
     As ``A > 0`` and ``uPO > 0``, the smaller of the two lines is negative exactly when ``u``
     is outside ``[0, uPO]`` (rounding keeps the signs), so the window is ``max(line, 0)``.
     """
-    line = np.minimum(amplitude_mm * (u_po - u) / u_po, u * amplitude_mm)
-    return strength * np.maximum(line, 0.0) * np.logical_not(sender_swing)
+    line = ops.minimum(amplitude_mm * (u_po - u) / u_po, u * amplitude_mm)
+    return strength * ops.maximum(line, 0.0) * ops.logical_not(sender_swing)
 
 
 def aep_target(sender_swing: BoolLike, sender_u: ArrayLike, sender_position_mm: ArrayLike,
@@ -209,8 +217,8 @@ def aep_target(sender_swing: BoolLike, sender_u: ArrayLike, sender_position_mm: 
     """
     follow = ((sender_position_mm + sender_origin_mm) - gap_mm) - receiver_origin_mm
     # max(clamp(u, 0, 1), swing) is 1 in swing and clamp(u, 0, 1) in stance.
-    w = np.maximum(_clip(sender_u, 0.0, 1.0), sender_swing)
-    return np.minimum(w * fixed_mm + (1.0 - w) * follow, fixed_mm, out=out)
+    w = ops.maximum(ops.clip(sender_u, 0.0, 1.0), sender_swing)
+    return ops.minimum(w * fixed_mm + (1.0 - w) * follow, fixed_mm, out=out)
 
 
 # --------------------------------------------------------- thresholds and the step
@@ -235,7 +243,7 @@ def effective_pep(pep_mm: float, m1_caudal: ArrayLike, m2_caudal: ArrayLike,
             np.add(total, term, out=total)  # in place on our own sum: same value
         else:
             total = total + term
-    return total, np.minimum(total, cap_mm, out=out)
+    return total, ops.minimum(total, cap_mm, out=out)
 
 
 def transition(swing: BoolLike, position_mm: ArrayLike, retracted_mm: ArrayLike,
@@ -267,6 +275,8 @@ def transition(swing: BoolLike, position_mm: ArrayLike, retracted_mm: ArrayLike,
     land = position_mm > aep_eff_mm
     if touchdown is not None:
         land = land | touchdown
+    if type(swing) is bool and type(lift) is bool and type(land) is bool and out is None:
+        return (lift | swing) ^ (swing & land)  # one leg: Python bools, the same rule
     swing = np.asarray(swing)
     return np.bitwise_xor(lift | swing, swing & land, out=out)
 
@@ -285,6 +295,8 @@ def contact_touchdown(contact: BoolLike, position_mm: ArrayLike, lift_off_mm: Ar
     result to :func:`transition` as ``touchdown``, which applies it in swing.
     """
     done = (position_mm - lift_off_mm) >= min_progress * (aep_eff_mm - lift_off_mm)
+    if type(contact) is bool and type(done) is bool:
+        return contact and done
     return np.logical_and(contact, done)
 
 
@@ -313,14 +325,14 @@ def move(swing: BoolLike, position_mm: ArrayLike, retracted_mm: ArrayLike,
     pair of arrays ``(x, r)`` for the results (``r`` may be ``retracted_mm`` itself).
     """
     x_out, r_out = (None, None) if out is None else out
-    stance = np.logical_not(swing)
+    stance = ops.logical_not(swing)
     # (vp dt * swing - vr dt * stance) is exactly +vp dt or -vr dt, and x + (-a) == x - a.
-    x = np.add(position_mm, protraction_step_mm * swing - retraction_step_mm * stance,
-               out=x_out)
-    r = np.multiply(retracted_mm + retraction_step_mm, stance, out=r_out)
+    x = ops.add(position_mm, protraction_step_mm * swing - retraction_step_mm * stance,
+                out=x_out)
+    r = ops.multiply(retracted_mm + retraction_step_mm, stance, out=r_out)
     return x, r
 
 
 def initial_retracted(phase_swing: BoolLike, position_mm: ArrayLike, aep_mm: float) -> Any:
     """Return the initial ``r``: stance legs as if they touched down at the intrinsic AEP."""
-    return np.maximum(aep_mm - position_mm, 0.0) * np.logical_not(phase_swing)
+    return ops.maximum(aep_mm - position_mm, 0.0) * ops.logical_not(phase_swing)
