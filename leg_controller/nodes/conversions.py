@@ -14,9 +14,10 @@
 
 """Conversions between ROS messages and the model core's values (no logic beyond that)."""
 
+import functools
 import math
 import struct
-from typing import Iterable, Mapping, Optional, Tuple
+from typing import Any, Iterable, Mapping, Optional, Tuple
 
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
@@ -161,6 +162,115 @@ def snapshot_from_cdr(data: bytes) -> Tuple[LegSnapshot, float]:
     except UnicodeDecodeError:
         raise ValueError('LegState.leg is not UTF-8') from None
     return _checked_snapshot(leg, tick, phase, *floats), sec + nanosec * 1e-9
+
+
+class _CdrLayout:
+    """The ``struct`` format of a little-endian plain-CDR message, built field by field.
+
+    CDR aligns each primitive to its size (8 at most), counted from the start of the body,
+    which follows the 4-byte encapsulation header (``00 01 00 00``: plain CDR, little
+    endian); a string is its length (uint32, with the terminating NUL) and its bytes.
+    Padding bytes are zero (Fast CDR leaves them as they were: no reader looks at them).
+    """
+
+    ENCAPSULATION = b'\x00\x01\x00\x00'
+
+    def __init__(self) -> None:
+        self._fmt = ['<4s']
+        self._at = 0  # offset in the body
+
+    def primitive(self, code: str) -> '_CdrLayout':
+        size = struct.calcsize('<' + code)
+        pad = -self._at % size
+        self._fmt.append('x' * pad + code)
+        self._at += pad + size
+        return self
+
+    def string(self, length: int) -> '_CdrLayout':
+        """Add a string of ``length`` bytes (without the NUL): packed as (len + 1, bytes)."""
+        self.primitive('I')
+        self._fmt.append(f'{length + 1}s')
+        self._at += length + 1
+        return self
+
+    def build(self) -> struct.Struct:
+        return struct.Struct(''.join(self._fmt))
+
+
+def _cstring(text: str) -> Tuple[int, bytes]:
+    """Return the (length with NUL, bytes) arguments of a CDR string."""
+    data = text.encode('utf-8')
+    return len(data) + 1, data
+
+
+@functools.lru_cache(maxsize=None)
+def _leg_state_layout(leg: str) -> Tuple[struct.Struct, Tuple[Any, ...]]:
+    """Return the layout of a ``LegState`` of ``leg`` and its constant string arguments."""
+    frame, name = _cstring(f'leg_{leg}'), _cstring(leg)
+    layout = (_CdrLayout().primitive('i').primitive('I').string(len(frame[1]))
+              .string(len(name[1])).primitive('Q').primitive('B'))
+    for _ in range(7):
+        layout.primitive('d')
+    return layout.build(), frame + name
+
+
+def _time_args(stamp_ns: int) -> Tuple[int, int]:
+    """Return ``(sec, nanosec)`` of a ``builtin_interfaces/Time`` of ``stamp_ns``."""
+    sec, nanosec = divmod(int(stamp_ns), 1_000_000_000)
+    return sec, nanosec
+
+
+def snapshot_to_cdr(s: LegSnapshot, stamp_ns: int) -> bytes:
+    """Return the serialized ``LegState`` of a leg's state, stamped ``stamp_ns``.
+
+    The message ``snapshot_to_msg(s, stamp_from_ns(stamp_ns))``, serialized as
+    :func:`rclpy.serialization.serialize_message` does it (same length, same bytes but for
+    the padding; the tests decode it with rclpy and with rosbags on generated states),
+    packed in one step instead of filling in a message object for rclpy to convert: what
+    a leg publishes at every tick (``Publisher.publish`` takes the bytes).
+    """
+    layout, strings = _leg_state_layout(s.leg)
+    return layout.pack(_CdrLayout.ENCAPSULATION, *_time_args(stamp_ns), *strings, s.tick,
+                       LegState.SWING if s.swing else LegState.STANCE, s.position_mm,
+                       s.velocity_mm_s, s.retraction_velocity_mm_s,
+                       s.protraction_velocity_mm_s, s.retracted_mm, s.pep_threshold_mm,
+                       s.aep_threshold_mm)
+
+
+@functools.lru_cache(maxsize=None)
+def _influence_layout(leg: str, rostral: str, caudal: str,
+                      contra: str) -> Tuple[struct.Struct, Tuple[Any, ...], Tuple[Any, ...]]:
+    """Return the layout of an ``Influence`` of ``leg`` and its constant string arguments."""
+    frame, name = _cstring(f'leg_{leg}'), _cstring(leg)
+    senders = _cstring(rostral) + _cstring(caudal) + _cstring(contra)
+    layout = (_CdrLayout().primitive('i').primitive('I').string(len(frame[1]))
+              .string(len(name[1])).primitive('Q'))
+    for text in (rostral, caudal, contra):
+        layout.string(len(text.encode('utf-8')))
+    for _ in range(3):
+        layout.primitive('?')
+    for _ in range(9):
+        layout.primitive('d')
+    return layout.build(), frame + name, senders
+
+
+def influence_to_cdr(result: StepResult, senders: Mapping[str, str], stamp_ns: int) -> bytes:
+    """Return the serialized ``Influence`` of one step (as :func:`snapshot_to_cdr` does).
+
+    The message ``influence_to_msg(result, senders, stamp_from_ns(stamp_ns))``, serialized.
+    """
+    s = result.state
+    inf = result.influences
+    present = result.present
+    layout, head, names = _influence_layout(s.leg, senders.get('rostral') or '',
+                                            senders.get('caudal') or '',
+                                            senders.get('contra') or '')
+    return layout.pack(_CdrLayout.ENCAPSULATION, *_time_args(stamp_ns), *head, s.tick,
+                       *names, bool(present['rostral']), bool(present['caudal']),
+                       bool(present['contra']), inf.m1_caudal_mm, inf.m2_caudal_mm,
+                       inf.m3_rostral_mm, inf.m1_contra_mm, inf.m2_contra_mm,
+                       inf.m4_contra_mm, inf.pep_unclamped_mm, inf.pep_threshold_mm,
+                       inf.aep_threshold_mm)
 
 
 def influence_to_msg(result: StepResult, senders: Mapping[str, str], stamp: Time,

@@ -89,7 +89,7 @@ from leg_controller.model.topology import LEGS, neighbours
 from leg_controller.multihost import lockstep_waiting_message
 from leg_controller.node_params import leg_node_defaults, LEG_NODE_SPECS, read_only_names
 from leg_controller.nodes.conversions import (
-    diagnostic_array, influence_to_msg, snapshot_from_cdr, snapshot_to_msg, stamp_from_ns)
+    diagnostic_array, influence_to_cdr, snapshot_from_cdr, snapshot_to_cdr)
 from leg_controller.nodes.parameters import declare_table
 from leg_controller.nodes.polling import PolledCallbackGroup, PollingNode, take_pending
 from leg_controller.nodes.transport import TRANSPORTS, use_transport
@@ -172,8 +172,6 @@ class LegControllerNode(PollingNode):
         self._influence_pub = self.create_publisher(Influence, influence_topic(leg),
                                                     pub_qos[1])
         self._diag_pub = self.create_publisher(DiagnosticArray, DIAGNOSTICS, DIAGNOSTICS_QOS)
-        self._state_msg = LegState()  # filled in and published at every tick
-        self._influence_msg = Influence()
         # Realtime ticks take the neighbours' states themselves (see nodes/polling.py);
         # lockstep ticks are driven by their arrival.
         realtime = self._mode == 'realtime'
@@ -356,19 +354,25 @@ class LegControllerNode(PollingNode):
                 f'rejected a message ({kind}): {detail}; further ones of this kind are only '
                 f'counted (/diagnostics: rejected_{kind})')
 
-    def _stamp(self, tick: int):  # noqa: ANN202
-        if self._mode == 'lockstep':
-            return stamp_from_ns(int(round(tick * self._params.dt_s * 1e9)))
-        return self.get_clock().now().to_msg()
+    def _publish(self, snapshot: LegSnapshot, result: Optional[StepResult],
+                 now_ns: Optional[int] = None) -> None:
+        """Publish a state (and the influences of the step that made it), serialized here.
 
-    def _publish(self, snapshot: LegSnapshot, result: Optional[StepResult]) -> None:
-        stamp = self._stamp(snapshot.tick)
-        self._state_pub.publish(snapshot_to_msg(snapshot, stamp, self._state_msg))
+        Stamps: in lockstep the simulated time ``tick * dt_s``; in realtime ``now_ns``, the
+        time the tick was taken (every tick computed in one timer callback has it), or the
+        clock's now. The messages go out as CDR bytes
+        (:func:`~leg_controller.nodes.conversions.snapshot_to_cdr`): no message object is
+        filled in for rclpy to convert, which was a fifth of a realtime leg's CPU.
+        """
+        if self._mode == 'lockstep':
+            stamp_ns = int(round(snapshot.tick * self._params.dt_s * 1e9))
+        else:
+            stamp_ns = self.get_clock().now().nanoseconds if now_ns is None else now_ns
+        self._state_pub.publish(snapshot_to_cdr(snapshot, stamp_ns))
         self._published['states'] += 1
         # Nobody to deliver to (volatile durability): skip building and sending it.
         if result is not None and self._influence_pub.get_subscription_count() > 0:
-            self._influence_pub.publish(influence_to_msg(result, self._roles, stamp,
-                                                         self._influence_msg))
+            self._influence_pub.publish(influence_to_cdr(result, self._roles, stamp_ns))
             self._published['influences'] += 1
 
     def _on_neighbour(self, role: str, data: bytes, now_s: Optional[float] = None) -> None:
@@ -470,7 +474,8 @@ class LegControllerNode(PollingNode):
 
     def _on_tick(self) -> None:
         """Realtime: one model tick with the latest neighbour states."""
-        now = self._now_s()
+        now_ns = self.get_clock().now().nanoseconds  # the tick's time, read once
+        now = now_ns * 1e-9
         for role, sub in self._subs.items():
             # the history holds the newest state only: one take, not a second empty one
             for data, _info in take_pending(sub, REALTIME_NEIGHBOUR_QOS.depth):
@@ -478,7 +483,7 @@ class LegControllerNode(PollingNode):
         if not self._started:
             self._started = True
             self._tick_clock.start(self._controller.state.tick, now)
-            self._publish(self._controller.state, None)
+            self._publish(self._controller.state, None, now_ns)
             self._last_publish_s = now
             return
         changes = self._watch.update(now)
@@ -506,12 +511,12 @@ class LegControllerNode(PollingNode):
         self._waiting_for = [self._roles[present[i][0]] for i in pacing.waiting_for]
         for _ in range(pacing.steps):
             result = self._step(states)
-            self._publish(result.state, result)
+            self._publish(result.state, result, now_ns)
             self._last_publish_s = now
         if pacing.steps == 0 and now - self._last_publish_s >= self._heartbeat_s:
             # waiting for a neighbour: say "still at this tick", so that this leg's own
             # neighbours do not take it for absent while it waits
-            self._publish(self._controller.state, None)
+            self._publish(self._controller.state, None, now_ns)
             self._last_publish_s = now
         if changes:
             self._publish_diagnostics()  # a change is reported at once, not within 1 s
