@@ -245,22 +245,27 @@ class Recorder(Node):
         return bool(msg.status) and all(
             s.name == STATUS_NAME and s.hardware_id == own for s in msg.status)
 
-    def _log_time_ns(self, info: Any) -> int:
-        clock = self.get_clock()
-        if not clock.ros_time_is_active and isinstance(info, dict):
+    def _log_time_ns(self, info: Any, sim_time: bool) -> int:
+        """Return a message's log time: when it was received, or (sim time) the clock's now."""
+        if not sim_time and isinstance(info, dict):
             received = info.get('received_timestamp')
             if isinstance(received, int) and received > 0:
                 return received
-        return clock.now().nanoseconds
+        return self.get_clock().now().nanoseconds
 
-    def _on_message(self, topic: str, data: bytes, info: Any, is_diagnostics: bool) -> None:
+    def _on_message(self, topic: str, data: bytes, info: Any, is_diagnostics: bool,
+                    sim_time: Optional[bool] = None) -> None:
+        """Record one message (``sim_time``: the clock runs on /clock; None: ask it)."""
         try:
             if is_diagnostics and self._is_own_status(data):
                 return
             publish_time_ns: Optional[int] = None
             if isinstance(info, dict):
                 publish_time_ns = info.get('source_timestamp')
-            self._writer.write(topic, data, self._log_time_ns(info), publish_time_ns)
+            if sim_time is None:
+                sim_time = self.get_clock().ros_time_is_active
+            self._writer.write(topic, data, self._log_time_ns(info, sim_time),
+                               publish_time_ns)
             progress = self._progress.get(topic)
             if progress is not None:
                 progress.add(*leg_state_progress(data))
@@ -274,6 +279,7 @@ class Recorder(Node):
     def poll(self) -> int:
         """Record every message that arrived since the last poll; return how many."""
         n = 0
+        sim_time = self.get_clock().ros_time_is_active  # once per poll, not per message
         for topic, subscription in list(self._recorded.items()):
             if self.failure is not None:
                 break
@@ -286,7 +292,7 @@ class Recorder(Node):
                 continue
             diagnostics = topic in self._diagnostics_topics
             for data, info in taken:
-                self._on_message(topic, data, info, diagnostics)
+                self._on_message(topic, data, info, diagnostics, sim_time)
             n += len(taken)
         return n
 
