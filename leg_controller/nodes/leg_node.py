@@ -33,7 +33,8 @@ Modes (parameter ``mode``):
   present neighbour (:func:`leg_controller.model.scheduling.realtime_steps`). A neighbour
   not heard from for ``neighbour_timeout_s`` is absent (neutral) and reported on
   ``/diagnostics`` (absolute, as ROS tools expect; the status's ``hardware_id`` is the
-  node's full name).
+  node's full name). Header stamps: the node clock's time when the tick was taken (ticks
+  caught up in one timer callback share it).
 
 One publisher per neighbour topic: a second one (another graph on the same domain and
 namespace) is reported on ``/diagnostics`` (level WARN, ``<role>_publishers``) and logged when
