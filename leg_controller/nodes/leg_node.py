@@ -764,7 +764,10 @@ def main(args: Optional[List[str]] = None) -> int:
             check_params_file(path, node)
         executor = make_executor(resolve_executor(options.executor, node.mode))
         executor.add_node(node)
-        while rclpy.ok() and not stop and node.failure is None:
+        # a shutdown of the context ends the loop too; told by a callback, as asking
+        # rclpy.ok() before every event (3-4 per lockstep tick) cost ~3 % of a leg's CPU
+        node.context.on_shutdown(lambda: stop.append(True))
+        while not stop and node.failure is None:
             executor.spin_once(timeout_sec=0.1)
         # Let reliable subscribers (the recorder) take the last messages before leaving.
         node.stop()
