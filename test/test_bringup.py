@@ -82,15 +82,36 @@ def test_complete_options_returns_a_new_value_and_names_bad_options():
         complete_options(RunOptions(ticks=5, initial_positions_mm=(1.0, 2.0)), Params())
 
 
+def monitor_name_of(opts: RunOptions) -> str:
+    """Run ``opts`` and return the ROS name its monitor node had while the legs walked."""
+    names = []
+    with open(os.devnull, 'w') as quiet:
+        run_graph(opts, stream=quiet,
+                  on_ready=lambda graph: names.append(graph.node('hexapod_monitor').get_name()))
+    assert len(names) == 1
+    return names[0]
+
+
 def test_run_graph_changes_neither_options_nor_environment():
     env_before = dict(os.environ)
     opts = RunOptions(duration_s=0.1, single_process=True, record=False,
                       domain_id=int(os.environ['ROS_DOMAIN_ID']))
+    names = []
     with open(os.devnull, 'w') as quiet:
-        result = run_graph(opts, stream=quiet)
+        result = run_graph(opts, stream=quiet, on_ready=lambda graph: names.append(
+            graph.node('hexapod_monitor').get_name()))
     assert result.ticks == {leg: 20 for leg in LEGS}  # 0.1 s of 5 ms ticks
     assert opts.ticks is None
     assert dict(os.environ) == env_before
+    # all six legs but no recorder here (it may run on another host): a name of its own
+    assert names == ['hexapod_monitor_L1_L2_L3_R1_R2_R3']
+
+
+def test_run_graph_names_the_monitor_of_a_part_of_the_legs_after_them():
+    """Each host of a spread graph runs its own monitor, named for its legs (multihost)."""
+    opts = RunOptions(mode='realtime', duration_s=0.3, single_process=True, record=False,
+                      legs=('L1', 'L2', 'L3'), domain_id=int(os.environ['ROS_DOMAIN_ID']))
+    assert monitor_name_of(opts) == 'hexapod_monitor_L1_L2_L3'
 
 
 def test_a_dead_child_is_detected_and_named(tmp_path):
