@@ -235,17 +235,19 @@ def test_stamp_conversions_round_trip():
 
 
 def test_realtime_writers_replay_the_walk_to_a_late_recorder_only(context):
-    """A late reader asking for transient local gets the states from the first tick on.
+    """A late reader asking for transient local gets states and influences from the start.
 
     The recorder asks for it when every publisher offers it; a neighbour's best-effort
     volatile reader gets no backlog (its first state is a recent one).
     """
     from rclpy.qos import DurabilityPolicy
 
+    from coordinator_msgs.msg import Influence
     from leg_controller.nodes.recorder import adapt_request_to_offers
     from leg_controller.qos import (
         LOCKSTEP_HISTORY_DEPTH, LOCKSTEP_RUN_HISTORY_LIMIT, REALTIME_NEIGHBOUR_QOS,
         REALTIME_REPLAY_S, realtime_publisher_qos)
+    from leg_controller.topics import influence_topic
 
     # the depth: REALTIME_REPLAY_S of ticks, bounded both ways (discovery does not carry it)
     assert realtime_publisher_qos(200.0).depth == int(200 * REALTIME_REPLAY_S)
@@ -268,13 +270,19 @@ def test_realtime_writers_replay_the_walk_to_a_late_recorder_only(context):
         assert [o.durability for o in offers] == [DurabilityPolicy.TRANSIENT_LOCAL]
         request = adapt_request_to_offers(offers)
         assert request.durability == DurabilityPolicy.TRANSIENT_LOCAL
-        late, neighbour = [], []
+        late, neighbour, influences = [], [], []
         peer.create_subscription(LegState, topic, late.append, request)
         peer.create_subscription(LegState, topic, neighbour.append, REALTIME_NEIGHBOUR_QOS)
+        # the influences too: written from tick 1 on although nobody subscribed until now
+        peer.create_subscription(Influence, '/' + influence_topic('L1'), influences.append,
+                                 request)
         tick_at_subscribe = node.controller.state.tick
-        assert spin_until(ex, lambda: len(late) > tick_at_subscribe + 5 and neighbour)
+        assert spin_until(ex, lambda: len(late) > tick_at_subscribe + 5 and neighbour
+                          and len(influences) > tick_at_subscribe + 5)
         assert [m.tick for m in late[:tick_at_subscribe]] == list(range(tick_at_subscribe))
         assert neighbour[0].tick >= tick_at_subscribe
+        assert [m.tick for m in influences[:tick_at_subscribe - 1]] == list(
+            range(1, tick_at_subscribe))
     finally:
         ex.shutdown()
         node.destroy_node()

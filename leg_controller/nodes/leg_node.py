@@ -371,8 +371,12 @@ class LegControllerNode(PollingNode):
             stamp_ns = self.get_clock().now().nanoseconds if now_ns is None else now_ns
         self._state_pub.publish(snapshot_to_cdr(snapshot, stamp_ns))
         self._published['states'] += 1
-        # Nobody to deliver to (volatile durability): skip building and sending it.
-        if result is not None and self._influence_pub.get_subscription_count() > 0:
+        # Realtime writers keep the last seconds for a recorder that discovers this leg late
+        # (transient local, see qos.py), so every influence is written, as every state is.
+        # A lockstep leg waited for its influence subscribers before tick 0; with none (no
+        # recorder) it writes none, as its writer would keep the whole run.
+        if result is not None and (self._mode == 'realtime'
+                                   or self._influence_pub.get_subscription_count() > 0):
             self._influence_pub.publish(influence_to_cdr(result, self._roles, stamp_ns))
             self._published['influences'] += 1
 
