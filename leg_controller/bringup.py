@@ -39,6 +39,7 @@ from pathlib import Path
 import signal
 import subprocess
 import sys
+import threading
 import time
 from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, TextIO, Tuple
 
@@ -98,6 +99,51 @@ the bridge and the simulator stop after the legs (their last states still become
 DEFAULT_STOP_RANK = 50
 DRAIN_RANK = STOP_RANKS['recorder']
 """Before children of this rank or above are stopped, :meth:`Graph.stop` waits for ``drain``."""
+
+
+class SigintLatch:
+    """SIGINT as a flag that :class:`Graph` turns into ``KeyboardInterrupt`` between spins.
+
+    Python's own handler raises ``KeyboardInterrupt`` in whatever Python code runs when the
+    signal comes, and part of that code runs inside rclpy's C++: building a taken message,
+    an EventsExecutor callback. There the exception surfaces as rclpy's ``RuntimeError``
+    ("Unable to convert call argument ...") or as a failed callback, and ``hexapod run``
+    exited 1 instead of stopping cleanly with 130 (seen in CI,
+    ``test_graph_isolation``). The latch only notes the signal; :meth:`Graph.spin_once`
+    and :meth:`Graph.spin_until` raise it once, in plain Python, when the executor has
+    returned. Later SIGINTs while the graph stops are ignored (the stop goes on).
+    Installed for the ``with`` block in the main thread, the previous handler restored at
+    its end; elsewhere (another thread) it changes nothing.
+    """
+
+    def __init__(self) -> None:
+        self._pending = False
+        self._raised = False
+        self._previous: Any = None
+        self._installed = False
+
+    def _on_signal(self, _signum: int, _frame: Any) -> None:
+        if not self._raised:
+            self._pending = True
+
+    def take(self) -> bool:
+        """Return True once, for the first SIGINT since the latch was installed."""
+        if self._pending:
+            self._pending = False
+            self._raised = True
+            return True
+        return False
+
+    def __enter__(self) -> 'SigintLatch':
+        if threading.current_thread() is threading.main_thread():
+            self._previous = signal.signal(signal.SIGINT, self._on_signal)
+            self._installed = True
+        return self
+
+    def __exit__(self, *_exc: Any) -> None:
+        if self._installed:
+            signal.signal(signal.SIGINT, self._previous)
+            self._installed = False
 
 
 class RunError(RuntimeError):
@@ -307,6 +353,8 @@ class Graph:
         log_dir: write each child's output to ``<log_dir>/<name>.log`` (default: inherit).
         on_wait: called with a description on each round of :meth:`spin_until` (progress).
         on_event: called with each :class:`ChildEvent` (a death, a restart) as it happens.
+        interrupted: asked after each spin; True raises ``KeyboardInterrupt`` there (see
+            :class:`SigintLatch`).
 
     """
 
@@ -314,8 +362,10 @@ class Graph:
                  env: Optional[Mapping[str, str]] = None, executor: str = 'single',
                  log_dir: Optional[Path] = None,
                  on_wait: Optional[Callable[[str], None]] = None,
-                 on_event: Optional[Callable[['ChildEvent'], None]] = None) -> None:
+                 on_event: Optional[Callable[['ChildEvent'], None]] = None,
+                 interrupted: Optional[Callable[[], bool]] = None) -> None:
         self.namespace = normalise_namespace(namespace)
+        self._interrupted = interrupted
         self.env = dict(os.environ if env is None else env)
         if domain_id is not None:
             self.env['ROS_DOMAIN_ID'] = str(int(domain_id))
@@ -580,6 +630,11 @@ class Graph:
     def spin_once(self, timeout_s: float = 0.05) -> None:
         """Run the in-process callbacks that are due (waiting at most ``timeout_s``)."""
         self.executor.spin_once(timeout_sec=timeout_s)
+        self._raise_if_interrupted()
+
+    def _raise_if_interrupted(self) -> None:
+        if self._interrupted is not None and self._interrupted():
+            raise KeyboardInterrupt
 
     def spin_until(self, condition: Callable[[], bool], timeout_s: float, what: str = '',
                    check: bool = True) -> bool:
@@ -592,6 +647,7 @@ class Graph:
         last_check = [0.0]
 
         def done() -> bool:
+            self._raise_if_interrupted()
             now = time.monotonic()
             if check and now - last_check[0] >= CHECK_PERIOD_S:
                 last_check[0] = now
@@ -890,9 +946,11 @@ def run_graph(opts: RunOptions, *, stream: TextIO = sys.stderr,
     def on_event(event: ChildEvent) -> None:
         progress.say(f'hexapod run: {event.describe()}')
 
-    with Graph(namespace=opts.namespace, domain_id=opts.domain_id, env=child_env,
-               executor=resolve_executor(opts.executor, opts.mode),
-               on_wait=lambda what: progress.show(what + ' ...'), on_event=on_event) as graph:
+    with SigintLatch() as sigint, Graph(
+            namespace=opts.namespace, domain_id=opts.domain_id, env=child_env,
+            executor=resolve_executor(opts.executor, opts.mode),
+            on_wait=lambda what: progress.show(what + ' ...'), on_event=on_event,
+            interrupted=sigint.take) as graph:
         claim_graph(graph, legs=opts.legs, recorder=opts.record, wait_s=opts.check_wait_s,
                     created_dir=out_dir)
         monitor = graph.add_monitor(watched_legs(opts.legs, opts.record),
