@@ -332,24 +332,25 @@ def test_lockstep_drain_waits_for_the_exact_counts_then_trusts_the_bag(
 
 
 def test_sigint_latch_turns_the_signal_into_one_interrupt_between_spins():
-    """SIGINT during a run only sets the latch; the Graph raises it after the spin returns."""
+    """SIGINT during a run only sets the latch; the Graph raises it after the spin returns.
+
+    ``signal.raise_signal`` runs the Python-level handler before it returns, so each
+    check below follows its signal directly (no waiting).
+    """
     from leg_controller.bringup import SigintLatch
 
     before = signal.getsignal(signal.SIGINT)
     with SigintLatch() as latch:
-        os.kill(os.getpid(), signal.SIGINT)  # would raise KeyboardInterrupt here otherwise
-        time.sleep(0.01)
+        signal.raise_signal(signal.SIGINT)  # would raise KeyboardInterrupt here otherwise
         assert latch.take() is True
         assert latch.take() is False  # once
-        os.kill(os.getpid(), signal.SIGINT)  # a second one while stopping: ignored
-        time.sleep(0.01)
+        signal.raise_signal(signal.SIGINT)  # a second one while stopping: ignored
         assert latch.take() is False
     assert signal.getsignal(signal.SIGINT) is before
     with SigintLatch() as latch:
         with Graph(domain_id=int(os.environ['ROS_DOMAIN_ID']), interrupted=latch.take) as g:
             g.spin_once(0.01)  # nothing pending: returns
-            os.kill(os.getpid(), signal.SIGINT)
-            time.sleep(0.01)
+            signal.raise_signal(signal.SIGINT)
             with pytest.raises(KeyboardInterrupt):
                 g.spin_until(lambda: False, 5.0, check=False)
             g.spin_once(0.01)  # raised once only

@@ -106,16 +106,14 @@ class Influences:
 
 def receiver_constants(params: Params, segment: Any, origin: Any = None) -> Receiver:
     """Return the :class:`Receiver` constants for a segment index (or an array of them)."""
-    if isinstance(segment, int):  # one leg: Python floats (the fast path of model.ops)
-        return Receiver(origin_mm=(float(params.segment_origin_mm[segment]) if origin is None
-                                   else origin),
-                        m2_contra_shift_mm=params.m2_shift_mm * float(
-                            params.m2_contra_strength[segment]),
-                        m4_strength=float(params.m3_contra_strength[segment]))
     seg = np.asarray(segment)
     m2c = np.asarray(params.m2_contra_strength, dtype=np.float64)[seg]
     m4k = np.asarray(params.m3_contra_strength, dtype=np.float64)[seg]
     org = np.asarray(params.segment_origin_mm, dtype=np.float64)[seg]
+    if isinstance(segment, int):  # one leg: Python floats (the fast path of model.ops)
+        return Receiver(origin_mm=float(org) if origin is None else origin,
+                        m2_contra_shift_mm=float(params.m2_shift_mm * m2c),
+                        m4_strength=float(m4k))
     return Receiver(origin_mm=org if origin is None else origin,
                     m2_contra_shift_mm=params.m2_shift_mm * m2c,
                     m4_strength=m4k)

@@ -82,6 +82,17 @@ _TANH_LIST = _TANH_TABLE.tolist()  # the same values as Python floats (the scala
 _TANH_TABLE_OFFSET = int(_TANH_SATURATION * _TANH_STEPS_PER_UNIT)
 
 
+def _tanh_scalar(z: float) -> float:
+    """Return :func:`portable_tanh` of one Python float, with Python's float operations."""
+    c = ops.clip(z, -_TANH_SATURATION, _TANH_SATURATION)
+    j = ops.rint(c * float(_TANH_STEPS_PER_UNIT))
+    r = c - j * (1.0 / _TANH_STEPS_PER_UNIT)
+    big_t: float = _TANH_LIST[int(j) + _TANH_TABLE_OFFSET]
+    s = r * r
+    t = r + (r * s) * (_TANH_C3 + _TANH_C5 * s)
+    return (big_t + t) / (1.0 + big_t * t)
+
+
 def portable_tanh(z: ArrayLike) -> Any:
     """Return ``tanh(z)`` computed with basic IEEE operations only (bit-reproducible).
 
@@ -95,22 +106,12 @@ def portable_tanh(z: ArrayLike) -> Any:
     units in the last place). Works on scalars (a Python float gives a Python float, other
     scalars ``np.float64``) and arrays; 18 elementwise operations, the same on every path.
     """
-    if type(z) is float:  # one leg's tick: the same operations on Python floats
-        c = ops.clip(z, -_TANH_SATURATION, _TANH_SATURATION)
-        j = ops.rint(c * float(_TANH_STEPS_PER_UNIT))
-        r = c - j * (1.0 / _TANH_STEPS_PER_UNIT)
-        big_t = _TANH_LIST[int(j) + _TANH_TABLE_OFFSET]
-        s = r * r
-        t = r + (r * s) * (_TANH_C3 + _TANH_C5 * s)
-        return (big_t + t) / (1.0 + big_t * t)
-    c = ops.np_clip(np.asarray(z, dtype=np.float64), -_TANH_SATURATION, _TANH_SATURATION)
-    if type(c) is not np.ndarray:  # scalar input: numpy scalars, no buffers to reuse
-        j = np.rint(c * float(_TANH_STEPS_PER_UNIT))
-        r = c - j * (1.0 / _TANH_STEPS_PER_UNIT)
-        big_t = _TANH_TABLE[int(j) + _TANH_TABLE_OFFSET]
-        s = r * r
-        t = r + (r * s) * (_TANH_C3 + _TANH_C5 * s)
-        return (big_t + t) / (1.0 + big_t * t)
+    if type(z) is float:  # one leg's tick
+        return _tanh_scalar(z)
+    a = np.asarray(z, dtype=np.float64)
+    if a.ndim == 0:  # NumPy scalars and 0-d arrays: the same path, as np.float64
+        return np.float64(_tanh_scalar(float(a)))
+    c = ops.np_clip(a, -_TANH_SATURATION, _TANH_SATURATION)
     # Arrays: the same operations in the same order, in place on this function's own
     # temporaries (every intermediate has the shape of z), which saves most allocations.
     j = np.multiply(c, float(_TANH_STEPS_PER_UNIT))

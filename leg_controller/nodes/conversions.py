@@ -29,7 +29,14 @@ from leg_controller.model.topology import LEGS
 
 def stamp_from_ns(ns: int) -> Time:
     """Return a ``builtin_interfaces/Time`` for ``ns`` nanoseconds."""
-    return Time(sec=int(ns // 1_000_000_000), nanosec=int(ns % 1_000_000_000))
+    sec, nanosec = _time_args(ns)
+    return Time(sec=sec, nanosec=nanosec)
+
+
+def _time_args(stamp_ns: int) -> Tuple[int, int]:
+    """Return ``(sec, nanosec)`` of a ``builtin_interfaces/Time`` of ``stamp_ns``."""
+    sec, nanosec = divmod(int(stamp_ns), 1_000_000_000)
+    return sec, nanosec
 
 
 def stamp_to_s(stamp: Time) -> float:
@@ -212,12 +219,6 @@ def _leg_state_layout(leg: str) -> Tuple[struct.Struct, Tuple[Any, ...]]:
     for _ in range(7):
         layout.primitive('d')
     return layout.build(), frame + name
-
-
-def _time_args(stamp_ns: int) -> Tuple[int, int]:
-    """Return ``(sec, nanosec)`` of a ``builtin_interfaces/Time`` of ``stamp_ns``."""
-    sec, nanosec = divmod(int(stamp_ns), 1_000_000_000)
-    return sec, nanosec
 
 
 def snapshot_to_cdr(s: LegSnapshot, stamp_ns: int) -> bytes:

@@ -363,7 +363,8 @@ class LegControllerNode(PollingNode):
         time the tick was taken (every tick computed in one timer callback has it), or the
         clock's now. The messages go out as CDR bytes
         (:func:`~leg_controller.nodes.conversions.snapshot_to_cdr`): no message object is
-        filled in for rclpy to convert, which was a fifth of a realtime leg's CPU.
+        filled in for rclpy to convert (about a tenth of a realtime leg's main thread in a
+        profile).
         """
         if self._mode == 'lockstep':
             stamp_ns = int(round(snapshot.tick * self._params.dt_s * 1e9))
