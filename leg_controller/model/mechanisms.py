@@ -84,8 +84,8 @@ _TANH_TABLE_OFFSET = int(_TANH_SATURATION * _TANH_STEPS_PER_UNIT)
 
 def _tanh_scalar(z: float) -> float:
     """Return :func:`portable_tanh` of one Python float, with Python's float operations."""
-    c = ops.clip(z, -_TANH_SATURATION, _TANH_SATURATION)
-    j = ops.rint(c * float(_TANH_STEPS_PER_UNIT))
+    c: float = ops.clip(z, -_TANH_SATURATION, _TANH_SATURATION)
+    j: float = ops.rint(c * float(_TANH_STEPS_PER_UNIT))
     r = c - j * (1.0 / _TANH_STEPS_PER_UNIT)
     big_t: float = _TANH_LIST[int(j) + _TANH_TABLE_OFFSET]
     s = r * r
