@@ -58,6 +58,10 @@ LEG_NODE_OWN_SPECS: Dict[str, Spec] = {
                          'neighbours jumps to their tick (s)', 0.01, 3600.0, read_only=True),
     'neighbour_timeout_s': Spec('float', 0.25, 'realtime: a neighbour silent for longer is '
                                 'absent (s)', 0.001, 60.0, read_only=True),
+    'start_wait_s': Spec('float', 3.0, 'realtime: at start, the leg publishes its initial '
+                         'state and steps only once it hears every neighbour and every '
+                         'neighbour node (leg_<ID>) subscribes to it, or after this long (s); '
+                         '0 = step at once', 0.0, 3600.0, read_only=True),
     'initial_position': Spec('float', None, 'position at tick 0 in mm (leg frame); default '
                              'per leg L1..R3: ' + ', '.join(
                                  f'{v:g}' for v in DEFAULT_INITIAL_POSITIONS_MM),

@@ -35,11 +35,14 @@ def leg_with_neighbour_peer(context: Any, leg: str, peer_name: str, mode: str,
 
     The peer has a LegState publisher on the state topic of each neighbour, by role
     (``publishers[role]``); both nodes are in one SingleThreadedExecutor. ``overrides``
-    add to ``mode`` (and ``rate_hz`` = ``realtime_rate_hz`` in realtime).
+    add to ``mode`` (and ``rate_hz`` = ``realtime_rate_hz`` in realtime, with
+    ``start_wait_s`` 0: the peer is no neighbour's node, so the leg steps at once).
     """
     params = [Parameter('mode', value=mode), *overrides]
     if mode == 'realtime':
         params.append(Parameter('rate_hz', value=realtime_rate_hz))
+        if not any(p.name == 'start_wait_s' for p in overrides):
+            params.append(Parameter('start_wait_s', value=0.0))
     node = LegControllerNode(leg, parameter_overrides=params, context=context)
     peer = rclpy.create_node(peer_name, context=context)
     executor = SingleThreadedExecutor(context=context)

@@ -117,8 +117,12 @@ def test_respawn_a_killed_leg_and_a_killed_recorder(tmp_path):
             assert second.get(f'/legs/{leg}/state', 0) > 0, ('second bag', leg, second)
     # The first bag was recovered in place (the killed file kept next to it).
     assert list(out.glob('*.mcap.damaged'))
-    # It holds the restarted L2 from its first state on (tick 0 twice, one of each process),
-    # however long the recorder took to discover the new process: a realtime leg's writers
-    # replay their last seconds to the recorder when it matches (qos.realtime_publisher_qos).
+    # It holds the restarted L2 from its first state on (tick 0 at the start of each
+    # process: two runs of tick-0 states, a leg repeats tick 0 until it is coupled to its
+    # neighbours), however long the recorder took to discover the new process: a realtime
+    # leg's writers replay their last seconds to the recorder when it matches
+    # (qos.realtime_publisher_qos).
     ticks = leg_states_from_bag(result.bags[0])['L2']['tick']
-    assert np.count_nonzero(ticks == 0) == 2, ticks[:5]
+    at_zero = ticks == 0
+    starts = np.flatnonzero(at_zero & ~np.concatenate([[False], at_zero[:-1]]))
+    assert starts.size == 2 and starts[0] == 0, (starts, ticks[:5])

@@ -107,7 +107,8 @@ def test_cmd_vel_sets_speed_with_limits_and_bad_messages_do_not_crash(context):
     from geometry_msgs.msg import Twist
 
     from leg_controller.qos import COMMAND_QOS, LEG_STATE_QOS
-    node = make_node(context, 'L1', mode='realtime', rate_hz=100.0)
+    node = make_node(context, 'L1', mode='realtime', rate_hz=100.0,
+                     start_wait_s=0.0)
     peer = rclpy.create_node('peer', context=context)
     ex = SingleThreadedExecutor(context=context)
     ex.add_node(node)
@@ -154,7 +155,8 @@ def test_realtime_ticks_follow_the_ros_clock_with_use_sim_time(context):
     from rosgraph_msgs.msg import Clock
     from rclpy.qos import QoSProfile, ReliabilityPolicy
 
-    node = make_node(context, 'R2', mode='realtime', rate_hz=100.0, use_sim_time=True)
+    node = make_node(context, 'R2', mode='realtime', rate_hz=100.0,
+                     start_wait_s=0.0, use_sim_time=True)
     peer = rclpy.create_node('clock_peer', context=context)
     ex = SingleThreadedExecutor(context=context)
     ex.add_node(node)
@@ -208,7 +210,8 @@ def test_published_counts_equal_what_a_subscriber_received(context):
     peer.create_subscription(DiagnosticArray, DIAGNOSTICS, lambda m: reported.extend(
         {kv.key: kv.value for kv in s.values} for s in m.status), DIAGNOSTICS_QOS)
     # alone, L1 hears no neighbour and walks on its own clock (realtime)
-    node = make_node(context, 'L1', mode='realtime', rate_hz=100.0)
+    node = make_node(context, 'L1', mode='realtime', rate_hz=100.0,
+                     start_wait_s=0.0)
     ex = SingleThreadedExecutor(context=context)
     ex.add_node(node)
     ex.add_node(peer)
@@ -258,7 +261,8 @@ def test_realtime_writers_replay_the_walk_to_a_late_recorder_only(context):
         with pytest.raises(ValueError, match='rate_hz'):
             realtime_publisher_qos(bad)
 
-    node = make_node(context, 'L1', mode='realtime', rate_hz=100.0)
+    node = make_node(context, 'L1', mode='realtime', rate_hz=100.0,
+                     start_wait_s=0.0)
     peer = rclpy.create_node('late_peer', context=context)
     ex = SingleThreadedExecutor(context=context)
     ex.add_node(node)
@@ -283,6 +287,89 @@ def test_realtime_writers_replay_the_walk_to_a_late_recorder_only(context):
         assert neighbour[0].tick >= tick_at_subscribe
         assert [m.tick for m in influences[:tick_at_subscribe - 1]] == list(
             range(1, tick_at_subscribe))
+    finally:
+        ex.shutdown()
+        node.destroy_node()
+        peer.destroy_node()
+
+
+def _neighbour_peer(context, leg, listens_to):
+    """Return a node named as leg ``leg``'s node that publishes its tick-0 state at 100 Hz.
+
+    With ``listens_to`` it also subscribes to that leg's state, as a neighbour does.
+    """
+    from leg_controller.model import LegController, Params
+    from leg_controller.nodes.conversions import snapshot_to_cdr
+    from leg_controller.qos import LEG_STATE_QOS, REALTIME_NEIGHBOUR_QOS
+
+    peer = rclpy.create_node(f'leg_{leg}', context=context)
+    pub = peer.create_publisher(LegState, state_topic(leg), LEG_STATE_QOS)
+    data = snapshot_to_cdr(LegController(leg, Params(), 0.0).state, 0)
+    peer.create_timer(0.01, lambda: pub.publish(data))
+    if listens_to:
+        peer.create_subscription(LegState, state_topic(listens_to), lambda m: None,
+                                 REALTIME_NEIGHBOUR_QOS)
+    return peer
+
+
+def test_realtime_leg_steps_only_once_coupled_both_ways(context):
+    """At start a realtime leg holds tick 0 until it hears and is heard by every neighbour.
+
+    L1's neighbours are L2 (caudal) and R1 (contra). A node ``leg_L2`` that publishes and
+    listens, and a ``leg_R1`` that only publishes, do not open the gate; once ``leg_R1``
+    listens too, L1 steps (and says so in its diagnostics before).
+    """
+    from diagnostic_msgs.msg import DiagnosticArray
+
+    from leg_controller.qos import DIAGNOSTICS_QOS, REALTIME_NEIGHBOUR_QOS
+    from leg_controller.topics import DIAGNOSTICS
+
+    node = make_node(context, 'L1', mode='realtime', rate_hz=100.0, start_wait_s=60.0)
+    l2 = _neighbour_peer(context, 'L2', 'L1')
+    r1 = _neighbour_peer(context, 'R1', None)
+    reported = []
+    l2.create_subscription(DiagnosticArray, DIAGNOSTICS, lambda m: reported.extend(
+        ({kv.key: kv.value for kv in s.values}, s.message) for s in m.status
+        if s.hardware_id.endswith('leg_L1')), DIAGNOSTICS_QOS)
+    ex = SingleThreadedExecutor(context=context)
+    for n in (node, l2, r1):
+        ex.add_node(n)
+    try:
+        # both neighbours heard, L1's state heard by leg_L2: still at tick 0, waiting for R1
+        assert spin_until(ex, lambda: any(
+            v['caudal_present'] == 'true' and v['contra_present'] == 'true'
+            for v, _ in reported), 10.0), reported
+        spin_for(ex, 1.0)
+        assert node.controller.state.tick == 0
+        values, message = reported[-1]
+        assert values['waiting_for'] == 'R1' and 'waiting to couple' in message, reported[-1]
+        assert node.published['states'] >= 2  # it says "at tick 0" meanwhile
+        r1.create_subscription(LegState, state_topic('L1'), lambda m: None,
+                               REALTIME_NEIGHBOUR_QOS)
+        assert spin_until(ex, lambda: node.controller.state.tick > 0, 10.0)
+    finally:
+        ex.shutdown()
+        for n in (node, l2, r1):
+            n.destroy_node()
+
+
+def test_realtime_leg_steps_alone_after_start_wait_s(context):
+    got = []
+    node = make_node(context, 'L1', mode='realtime', rate_hz=100.0, start_wait_s=0.5)
+    peer = rclpy.create_node('observer', context=context)
+    from leg_controller.qos import LEG_STATE_QOS
+    peer.create_subscription(LegState, state_topic('L1'), got.append, LEG_STATE_QOS)
+    ex = SingleThreadedExecutor(context=context)
+    ex.add_node(node)
+    ex.add_node(peer)
+    try:
+        assert spin_until(ex, lambda: any(m.tick > 0 for m in got), 10.0)
+        first = got[0].header.stamp
+        stepped = next(m for m in got if m.tick > 0).header.stamp
+        waited = (stepped.sec - first.sec) + (stepped.nanosec - first.nanosec) * 1e-9
+        # the first step came no earlier than start_wait_s after tick 0 was published
+        assert 0.5 <= waited < 5.0, waited
+        assert all(m.tick == 0 for m in got[:got.index(next(m for m in got if m.tick > 0))])
     finally:
         ex.shutdown()
         node.destroy_node()

@@ -19,8 +19,8 @@ import pytest
 from leg_controller.model import LegController, ParameterError, Params
 from leg_controller.model.command import retraction_from_twist
 from leg_controller.model.scheduling import (
-    LockstepInbox, NeighbourWatch, PublisherWatch, realtime_steps, realtime_tick_s, TickClock,
-    TickConflict)
+    LockstepInbox, NeighbourWatch, PublisherWatch, realtime_steps, realtime_tick_s, StartGate,
+    TickClock, TickConflict)
 
 
 def snap(leg, tick, x=0.0):
@@ -284,3 +284,38 @@ def test_realtime_tick_is_the_elapsed_time_limited():
     assert realtime_tick_s(1.003, 1.0, 0.005, 0.005) == pytest.approx(0.003)
     # a limit below the nominal tick never shortens a nominal tick
     assert realtime_tick_s(1.01, 1.0, 0.01, 0.005) == pytest.approx(0.01)
+
+
+def test_start_gate_opens_when_coupled_both_ways_or_after_the_wait():
+    roles = ['caudal', 'contra']
+    gate = StartGate(roles, 3.0)
+    both = {'caudal': True, 'contra': True}
+    # the first check starts the wait; hearing a neighbour is not enough ...
+    d = gate.check(10.0, {'caudal': True}, {})
+    assert not d.open and d.unheard == ('contra',) and d.not_hearing == tuple(roles)
+    # ... nor hearing both while one does not subscribe to this leg yet
+    d = gate.check(11.0, both, {'caudal': True})
+    assert not d.open and d.unheard == () and d.not_hearing == ('contra',)
+    assert not gate.is_open and gate.decision is None
+    d = gate.check(11.5, both, both)
+    assert d.open and d.unheard == () and d.not_hearing == () and d.waited_s == 1.5
+    # open for good, with the decision that opened it
+    assert gate.check(12.0, {}, {}) is d and gate.decision is d and gate.is_open
+
+
+def test_start_gate_opens_on_the_time_limit_naming_the_missing():
+    gate = StartGate(['rostral', 'caudal', 'contra'], 2.0)
+    assert not gate.check(5.0, {'rostral': True}, {'rostral': True}).open
+    assert not gate.check(6.999, {'rostral': True}, {'rostral': True}).open
+    d = gate.check(7.0, {'rostral': True, 'contra': True}, {'rostral': True})
+    assert d.open and d.unheard == ('caudal',) and d.not_hearing == ('caudal', 'contra')
+    assert d.waited_s == 2.0
+    # 0 s: open at the first check; a clock that went backwards waits no less
+    assert StartGate(['contra'], 0.0).check(1.0, {}, {}).open
+    back = StartGate(['contra'], 1.0)
+    back.check(5.0, {}, {})
+    assert not back.check(4.0, {}, {}).open
+    with pytest.raises(ValueError, match='start wait'):
+        StartGate(['contra'], -1.0)
+    with pytest.raises(ValueError, match='start wait'):
+        StartGate(['contra'], float('nan'))

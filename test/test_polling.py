@@ -96,7 +96,8 @@ def test_realtime_leg_reads_neighbour_states_at_its_tick(context, kind):
     """
     leg = LegControllerNode('L1', parameter_overrides=[
         Parameter('mode', value='realtime'), Parameter('rate_hz', value=100.0),
-        Parameter('use_sim_time', value=True)], context=context)
+        Parameter('use_sim_time', value=True), Parameter('start_wait_s', value=0.0)],
+        context=context)
     peer = rclpy.create_node('peer', context=context)
     ex = make_executor(kind, context)
     ex.add_node(leg)

@@ -24,6 +24,8 @@ No rclpy here, so the rules a leg node follows are unit-tested without a ROS gra
 - :func:`realtime_steps` and :class:`TickClock`: in ``realtime`` mode, how many ticks a
   leg computes at a timer callback (due by the clock, but never more than a few ahead of a
   present neighbour; a leg far behind joins its neighbours' tick numbering).
+- :class:`StartGate`: in ``realtime`` mode, when a (re)started leg begins to step: once it
+  hears every neighbour and every neighbour subscribes to it, or after a longest wait.
 """
 
 from collections import deque
@@ -440,3 +442,80 @@ class NeighbourWatch:
     def absent(self) -> List[str]:
         """Return the roles currently absent."""
         return [role for role, s in self._seen.items() if not s.present]
+
+
+@dataclass(frozen=True)
+class GateDecision:
+    """What :meth:`StartGate.check` decided (``open`` False: keep waiting)."""
+
+    open: bool
+    unheard: Tuple[str, ...] = ()
+    """Roles not heard from (when the gate opened on the time limit, or while waiting)."""
+    not_hearing: Tuple[str, ...] = ()
+    """Roles whose leg does not subscribe to this leg's state (yet)."""
+    waited_s: float = 0.0
+
+
+class StartGate:
+    """Realtime: a leg steps only once it is coupled both ways to its neighbours.
+
+    A leg that starts (or is restarted into a walking graph) publishes its initial state at
+    once, but computes its first tick only when it has heard a state from every neighbour
+    and every neighbour subscribes to its own state, or after ``wait_s``, whichever is
+    first. Discovering a new process can take seconds, and not the same time in both
+    directions; a leg that stepped meanwhile would walk uncoupled and be coupled at an
+    arbitrary phase when the discovery completes. From random phases the model itself
+    overlaps ipsilateral swings for a few steps in some runs (measured with
+    :func:`~leg_controller.model.simulate`), while a leg coupled from its first tick does
+    not. A neighbour that is absent for good (a leg of another host not started yet) costs
+    ``wait_s`` once; ``wait_s`` 0 steps at once.
+
+    Args:
+        roles: the roles of this leg's neighbours.
+        wait_s: longest wait (s, node clock), >= 0.
+
+    """
+
+    def __init__(self, roles: Sequence[str], wait_s: float) -> None:
+        if not wait_s >= 0.0:
+            raise ValueError(f'start wait {wait_s!r} s must be >= 0')
+        self._roles = tuple(roles)
+        self._wait_s = float(wait_s)
+        self._since_s: Optional[float] = None
+        self._decision: Optional[GateDecision] = None
+
+    @property
+    def wait_s(self) -> float:
+        """Return the longest wait in s."""
+        return self._wait_s
+
+    @property
+    def is_open(self) -> bool:
+        """Return whether the gate has opened (it stays open)."""
+        return self._decision is not None
+
+    @property
+    def decision(self) -> Optional[GateDecision]:
+        """Return how the gate opened, or None while it is closed."""
+        return self._decision
+
+    def check(self, now_s: float, heard: Mapping[str, bool],
+              hears_me: Mapping[str, bool]) -> GateDecision:
+        """Decide at ``now_s`` from who was heard and who subscribes; the first call starts.
+
+        ``heard[role]``: a state of that neighbour is present; ``hears_me[role]``: that
+        neighbour's node subscribes to this leg's state. Missing roles count as False.
+        Once open, the gate stays open and returns the decision that opened it.
+        """
+        if self._decision is not None:
+            return self._decision
+        if self._since_s is None:
+            self._since_s = now_s
+        waited = max(0.0, now_s - self._since_s)
+        unheard = tuple(r for r in self._roles if not heard.get(r, False))
+        deaf = tuple(r for r in self._roles if not hears_me.get(r, False))
+        decision = GateDecision(not unheard and not deaf or waited >= self._wait_s,
+                                unheard, deaf, waited)
+        if decision.open:
+            self._decision = decision
+        return decision

@@ -34,7 +34,10 @@ Modes (parameter ``mode``):
   not heard from for ``neighbour_timeout_s`` is absent (neutral) and reported on
   ``/diagnostics`` (absolute, as ROS tools expect; the status's ``hardware_id`` is the
   node's full name). Header stamps: the node clock's time when the tick was taken (ticks
-  caught up in one timer callback share it).
+  caught up in one timer callback share it). At start (and so after a restart) the leg
+  publishes its initial state at once but steps only once it is coupled both ways: it
+  hears every neighbour and every neighbour's node ``leg_<ID>`` subscribes to its state, or
+  after ``start_wait_s`` (:class:`~leg_controller.model.scheduling.StartGate`).
 
 One publisher per neighbour topic: a second one (another graph on the same domain and
 namespace) is reported on ``/diagnostics`` (level WARN, ``<role>_publishers``) and logged when
@@ -85,7 +88,8 @@ from leg_controller.model.contact import ContactWatch, own_contact
 from leg_controller.model.controller import LegController, LegSnapshot, StepResult
 from leg_controller.model.params import check_value, ParameterError, Params, SPECS
 from leg_controller.model.scheduling import (
-    LockstepInbox, NeighbourWatch, PublisherWatch, realtime_steps, TickClock, TickConflict)
+    LockstepInbox, NeighbourWatch, PublisherWatch, realtime_steps, StartGate, TickClock,
+    TickConflict)
 from leg_controller.model.topology import LEGS, neighbours
 from leg_controller.multihost import lockstep_waiting_message
 from leg_controller.node_params import leg_node_defaults, LEG_NODE_SPECS, read_only_names
@@ -197,6 +201,7 @@ class LegControllerNode(PollingNode):
         self._tick_clock = TickClock(1.0 / self._rate_hz, self._join_after)
         self._heartbeat_s = self._neighbour_timeout_s / 5.0
         self._watch = NeighbourWatch(self._roles, self._neighbour_timeout_s)
+        self._gate = StartGate(list(self._roles), self._start_wait_s)
         self._wait_log_timer = None
         self._wait_log_tick = -1
         if self._mode == 'lockstep':
@@ -229,6 +234,7 @@ class LegControllerNode(PollingNode):
         self._max_steps = int(values['max_steps_per_tick'])
         self._join_after_s = float(values['join_after_s'])
         self._neighbour_timeout_s = float(values['neighbour_timeout_s'])
+        self._start_wait_s = float(values['start_wait_s'])
         self._contact_timeout_s = float(values['contact_timeout_s'])
         self._initial_position = float(values['initial_position'])
         self._initial_phase = int(values['initial_phase'])
@@ -488,10 +494,8 @@ class LegControllerNode(PollingNode):
                 self._on_neighbour(role, data, now)
         if not self._started:
             self._started = True
-            self._tick_clock.start(self._controller.state.tick, now)
             self._publish(self._controller.state, None, now_ns)
             self._last_publish_s = now
-            return
         changes = self._watch.update(now)
         for role, present in changes:
             leg = self._roles[role]
@@ -501,6 +505,13 @@ class LegControllerNode(PollingNode):
                 self.get_logger().warning(
                     f'{role} neighbour {leg} not heard from for more than '
                     f'{self._watch.timeout_s:.3f} s: treated as absent (neutral)')
+        if not self._gate.is_open and not self._open_gate(now):
+            if now - self._last_publish_s >= self._heartbeat_s:
+                self._publish(self._controller.state, None, now_ns)
+                self._last_publish_s = now
+            if changes:
+                self._publish_diagnostics()
+            return
         states = self._watch.states(now)
         present = [(role, snap) for role, snap in states.items() if snap is not None]
         own = self._controller.state.tick
@@ -526,6 +537,36 @@ class LegControllerNode(PollingNode):
             self._last_publish_s = now
         if changes:
             self._publish_diagnostics()  # a change is reported at once, not within 1 s
+
+    def _hears_me(self) -> Dict[str, bool]:
+        """Return, per role, whether that neighbour's node subscribes to this leg's state."""
+        ns = self.get_namespace()
+        nodes = {(i.node_namespace, i.node_name)
+                 for i in self.get_subscriptions_info_by_topic(self._state_pub.topic_name)}
+        return {role: (ns, _node_name(leg)) in nodes for role, leg in self._roles.items()}
+
+    def _open_gate(self, now: float) -> bool:
+        """Realtime: decide whether to step from now on (see :class:`StartGate`)."""
+        heard = {role: snap is not None for role, snap in self._watch.states().items()}
+        decision = self._gate.check(now, heard, self._hears_me() if all(heard.values())
+                                    else {})
+        missing = list(dict.fromkeys(decision.unheard + decision.not_hearing))
+        if not decision.open:
+            self._waiting_for = [self._roles[r] for r in missing]
+            return False
+        self._waiting_for = []
+        self._tick_clock.start(self._controller.state.tick, now)
+        if missing:
+            missing = [f'{self._roles[r]} ({r}, '
+                       f'{"not heard" if r in decision.unheard else "does not subscribe"})'
+                       for r in missing]
+            self.get_logger().warning(
+                f'stepping after waiting {decision.waited_s:.3f} s (start_wait_s) without '
+                f'coupling to {", ".join(missing)}')
+        else:
+            self.get_logger().info(
+                f'coupled to all neighbours after {decision.waited_s:.3f} s: stepping')
+        return True
 
     def _on_foot_contacts(self, msg: FootContacts) -> None:
         try:
@@ -610,7 +651,9 @@ class LegControllerNode(PollingNode):
             message = 'absent neighbour(s): ' + ', '.join(
                 f'{self._roles[r]} ({r})' for r in absent)
         else:
-            message = 'all neighbours present' if self._started else 'waiting to start'
+            message = ('waiting to start' if not self._started
+                       else 'all neighbours present' if self._mode == 'lockstep'
+                       or self._gate.is_open else 'waiting to couple to every neighbour')
         s = self._controller.state
         values = [('mode', self._mode), ('tick', str(s.tick)),
                   ('retraction_velocity_mm_s', f'{s.retraction_velocity_mm_s:.3f}'),
