@@ -2,7 +2,7 @@
 <?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
 <package format="3">
   <name>leg_controller</name>
-  <version>0.1.0</version>
+  <version>0.2.0</version>
   <description>
     Decentralised leg coordination for a six-legged walker after Dean and Cruse: one ROS 2
     node per leg runs a step oscillator and talks only to its neighbours through the

@@ -29,7 +29,7 @@ PACKAGE_NAME = 'leg_controller'
 
 setup(
     name=PACKAGE_NAME,
-    version='0.1.0',
+    version='0.2.0',
     packages=find_packages(exclude=['test', 'test.*', 'coordinator_msgs', 'bench', 'tools']),
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + PACKAGE_NAME]),

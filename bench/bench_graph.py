@@ -35,8 +35,8 @@ Measured in one run on one machine, each measurement in its own ROS domain:
    neighbour states they used (their last ``/diagnostics`` report in the window), and the
    messages the recorder lost: legs stopped first (SIGINT), the recorder drained and
    stopped with SIGINT, then the ``metadata.yaml`` counts compared with what the legs
-   published (``tick + 1`` states and ``tick`` influences per leg, the last tick as each leg
-   logs it when it stops). In the same window a
+   published (``tick + 1`` states per leg, the last tick as each leg logs it when it
+   stops; every state but tick 0 carries the shifts of its tick). In the same window a
    bare rclpy timer node (``bench/timer_peer.py``: wakes at ``rate_hz``, publishes one
    message) is the CPU baseline: ``leg_cpu_over_bare_timer`` (% of a core) and
    ``leg_cpu_per_tick_over_bare_timer`` (CPU per tick reached); the same node on the
@@ -249,12 +249,12 @@ def measure_lockstep(ticks: int, domain: int, work: Path, *, single_process: boo
         mcap = sorted(Path(result.bag_dir).glob('*.mcap'))[0]
         msgs = read_leg_messages(mcap, LEGS)
         states_ok = all(list(m.state_ticks) == list(range(ticks + 1)) for m in msgs.values())
-        infl_ok = all(list(m.influence_ticks) == list(range(1, ticks + 1))
-                      for m in msgs.values())
-        recorded = sum(m.state_ticks.size + m.influence_ticks.size for m in msgs.values())
-        expected = len(LEGS) * (2 * ticks + 1)
+        steps_ok = all(list(m.step_ticks) == list(range(1, ticks + 1))
+                       for m in msgs.values())
+        recorded = sum(m.state_ticks.size for m in msgs.values())
+        expected = len(LEGS) * (ticks + 1)
         entry.update({'bag_messages_expected': expected, 'bag_messages_recorded': recorded,
-                      'bag_complete': bool(states_ok and infl_ok and recorded == expected)})
+                      'bag_complete': bool(states_ok and steps_ok and recorded == expected)})
         if states_ok:
             start_ns = max(int(m.state_publish_ns[0]) for m in msgs.values())
             end_ns = max(int(m.state_publish_ns[ticks]) for m in msgs.values())
@@ -280,7 +280,9 @@ def measure_lockstep(ticks: int, domain: int, work: Path, *, single_process: boo
     entry['runqueue_wait_percent'] = sampler.percent_of_core(*window, kind='wait')
     entry['runqueue_wait_total_percent'] = rounded(sum(entry['runqueue_wait_percent'].values()))
     cpus = len(os.sched_getaffinity(0))
-    entry['cpu_bound_ceiling_ticks_per_s'] = rounded(cpus / (total_cpu_s / ticks))
+    # None: the window held no CPU sample (a quick run that ended before the sampler's first)
+    entry['cpu_bound_ceiling_ticks_per_s'] = (rounded(cpus / (total_cpu_s / ticks))
+                                              if total_cpu_s > 0.0 else None)
     entry['cpu_bound_ceiling_what'] = (f'ticks/s if all {cpus} cores did nothing but this '
                                        'graph at its measured CPU per tick')
     entry['loadavg_after'] = load_average()
@@ -360,7 +362,7 @@ def measure_realtime(rate_hz: float, window_s: float, domain: int, work: Path,
     from timer_peer import TIMER_EVENTS_TOPIC, TIMER_QOS, TIMER_TOPIC
 
     from leg_controller.qos import DIAGNOSTICS_QOS
-    from leg_controller.topics import DIAGNOSTICS, influence_topic, resolve, state_topic
+    from leg_controller.topics import DIAGNOSTICS, resolve, state_topic
 
     opts = RunOptions(mode='realtime', rate_hz=rate_hz, duration_s=window_s,
                       **({'executor': executor} if executor else {}),
@@ -395,7 +397,7 @@ def measure_realtime(rate_hz: float, window_s: float, domain: int, work: Path,
                                           repr(rate_hz), '--events'])
         if not graph.spin_until(monitor.all_connected, CONNECT_TIMEOUT_S):
             raise RuntimeError(f'legs heard from: {sorted(monitor.heard())} only')
-        leg_topics = [monitor.topic(g, k) for g in LEGS for k in ('state', 'influence')]
+        leg_topics = [monitor.topic(g) for g in LEGS]
         entry['recorder_had_every_topic'] = graph.spin_until(
             lambda: len(leg_diag) == 6 and all(
                 monitor.recorder_counts().get(t, 0) > 0 for t in leg_topics), 30.0)
@@ -447,30 +449,25 @@ def measure_realtime(rate_hz: float, window_s: float, domain: int, work: Path,
               'lost_at_end': 0}
     for leg in LEGS:
         m = msgs[leg]
-        # the newest tick: the leg's own (logged at its end), the bag's states or influences
+        # the newest tick: the leg's own (logged at its end), or the bag's states
         final = max([last_ticks.get(leg, -1)]
-                    + [int(t[-1]) for t in (m.state_ticks, m.influence_ticks) if t.size])
+                    + ([int(m.state_ticks[-1])] if m.state_ticks.size else []))
         rec_s = counts.get(resolve(state_topic(leg)), 0)
-        rec_i = counts.get(resolve(influence_topic(leg)), 0)
         # a leg that joined its neighbours' numbering skipped ticks it never published
         # (leg_node reports how many on /diagnostics; joins happen at start-up)
         skipped = int(diag.get(leg, {}).get('ticks_skipped_by_joins', 0) or 0)
-        published = (final + 1) + final - 2 * skipped
+        published = (final + 1) - skipped
         before = gaps = at_end = 0
         gap_phase = {'before_window': 0, 'in_window': 0, 'after_window': 0}
-        # states carry ticks 0..final, influences 1..final
+        # states carry ticks 0..final; a tick's state carries that tick's shifts
         heartbeats = 0
-        for ticks, recorded, lowest, pub in ((m.state_ticks, rec_s, 0, m.state_publish_ns),
-                                             (m.influence_ticks, rec_i, 1,
-                                              m.influence_publish_ns)):
+        for ticks, recorded, lowest, pub in ((m.state_ticks, rec_s, 0, m.state_publish_ns),):
             # a leg that waits for a neighbour repeats its state now and then (same tick):
             # a heartbeat, not a tick; losses are counted over distinct ticks
             ticks, first = np.unique(ticks, return_index=True)
             pub = pub[first]
-            count = recorded - (m.state_ticks.size if lowest == 0 else
-                                m.influence_ticks.size) + ticks.size
-            heartbeats += (m.state_ticks.size if lowest == 0 else m.influence_ticks.size) \
-                - ticks.size
+            count = recorded - m.state_ticks.size + ticks.size
+            heartbeats += m.state_ticks.size - ticks.size
             for k, v in gaps_by_phase(ticks, pub, t0_ns, t1_ns).items():
                 gap_phase[k] += v
             if ticks.size == 0:
@@ -503,15 +500,16 @@ def measure_realtime(rate_hz: float, window_s: float, domain: int, work: Path,
                 (t1_ns - d['_received_ns']) * 1e-9, 2) if d else None,
             'final_tick': final, 'published': published, 'ticks_skipped_by_joins': skipped,
             'heartbeats_recorded': heartbeats,
-            'recorded': rec_s + rec_i,
+            'recorded': rec_s,
+            'recorded_ticks_without_shifts': int(np.setdiff1d(
+                m.state_ticks[m.state_ticks > 0], m.step_ticks).size),
             'missed_before_recorder_subscribed': before,
             'lost_after_recorder_subscribed': lost_after,
             'lost_in_gaps': gaps, 'lost_in_gaps_by_phase': gap_phase, 'lost_at_end': at_end,
-            'metadata_counts_match_mcap': bool(
-                rec_s == m.state_ticks.size and rec_i == m.influence_ticks.size),
+            'metadata_counts_match_mcap': bool(rec_s == m.state_ticks.size),
             'last_tick_logged': last_ticks.get(leg)}
         totals['published'] += published
-        totals['recorded'] += rec_s + rec_i
+        totals['recorded'] += rec_s
         totals['before_subscribed'] += before
         totals['lost_in_gaps'] += gaps
         for k, v in gap_phase.items():
@@ -593,12 +591,12 @@ def measure_micro(domain: int, n: int) -> Dict[str, Any]:
     """Return microseconds of serialization, one leg tick's Python work and one local hop."""
     from rclpy.serialization import deserialize_message, serialize_message
 
-    from coordinator_msgs.msg import Influence, LegState
+    from coordinator_msgs.msg import LegState
     from leg_controller.model.controller import LegController
     from leg_controller.model.params import Params
     from leg_controller.model.topology import neighbours
     from leg_controller.nodes.conversions import (
-        influence_to_msg, msg_to_snapshot, snapshot_to_msg, stamp_from_ns)
+        msg_to_snapshot, snapshot_to_cdr, snapshot_to_msg, stamp_from_ns)
     from leg_controller.qos import LEG_STATE_QOS
 
     params = Params()
@@ -608,24 +606,22 @@ def measure_micro(domain: int, n: int) -> Dict[str, Any]:
                for r, g in roles.items()}
     state_bytes = serialize_message(nb_msgs['caudal'])
     result = ctrl.step({r: msg_to_snapshot(m) for r, m in nb_msgs.items()})
-    infl_msg = influence_to_msg(result, roles, stamp_from_ns(0))
-    infl_bytes = serialize_message(infl_msg)
+    step_msg = snapshot_to_msg(result.state, stamp_from_ns(0), result=result)
 
     def leg_tick() -> None:
         res = ctrl.step({r: msg_to_snapshot(m) for r, m in nb_msgs.items()})
-        snapshot_to_msg(res.state, stamp_from_ns(0))
-        influence_to_msg(res, roles, stamp_from_ns(0))
+        snapshot_to_cdr(res.state, 0, res)
 
     out: Dict[str, Any] = {
         'serialize_legstate_us': _per_call_us(lambda: serialize_message(nb_msgs['caudal']), n),
         'deserialize_legstate_us': _per_call_us(
             lambda: deserialize_message(state_bytes, LegState), n),
-        'serialize_influence_us': _per_call_us(lambda: serialize_message(infl_msg), n),
-        'deserialize_influence_us': _per_call_us(
-            lambda: deserialize_message(infl_bytes, Influence), n),
+        'serialize_legstate_step_us': _per_call_us(lambda: serialize_message(step_msg), n),
+        'pack_legstate_step_us': _per_call_us(
+            lambda: snapshot_to_cdr(result.state, 0, result), n),
         'leg_tick_python_us': _per_call_us(leg_tick, n),
         'leg_tick_python_what': 'L2 (3 neighbours): 3 msg_to_snapshot, LegController.step, '
-                                'snapshot_to_msg, influence_to_msg (no ROS calls)'}
+                                'snapshot_to_cdr with the shifts (no ROS calls)'}
     from leg_controller.model.metrics import classify_swing_counts
     from leg_controller.nodes.monitor import RECENT_TICKS
 

@@ -14,40 +14,83 @@
 
 """Recorder throughput: messages per second it records without loss (JSON on stdout).
 
-1. ``BagWriter.write`` alone, in-process: microseconds per LegState message.
+1. ``BagWriter.write`` alone, in-process: microseconds per LegState message (one with the
+   coordination fields filled, as a leg's step publishes it).
 2. The recorder node as a process, fed by this process with the six ``/legs/<ID>/state``
-   and six ``/legs/<ID>/influence`` topics (12 messages per tick) at several tick rates
-   for 2 s each: published, recorded (from the closed bag), lost, and how long after the
-   last publish the recorder's status reported everything.
+   topics (6 messages per tick, one per leg: a leg publishes one state per tick, the
+   threshold shifts of its step in it) at several tick rates for 2 s each: published,
+   recorded (from the closed bag), lost, and how long after the last publish the
+   recorder's status reported everything. Tick 0 is a state no tick made (``stepped``
+   false, no neighbour, no shift, ``pep_unclamped_mm`` NaN); every later one is a step
+   with every neighbour present and non-zero shifts. Numbers measured before the
+   ``Influence`` topics were removed fed 12 topics (12 messages per tick, a state and an
+   influence per leg) at the same tick rates.
+
+Usage: ``python bench/bench_recorder.py [--quick]`` (``--quick``: one tick rate, 500 Hz,
+for 1 s, and 10 000 messages for the writer alone).
 """
 
+import argparse
 import json
+import math
 import os
 from pathlib import Path
 import sys
 import tempfile
 import time
-from typing import Any, Dict
+from typing import Any, Dict, List, Optional, Sequence
 
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.serialization import serialize_message
 
-from coordinator_msgs.msg import Influence, LegState
+from coordinator_msgs.msg import LegState
 from leg_controller.bag.qos_yaml import default_offer
 from leg_controller.bag.reader import read_bag
 from leg_controller.bag.writer import BagWriter
 from leg_controller.bringup import Graph
 from leg_controller.model.topology import LEGS
-from leg_controller.qos import DIAGNOSTICS_QOS, INFLUENCE_QOS, LEG_STATE_QOS
-from leg_controller.topics import DIAGNOSTICS, influence_topic, state_topic
+from leg_controller.qos import DIAGNOSTICS_QOS, LEG_STATE_QOS
+from leg_controller.topics import DIAGNOSTICS, state_topic
 
 TICK_RATES_HZ = (500, 1000, 2000)
 RUN_S = 2.0
 SETTLE_S = 10.0
+WRITER_COUNT = 60000
+QUICK_TICK_RATES_HZ = (500,)
+QUICK_RUN_S = 1.0
+QUICK_WRITER_COUNT = 10000
+MESSAGES_PER_TICK = len(LEGS)
+"""One ``LegState`` per leg and tick (the shifts are fields of it)."""
 
 
-def bench_writer(directory: Path, count: int = 60000) -> float:
-    data = serialize_message(LegState(leg='L1', position=1.0))
+def synthetic_state(leg: str, stepped: bool = True) -> LegState:
+    """Return a ``LegState`` of ``leg`` as a leg publishes it (tick left at 0).
+
+    ``stepped``: a state a model tick made, with every neighbour present and a shift per
+    mechanism (values within their signs: mechanism 1 inhibits, 2-4 excite); otherwise the
+    initial state's coordination fields (not stepped, no neighbour, no shift, NaN).
+    """
+    state = LegState(leg=leg, phase=LegState.STANCE, position=1.0, velocity=-100.0,
+                     retraction_velocity=100.0, protraction_velocity=400.0,
+                     retracted_distance=5.0, pep_threshold=-48.5, aep_threshold=50.0)
+    state.header.frame_id = f'leg_{leg}'
+    if not stepped:
+        state.pep_unclamped_mm = math.nan
+        return state
+    state.stepped = True
+    state.rostral_present = state.caudal_present = state.contra_present = True
+    state.m1_caudal_mm = -1.5
+    state.m2_caudal_mm = 0.5
+    state.m3_rostral_mm = 0.75
+    state.m1_contra_mm = -0.25
+    state.m2_contra_mm = 0.125
+    state.m4_contra_mm = 0.375
+    state.pep_unclamped_mm = -48.5
+    return state
+
+
+def bench_writer(directory: Path, count: int = WRITER_COUNT) -> float:
+    data = serialize_message(synthetic_state('L1'))
     with BagWriter(directory) as writer:
         writer.add_topic('/legs/L1/state', 'coordinator_msgs/msg/LegState', [default_offer()])
         start = time.perf_counter()
@@ -57,7 +100,8 @@ def bench_writer(directory: Path, count: int = 60000) -> float:
     return elapsed / count * 1e6
 
 
-def bench_node(directory: Path, rate_hz: float, domain: int) -> Dict[str, Any]:
+def bench_node(directory: Path, rate_hz: float, domain: int,
+               run_s: float = RUN_S) -> Dict[str, Any]:
     reported: Dict[str, str] = {}
 
     def on_status(msg: DiagnosticArray) -> None:
@@ -70,45 +114,50 @@ def bench_node(directory: Path, rate_hz: float, domain: int) -> Dict[str, Any]:
         graph.start_recorder(directory, {})
         node = graph.create_node('bench_recorder_feeder')
         node.create_subscription(DiagnosticArray, DIAGNOSTICS, on_status, DIAGNOSTICS_QOS)
-        states = [node.create_publisher(LegState, state_topic(leg), LEG_STATE_QOS)
-                  for leg in LEGS]
-        influences = [node.create_publisher(Influence, influence_topic(leg),
-                                            INFLUENCE_QOS) for leg in LEGS]
+        publishers = [node.create_publisher(LegState, state_topic(leg), LEG_STATE_QOS)
+                      for leg in LEGS]
         if not graph.spin_until(lambda: all(p.get_subscription_count() > 0
-                                            for p in states + influences), 30.0):
+                                            for p in publishers), 30.0):
             raise RuntimeError('recorder did not subscribe within 30 s')
-        ticks = int(rate_hz * RUN_S)
-        state, influence = LegState(), Influence()
+        ticks = int(rate_hz * run_s)
+        initial = [synthetic_state(leg, stepped=False) for leg in LEGS]
+        steps = [synthetic_state(leg) for leg in LEGS]
         start = time.monotonic()
         for tick in range(ticks):
-            for leg, s_pub, i_pub in zip(LEGS, states, influences):
-                state.leg = influence.leg = leg
-                state.tick = influence.tick = tick
-                s_pub.publish(state)
-                i_pub.publish(influence)
+            for state, pub in zip(initial if tick == 0 else steps, publishers):
+                state.tick = tick
+                pub.publish(state)
             while time.monotonic() < start + (tick + 1) / rate_hz:
                 pass  # pacing of the feeder (a benchmark loop, not a callback)
         published_s = time.monotonic() - start
-        sent = ticks * 12
+        sent = ticks * MESSAGES_PER_TICK
         end = time.monotonic()
         graph.spin_until(lambda: reported.get('total') == str(sent), SETTLE_S)
         caught_up_s = time.monotonic() - end if reported.get('total') == str(sent) else None
         exit_code = graph.stop()['recorder']
     recorded = sum(c for t, c in read_bag(directory).counts.items() if t.startswith('/legs/'))
-    return {'tick_rate_hz': rate_hz, 'messages_per_s_target': rate_hz * 12,
+    return {'tick_rate_hz': rate_hz, 'messages_per_tick': MESSAGES_PER_TICK,
+            'messages_per_s_target': rate_hz * MESSAGES_PER_TICK,
             'messages_per_s_published': round(sent / published_s),
             'published': sent, 'recorded': recorded, 'lost': sent - recorded,
             'caught_up_after_s': None if caught_up_s is None else round(caught_up_s, 3),
             'exit_code': exit_code}
 
 
-def main() -> int:
+def main(argv: Optional[List[str]] = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument('--quick', action='store_true',
+                        help='one tick rate (500 Hz) for 1 s, a shorter writer loop')
+    args = parser.parse_args(argv)
+    rates: Sequence[int] = QUICK_TICK_RATES_HZ if args.quick else TICK_RATES_HZ
+    run_s = QUICK_RUN_S if args.quick else RUN_S
+    count = QUICK_WRITER_COUNT if args.quick else WRITER_COUNT
     domain = 150 + os.getpid() % 80
     with tempfile.TemporaryDirectory() as tmp:
         result: Dict[str, Any] = {
-            'writer_us_per_message': round(bench_writer(Path(tmp) / 'writer'), 2),
-            'node': [bench_node(Path(tmp) / f'node_{rate}', rate, domain)
-                     for rate in TICK_RATES_HZ],
+            'writer_us_per_message': round(bench_writer(Path(tmp) / 'writer', count), 2),
+            'node': [bench_node(Path(tmp) / f'node_{rate}', rate, domain, run_s)
+                     for rate in rates],
         }
     print(json.dumps(result, indent=2))
     return 0

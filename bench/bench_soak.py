@@ -25,17 +25,25 @@ legs, the recorder, this process with the monitor) every ``--sample-period-s`` (
 the moment all legs are heard. Growth = last sample over the sample at ``--baseline-s``
 (60 s, the end of the first minute), target below :data:`GROWTH_LIMIT_PERCENT`.
 
-Messages: each leg logs at exit how many states and influences it published (and reports
-the running counts on ``/diagnostics`` each second, which the recorder stores in the bag
-too). For every leg and topic, with the first of the leg's ``/diagnostics`` reports in the
-bag that was published after the recorder had received that leg's first state and
-influence (so the recorder was subscribed by then): the bag must hold exactly ``final -
-at_report`` of that leg's messages published after the report (publish time, the system
-clock of both) and exactly ``at_report`` before it, so every message the leg published:
-a realtime leg's writers replay their last seconds to a recorder that subscribes late
-(:func:`leg_controller.qos.realtime_publisher_qos`). The bag is read with the
-project's reader (every message, ticks and publish times) and with ``rosbags`` (counts
-from the connections and by iterating); both and ``metadata.yaml`` must agree.
+Messages: a leg publishes one ``LegState`` per tick on ``legs/<ID>/state`` (the threshold
+shifts of the step that made it are fields of it) and logs at exit how many states it
+published and how many of them were steps (``stepped`` true: made by a model tick, not tick
+0 or a waiting leg's repeat); it reports both running counts on ``/diagnostics`` each second
+(``states_published``, ``steps_published``), which the recorder stores in the bag too. Two
+kinds are checked per leg, both on the state topic: ``states`` (every message) and
+``steps`` (the states with ``stepped`` true, counted from the bag by decoding every
+state: the project's reader decodes each message anyway for its tick, so reading the flag
+costs nothing more). For every leg and kind, with the first of the leg's ``/diagnostics``
+reports in the bag that was published after the recorder had received that leg's first
+state (so the recorder was subscribed by then): the bag must hold exactly ``final -
+at_report`` of that leg's messages of that kind published after the report (publish time,
+the system clock of both) and exactly ``at_report`` before it, so every message the leg
+published: a realtime leg's writer replays its last seconds to a recorder that subscribes
+late (:func:`leg_controller.qos.realtime_publisher_qos`). The bag is read with the
+project's reader (every message decoded: ticks, ``stepped`` and publish times) and with
+``rosbags`` (state counts from the connections and by iterating, undecoded); both and
+``metadata.yaml`` must agree on each state topic's count. The steps have only the
+project's reader (rosbags would need the message type registered to decode ``stepped``).
 
 Exit code 1 when a check failed or the graph could not run; the JSON is printed anyway.
 """
@@ -71,10 +79,12 @@ CONNECT_TIMEOUT_S = 60.0
 RECORDER_TIMEOUT_S = 30.0
 DRAIN_TIMEOUT_S = 60.0
 PUBLISHED_LINE = re.compile(
-    r'published (?P<states>\d+) states and (?P<influences>\d+) influences, '
-    r'last tick (?P<tick>-?\d+)')
+    r'published (?P<states>\d+) states \((?P<steps>\d+) steps\), last tick (?P<tick>-?\d+)')
 """The line a leg logs at exit (``leg_controller.nodes.leg_node.main``)."""
-KINDS = ('states', 'influences')
+KINDS = ('states', 'steps')
+"""What is counted per leg: every state, and the states a model tick made (``stepped``)."""
+LOWEST_TICK = {'states': 0, 'steps': 1}
+"""The first tick of each kind: tick 0 is the initial state, not a step."""
 
 
 def log(text: str) -> None:
@@ -141,7 +151,7 @@ def rss_growth(times_s: Sequence[float], rss_kib: Sequence[Optional[float]], bas
 
 
 def parse_published_line(text: str) -> Optional[Dict[str, int]]:
-    """Return ``states``, ``influences`` and ``tick`` of the last exit line in a leg's log."""
+    """Return ``states``, ``steps`` and ``tick`` of the last exit line in a leg's log."""
     found = list(PUBLISHED_LINE.finditer(text))
     if not found:
         return None
@@ -151,10 +161,10 @@ def parse_published_line(text: str) -> Optional[Dict[str, int]]:
 def count_check(publish_ns: Sequence[int], report_ns: Optional[int],
                 published_at_report: Optional[int],
                 published_final: Optional[int]) -> Dict[str, Any]:
-    """Compare one leg's messages of one topic in the bag with what the leg says it published.
+    """Compare one leg's messages of one kind in the bag with what the leg says it published.
 
     Args:
-        publish_ns: publish times (ns) of that leg's messages of that topic in the bag.
+        publish_ns: publish times (ns) of that leg's messages of that kind in the bag.
         report_ns: stamp of a ``/diagnostics`` report of the leg (its clock, ns) taken when
             the recorder was subscribed already; None when there is none.
         published_at_report: the count of that report.
@@ -277,15 +287,14 @@ def run_soak(args: argparse.Namespace, work: Path) -> Dict[str, Any]:
 
 
 def read_the_bag(bag_dir: Path) -> Dict[str, Any]:
-    """Return per-leg publish times and ticks, the legs' reports and counts of every reader."""
+    """Return per-leg publish times and ticks per kind, the legs' reports, readers' counts."""
     import yaml
     from rosbags.highlevel import AnyReader
 
     from leg_controller.bag.reader import read_bag
-    from leg_controller.topics import DIAGNOSTICS, influence_topic, resolve, state_topic
+    from leg_controller.topics import DIAGNOSTICS, resolve, state_topic
 
-    topic_of = {resolve(state_topic(leg)): (leg, 'states') for leg in LEGS}
-    topic_of.update({resolve(influence_topic(leg)): (leg, 'influences') for leg in LEGS})
+    topic_of = {resolve(state_topic(leg)): leg for leg in LEGS}
     leg_of_id = {f'/leg_{leg}': leg for leg in LEGS}
     bag = read_bag(bag_dir)
     publish: Dict[str, Dict[str, List[int]]] = {leg: {k: [] for k in KINDS} for leg in LEGS}
@@ -307,9 +316,11 @@ def read_the_bag(bag_dir: Path) -> Dict[str, Any]:
                                      **{k: int(values[f'{k}_published']) for k in KINDS
                                         if f'{k}_published' in values}})
             continue
-        leg, kind = topic_of[m.topic]
-        publish[leg][kind].append(int(m.publish_time_ns))
-        ticks[leg][kind].append(int(m.message.tick))
+        leg = topic_of[m.topic]
+        kinds = KINDS if m.message.stepped else KINDS[:1]
+        for kind in kinds:
+            publish[leg][kind].append(int(m.publish_time_ns))
+            ticks[leg][kind].append(int(m.message.tick))
     read_s = time.monotonic() - t0
     metadata = yaml.safe_load((bag_dir / 'metadata.yaml').read_text())
     meta_counts = {t['topic_metadata']['name']: int(t['message_count'])
@@ -343,15 +354,14 @@ def tick_summary(ticks: Sequence[int], lowest: int) -> Dict[str, Any]:
 
 def check_counts(run: Dict[str, Any], bag: Dict[str, Any]) -> Dict[str, Any]:
     """Return the per-leg comparison of the bag with the legs' own counts."""
-    from leg_controller.topics import influence_topic, resolve, state_topic
+    from leg_controller.topics import resolve, state_topic
 
     out: Dict[str, Any] = {}
     for leg in LEGS:
         final = run['leg_exit_counts'].get(leg) or {}
         pub = bag['publish_ns'][leg]
-        # the recorder had subscribed to both topics once it had a message of each
-        firsts = [min(pub[k]) for k in KINDS if pub[k]]
-        subscribed_ns = max(firsts) if len(firsts) == len(KINDS) else None
+        # the recorder had subscribed to the state topic once it had a message of it
+        subscribed_ns = min(pub['states']) if pub['states'] else None
         report = first_report_after(bag['reports'][leg], subscribed_ns) \
             if subscribed_ns is not None else None
         leg_out: Dict[str, Any] = {
@@ -359,17 +369,19 @@ def check_counts(run: Dict[str, Any], bag: Dict[str, Any]) -> Dict[str, Any]:
             'report_after_subscription_s': None if report is None or subscribed_ns is None
             else round((report['stamp_ns'] - subscribed_ns) * 1e-9, 3),
             'reports_in_bag': len(bag['reports'][leg])}
-        for kind, topic, lowest in (('states', resolve(state_topic(leg)), 0),
-                                    ('influences', resolve(influence_topic(leg)), 1)):
+        readers = bag['counts'][resolve(state_topic(leg))]
+        for kind in KINDS:
             c = count_check(pub[kind], None if report is None else report['stamp_ns'],
                             None if report is None else report.get(kind), final.get(kind))
-            c['ticks'] = tick_summary(bag['ticks'][leg][kind], lowest)
+            c['ticks'] = tick_summary(bag['ticks'][leg][kind], LOWEST_TICK[kind])
             c['last_tick_is_final'] = c['ticks']['last'] == final.get('tick')
-            readers = bag['counts'][topic]
-            c['readers'] = readers
-            c['readers_agree'] = len(set(readers.values())) == 1 and \
-                readers['reader_iterated'] == c['recorded']
-            c['passed'] = bool(c['passed'] and c['readers_agree'] and c['last_tick_is_final'])
+            if kind == 'states':
+                # every reader counts the topic's messages; steps are the project reader's
+                c['readers'] = readers
+                c['readers_agree'] = len(set(readers.values())) == 1 and \
+                    readers['reader_iterated'] == c['recorded']
+                c['passed'] = bool(c['passed'] and c['readers_agree'])
+            c['passed'] = bool(c['passed'] and c['last_tick_is_final'])
             leg_out[kind] = c
         leg_out['passed'] = all(leg_out[k]['passed'] for k in KINDS)
         out[leg] = leg_out
@@ -388,12 +400,14 @@ def summarize(run: Dict[str, Any], bag: Optional[Dict[str, Any]],
         counts = check_counts(run, bag)
         result['messages'] = counts
         result['messages_passed'] = all(v['passed'] for v in counts.values())
+        # the steps are states too: the messages are the states
         result['messages_published'] = sum(
-            (v[k]['published'] or 0) for v in counts.values() for k in KINDS)
-        result['messages_recorded'] = sum(v[k]['recorded'] for v in counts.values()
-                                          for k in KINDS)
+            (v['states']['published'] or 0) for v in counts.values())
+        result['messages_recorded'] = sum(v['states']['recorded'] for v in counts.values())
         result['messages_not_recorded_at_start'] = sum(
-            (v[k]['not_recorded'] or 0) for v in counts.values() for k in KINDS)
+            (v['states']['not_recorded'] or 0) for v in counts.values())
+        result['steps_published'] = sum((v['steps']['published'] or 0) for v in counts.values())
+        result['steps_recorded'] = sum(v['steps']['recorded'] for v in counts.values())
     return result
 
 
@@ -417,9 +431,10 @@ def human_table(result: Dict[str, Any]) -> str:
                      + f'  {"pass" if v["passed"] else "FAIL"}')
     if 'messages_published' in result:
         lines.append(f'  messages: {result["messages_recorded"]} of '
-                     f'{result["messages_published"]} published are in the bag '
+                     f'{result["messages_published"]} published states are in the bag '
                      f'({result["messages_not_recorded_at_start"]} before the recorder '
-                     'subscribed)')
+                     f'subscribed); steps {result["steps_recorded"]} of '
+                     f'{result["steps_published"]}')
     lines.append(f'  failed: {result["failed"] or "nothing"}')
     return '\n'.join(lines) + '\n'
 

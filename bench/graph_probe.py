@@ -18,7 +18,8 @@
   ``/proc/<pid>/stat`` every ``period_s``; :meth:`CpuSampler.cpu_s` interpolates the CPU
   seconds a process used between two wall-clock instants (``time.time_ns``, the clock of
   the DDS source timestamps stored as MCAP publish times).
-* :func:`read_leg_messages`: tick and publish time of every LegState / Influence in a bag.
+* :func:`read_leg_messages`: tick and publish time of every LegState in a bag, and which
+  of them a tick made (``stepped``: they carry the shifts of that tick).
 """
 
 from dataclasses import dataclass, field
@@ -141,12 +142,15 @@ class CpuSampler:
 
 @dataclass
 class LegMessages:
-    """Ticks and publish times (ns, system clock) of one leg's messages in a bag."""
+    """Ticks and publish times (ns, system clock) of one leg's states in a bag.
+
+    ``step_ticks``: the ticks of the states a model tick made (``LegState.stepped``; tick 0
+    and a waiting leg's repeats are not), sorted.
+    """
 
     state_ticks: npt.NDArray[np.int64]
     state_publish_ns: npt.NDArray[np.int64]
-    influence_ticks: npt.NDArray[np.int64]
-    influence_publish_ns: npt.NDArray[np.int64]
+    step_ticks: npt.NDArray[np.int64]
 
 
 def read_leg_messages(mcap_path: Path, legs: Iterable[str],
@@ -155,24 +159,25 @@ def read_leg_messages(mcap_path: Path, legs: Iterable[str],
     from mcap.reader import make_reader
     from rclpy.serialization import deserialize_message
 
-    from coordinator_msgs.msg import Influence, LegState
-    from leg_controller.topics import influence_topic, resolve, state_topic
+    from coordinator_msgs.msg import LegState
+    from leg_controller.topics import resolve, state_topic
 
     legs = list(legs)
-    topic_of = {resolve(state_topic(leg), namespace): (leg, 's') for leg in legs}
-    topic_of.update({resolve(influence_topic(leg), namespace): (leg, 'i') for leg in legs})
-    rows: Dict[Tuple[str, str], List[Tuple[int, int]]] = {k: [] for k in topic_of.values()}
+    topic_of = {resolve(state_topic(leg), namespace): leg for leg in legs}
+    rows: Dict[str, List[Tuple[int, int]]] = {leg: [] for leg in legs}
+    steps: Dict[str, List[int]] = {leg: [] for leg in legs}
     with open(mcap_path, 'rb') as stream:
         for _schema, channel, message in make_reader(stream).iter_messages(
                 topics=list(topic_of), log_time_order=False):
-            leg, kind = topic_of[channel.topic]
-            msg = deserialize_message(message.data, LegState if kind == 's' else Influence)
-            rows[(leg, kind)].append((int(msg.tick), int(message.publish_time)))
+            leg = topic_of[channel.topic]
+            msg = deserialize_message(message.data, LegState)
+            rows[leg].append((int(msg.tick), int(message.publish_time)))
+            if msg.stepped:
+                steps[leg].append(int(msg.tick))
     out = {}
     for leg in legs:
-        s = np.array(sorted(rows[(leg, 's')]), dtype=np.int64).reshape(-1, 2)
-        i = np.array(sorted(rows[(leg, 'i')]), dtype=np.int64).reshape(-1, 2)
-        out[leg] = LegMessages(s[:, 0], s[:, 1], i[:, 0], i[:, 1])
+        s = np.array(sorted(rows[leg]), dtype=np.int64).reshape(-1, 2)
+        out[leg] = LegMessages(s[:, 0], s[:, 1], np.array(sorted(steps[leg]), dtype=np.int64))
     return out
 
 

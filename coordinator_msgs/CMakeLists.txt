@@ -1,8 +1,8 @@
 cmake_minimum_required(VERSION 3.8)
 project(coordinator_msgs)
 
-# Interface package of leg_controller: the state every leg publishes (LegState) and the
-# per-tick diagnostics of the coordination mechanisms it applied (Influence), and the ground
+# Interface package of leg_controller: the state every leg publishes each tick, with the
+# threshold shifts of the coordination mechanisms it applied (LegState), and the ground
 # contacts of a hexapod's feet (FootContacts).
 
 find_package(ament_cmake REQUIRED)
@@ -11,7 +11,6 @@ find_package(std_msgs REQUIRED)
 
 rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/LegState.msg"
-  "msg/Influence.msg"
   "msg/FootContacts.msg"
   DEPENDENCIES std_msgs
 )

@@ -2,11 +2,11 @@
 <?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
 <package format="3">
   <name>coordinator_msgs</name>
-  <version>0.1.0</version>
+  <version>0.2.0</version>
   <description>
     Messages of the decentralised Dean and Cruse leg-coordination model: LegState, the state
-    every leg publishes each tick, and Influence, the threshold shifts each coordination
-    mechanism contributed to a leg's decision.
+    every leg publishes each tick with the threshold shifts each coordination mechanism
+    contributed to it, and FootContacts, the ground contacts of a hexapod's feet.
   </description>
   <maintainer email="maintainers@leg-controller.org">leg_controller maintainers</maintainer>
   <license>Apache-2.0</license>

@@ -264,12 +264,12 @@ def leg_parameters(leg: str, opts: RunOptions) -> Dict[str, Any]:
     before tick 0 (:func:`~leg_controller.multihost.start_subscribers`).
     """
     i = LEGS.index(leg)
-    extra, influence = start_subscribers(opts.record, opts.remote_recorder)
+    extra = start_subscribers(opts.record, opts.remote_recorder)
     out: Dict[str, Any] = {
         'leg': leg, 'mode': opts.mode, 'rate_hz': float(opts.rate_hz),
         'initial_position': float(opts.initial_positions_mm[i]),
         'initial_phase': int(opts.initial_phases[i]),
-        'start_subscribers': extra, 'start_influence_subscribers': influence}
+        'start_subscribers': extra}
     if opts.mode == 'lockstep' and opts.ticks:
         out['max_ticks'] = int(opts.ticks)
     if opts.sim:
@@ -960,9 +960,8 @@ def run_graph(opts: RunOptions, *, stream: TextIO = sys.stderr,
         body = simrun.SimBody(graph, opts, params) if opts.sim else None
 
         def exact_counts() -> Dict[str, int]:
-            """Lockstep: ticks 0..N of every state, 1..N of every influence (and the body's)."""
+            """Lockstep: ticks 0..N of every state (and the body's)."""
             expected = {monitor.topic(leg): n + 1 for leg in LEGS}
-            expected.update({monitor.topic(leg, 'influence'): n for leg in LEGS})
             if body is not None:
                 expected.update(body.expected_counts(n))
             return expected

@@ -28,8 +28,7 @@ How many subscribers: where a host records, its monitor takes the legs' progress
 recorder's status and subscribes to no state topic; a host that does not record has a
 monitor that subscribes to the state topics of its own legs (it follows them there). So a
 leg's state topic has, beyond its neighbours, the recorder (on its host or another), and
-without a recorder on its host its own host's monitor; the influence topic has the
-recorder only.
+without a recorder on its host its own host's monitor.
 """
 
 import re
@@ -119,8 +118,8 @@ def discovery_environment(kind: str, peers: Sequence[str] = ()) -> Dict[str, Opt
             'ROS_STATIC_PEERS': ';'.join(peers) if peers else None}
 
 
-def start_subscribers(record_here: bool, recorded_elsewhere: bool) -> Tuple[int, int]:
-    """Return ``(state, influence)`` subscribers a lockstep leg waits for before tick 0.
+def start_subscribers(record_here: bool, recorded_elsewhere: bool) -> int:
+    """Return how many state subscribers a lockstep leg waits for beyond its neighbours.
 
     Beyond its neighbours (see the module docstring): the recorder of its host (whose
     status the monitor reads), or the monitor of its host and the recorder of the host that
@@ -132,8 +131,7 @@ def start_subscribers(record_here: bool, recorded_elsewhere: bool) -> Tuple[int,
     """
     if record_here and recorded_elsewhere:
         raise ValueError('a graph has one recorder: here or on another host, not both')
-    recorded = record_here or recorded_elsewhere
-    return 1 + int(recorded_elsewhere), int(recorded)
+    return 1 + int(recorded_elsewhere)
 
 
 def monitor_name(legs: Sequence[str], record_here: bool) -> str:
@@ -166,7 +164,7 @@ def waiting_description(here: Sequence[str], heard: Sequence[str],
         heard: the legs (followed here) that have published their first state.
         publishers: per leg of :data:`LEGS`, the publishers of its state topic discovered
             (0: not seen on any host yet).
-        recorder: the fewest recorder subscriptions on the influence topics of ``here``
+        recorder: the fewest recorder subscriptions on the state topics of ``here``
             (None: nothing records this graph, or no legs here).
         discovery: the discovery range in use (``LOCALHOST``, ``SUBNET``, ...).
         peers: ``ROS_STATIC_PEERS`` ('' when unset).

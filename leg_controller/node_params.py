@@ -36,7 +36,7 @@ from leg_controller.model.topology import LEGS
 from leg_controller.sim.settings import HEXAPOD_SIM_SPECS
 from leg_controller.topics import (
     CMD_VEL, DIAGNOSTICS, HEADING_HOLD_CMD_VEL, JOINT_GROUP_COMMANDS, JOINT_STATES,
-    JOINT_TRAJECTORY, LEG_INFLUENCES, LEG_STATES, ODOM)
+    JOINT_TRAJECTORY, LEG_STATES, ODOM)
 
 MODES = ('lockstep', 'realtime')
 """Values of the leg node's ``mode`` parameter."""
@@ -73,10 +73,6 @@ LEG_NODE_OWN_SPECS: Dict[str, Spec] = {
     'start_subscribers': Spec('int', 0, 'lockstep: also wait for this many subscribers of the '
                               'state topic beyond the neighbours before tick 0 (e.g. recorder '
                               'and monitor)', 0, 100, read_only=True),
-    'start_influence_subscribers': Spec('int', 0, 'lockstep: wait for this many subscribers '
-                                        'of the influence topic (e.g. the recorder) before '
-                                        'tick 0, so that no influence is lost', 0, 100,
-                                        read_only=True),
     'contact_timeout_s': Spec('float', 0.25, 'touchdown_from_contact: a foot contact report '
                               '(hexapod/foot_contacts) older than this is stale, and the leg '
                               'touches down at the AEP threshold alone until a fresh one '
@@ -98,7 +94,7 @@ LEG_NODE_SPECS: Dict[str, Spec] = {**LEG_NODE_OWN_SPECS, **SPECS}
 RECORDER_SPECS: Dict[str, Spec] = {
     'output': Spec('str', '', "bag directory to create (must not exist or be empty); '' = "
                    'bags/<YYYYmmdd-HHMMSS> from the system clock', read_only=True),
-    'topics': Spec('strs', (LEG_STATES, LEG_INFLUENCES, CMD_VEL, DIAGNOSTICS, 'hexapod/**',
+    'topics': Spec('strs', (LEG_STATES, CMD_VEL, DIAGNOSTICS, 'hexapod/**',
                             JOINT_STATES, ODOM, JOINT_GROUP_COMMANDS, JOINT_TRAJECTORY),
                    "topic glob patterns to record ('*' within a name segment, '**' across "
                    'segments); relative ones are resolved in the namespace of the recorder, '

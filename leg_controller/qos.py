@@ -46,7 +46,7 @@ Reliable and deep: a lockstep node waits for every tick, and in both modes the r
 
 
 def lockstep_publisher_qos(max_ticks: int) -> QoSProfile:
-    """Return the QoS of a lockstep leg's state and influence publishers.
+    """Return the QoS of a lockstep leg's state publisher.
 
     As :data:`LEG_STATE_QOS`, but the writer keeps every message of a run of ``max_ticks``
     ticks (0: unbounded) until each reliable reader has acknowledged it, up to
@@ -75,7 +75,7 @@ it. Messages published before a reader matched are lost to a volatile writer."""
 
 
 def realtime_publisher_qos(rate_hz: float) -> QoSProfile:
-    """Return the QoS of a realtime leg's state and influence publishers.
+    """Return the QoS of a realtime leg's state publisher.
 
     As :data:`LEG_STATE_QOS` (reliable, deep), but transient local with a history of the
     last :data:`REALTIME_REPLAY_S` seconds at ``rate_hz`` (at least
@@ -112,9 +112,6 @@ stalled process) no backlog of old states is resent, and none is queued in front
 newest (a reliable reader hands samples over in order only, so a repair delays the newest
 behind it). A lost state is replaced by the next one a tick later. The same writer still
 serves the reliable, deep recorder: QoS is per reader."""
-
-INFLUENCE_QOS = LEG_STATE_QOS
-"""``legs/<ID>/influence``: same as the state so the recorder never drops a diagnostic."""
 
 COMMAND_QOS = QoSProfile(
     history=HistoryPolicy.KEEP_LAST,

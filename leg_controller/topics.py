@@ -60,17 +60,17 @@ def state_topic(leg: str) -> str:
     return f'legs/{leg}/state'
 
 
-def influence_topic(leg: str) -> str:
-    """Return the (relative) ``Influence`` topic of ``leg``: ``legs/<ID>/influence``."""
-    leg_index(leg)
-    return f'legs/{leg}/influence'
-
-
 LEG_STATES = 'legs/*/state'
 """Glob pattern (as the recorder takes it) of every leg's state topic."""
 
-LEG_INFLUENCES = 'legs/*/influence'
-"""Glob pattern of every leg's influence topic."""
+
+def legacy_influence_topic(leg: str) -> str:
+    """Return the topic on which legs of version 0.1 published their shifts (``Influence``).
+
+    Since 0.2 they are fields of ``LegState``; the name is kept to recognise old bags.
+    """
+    leg_index(leg)
+    return f'legs/{leg}/influence'
 
 
 def normalise_namespace(namespace: str) -> str:

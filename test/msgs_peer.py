@@ -14,13 +14,13 @@
 
 """One side of a two-process exchange of coordinator_msgs (a test helper and smoke demo).
 
-``pub FIELDS_JSON``: publish one LegState and one Influence built from ``FIELDS_JSON``
-(``{"LegState": {...}, "Influence": {...}}``; floats given as ``float.hex`` strings so they
+``pub FIELDS_JSON``: publish one LegState built from ``FIELDS_JSON``
+(``{"LegState": {...}}``; floats given as ``float.hex`` strings so they
 are bit-exact) once a subscriber has matched each topic, then republish them every 0.2 s
 until SIGINT.
 
 ``sub``: print ``READY`` once both subscriptions exist, then print one JSON line
-``{"LegState": {...}, "Influence": {...}}`` with the first message of each topic (floats
+``{"LegState": {...}}`` with the first message of the topic (floats
 as ``float.hex`` strings) and exit 0; exit 1 if nothing arrives within ``--timeout`` s.
 
 ``demo``: run a ``sub`` and a ``pub`` as two OS processes and show what crossed over.
@@ -39,12 +39,11 @@ import time
 from typing import Any, Dict, List, Optional
 
 TOPIC_STATE = 'peer_test/leg_state'
-TOPIC_INFLUENCE = 'peer_test/influence'
 SCRIPT = os.path.abspath(__file__)
 
 
 def flatten(msg: Any) -> Dict[str, Any]:
-    """Return the fields of a LegState or Influence as a flat dict (floats as hex)."""
+    """Return the fields of a LegState as a flat dict (floats as hex)."""
     out: Dict[str, Any] = {
         'header.stamp.sec': msg.header.stamp.sec,
         'header.stamp.nanosec': msg.header.stamp.nanosec,
@@ -84,18 +83,15 @@ def run_pub(fields: Dict[str, Any], timeout_s: float) -> int:
     import rclpy
     from rclpy.executors import ExternalShutdownException
 
-    from coordinator_msgs.msg import Influence, LegState
+    from coordinator_msgs.msg import LegState
 
     rclpy.init()
     node = rclpy.create_node('msgs_peer_pub')
     state = build(LegState, fields['LegState'])
-    influence = build(Influence, fields['Influence'])
     pub_state = node.create_publisher(LegState, TOPIC_STATE, _qos())
-    pub_influence = node.create_publisher(Influence, TOPIC_INFLUENCE, _qos())
     deadline = node.get_clock().now().nanoseconds + int(timeout_s * 1e9)
     try:
-        while (pub_state.get_subscription_count() == 0
-               or pub_influence.get_subscription_count() == 0):
+        while pub_state.get_subscription_count() == 0:
             if node.get_clock().now().nanoseconds > deadline:
                 print('pub: no subscriber matched', file=sys.stderr)
                 return 1
@@ -103,7 +99,6 @@ def run_pub(fields: Dict[str, Any], timeout_s: float) -> int:
 
         def _publish() -> None:
             pub_state.publish(state)
-            pub_influence.publish(influence)
 
         _publish()
         node.create_timer(0.2, _publish)
@@ -117,11 +112,11 @@ def run_pub(fields: Dict[str, Any], timeout_s: float) -> int:
 
 
 def run_sub(timeout_s: float) -> int:
-    """Print the first LegState and Influence received as one JSON line."""
+    """Print the first LegState received as one JSON line."""
     import rclpy
     from rclpy.executors import ExternalShutdownException
 
-    from coordinator_msgs.msg import Influence, LegState
+    from coordinator_msgs.msg import LegState
 
     rclpy.init()
     node = rclpy.create_node('msgs_peer_sub')
@@ -133,18 +128,17 @@ def run_sub(timeout_s: float) -> int:
         return _callback
 
     node.create_subscription(LegState, TOPIC_STATE, _store('LegState'), _qos())
-    node.create_subscription(Influence, TOPIC_INFLUENCE, _store('Influence'), _qos())
     print('READY', flush=True)
     deadline = node.get_clock().now().nanoseconds + int(timeout_s * 1e9)
     try:
-        while len(received) < 2 and node.get_clock().now().nanoseconds < deadline:
+        while not received and node.get_clock().now().nanoseconds < deadline:
             rclpy.spin_once(node, timeout_sec=0.1)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
         node.destroy_node()
         rclpy.try_shutdown()
-    if len(received) < 2:
+    if not received:
         print(f'sub: received only {sorted(received)} before the deadline', file=sys.stderr)
         return 1
     print(json.dumps(received, sort_keys=True), flush=True)
@@ -152,7 +146,7 @@ def run_sub(timeout_s: float) -> int:
 
 
 def demo_fields() -> Dict[str, Dict[str, Any]]:
-    """Return distinctive, non-default values for every field of both messages."""
+    """Return distinctive, non-default values for every field of the message."""
     return {
         'LegState': {
             'header.stamp.sec': 1234567, 'header.stamp.nanosec': 890123456,
@@ -160,18 +154,12 @@ def demo_fields() -> Dict[str, Dict[str, Any]]:
             'position': (-12.345678901234567).hex(), 'velocity': (0.1 + 0.2).hex(),
             'retraction_velocity': (1.0 / 3.0).hex(), 'protraction_velocity': 1e300.hex(),
             'retracted_distance': (-0.0).hex(), 'pep_threshold': (-5e-324).hex(),
-            'aep_threshold': 7.25.hex(),
-        },
-        'Influence': {
-            'header.stamp.sec': -7, 'header.stamp.nanosec': 999999999,
-            'header.frame_id': 'leg_R2', 'leg': 'R2', 'tick': 2 ** 63 + 11,
-            'rostral_leg': 'R1', 'caudal_leg': 'R3', 'contra_leg': 'L2',
+            'aep_threshold': 7.25.hex(), 'stepped': True,
             'rostral_present': True, 'caudal_present': False, 'contra_present': True,
             'm1_caudal_mm': (-3.25).hex(), 'm2_caudal_mm': 1.5e-3.hex(),
             'm3_rostral_mm': (-0.7071067811865476).hex(), 'm1_contra_mm': (-1e-9).hex(),
             'm2_contra_mm': (2.0 ** -20).hex(), 'm4_contra_mm': 123456.789.hex(),
-            'pep_unclamped_mm': (-17.0000000001).hex(), 'pep_threshold': (-16.5).hex(),
-            'aep_threshold': (2.0 / 7.0).hex(),
+            'pep_unclamped_mm': (-17.0000000001).hex(),
         },
     }
 
@@ -198,7 +186,7 @@ def run_demo(timeout_s: float) -> int:
         return 1
     got = json.loads(lines[-1])
     ok = got == json.loads(json.dumps(fields))
-    for key in ('LegState', 'Influence'):
+    for key in ('LegState',):
         print(f'{key} received by process {sub.pid} from process {pub.pid}:')
         for name, value in got[key].items():
             if isinstance(value, str) and value.startswith(('0x', '-0x')):

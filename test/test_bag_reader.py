@@ -25,13 +25,13 @@ import pytest
 from rclpy.serialization import serialize_message
 from std_msgs.msg import String
 
-from coordinator_msgs.msg import Influence, LegState
+from coordinator_msgs.msg import LegState
 from leg_controller.bag.qos_yaml import default_offer
-from leg_controller.bag.reader import BagError, influences_from_bag, read_bag
+from leg_controller.bag.reader import BagError, INFLUENCE_FIELDS, influences_from_bag, read_bag
 from leg_controller.bag.reader import trajectory_from_bag
 from leg_controller.bag.writer import BagWriter
 from leg_controller.model.topology import LEGS
-from leg_controller.topics import influence_topic, resolve, state_topic
+from leg_controller.topics import legacy_influence_topic, resolve, state_topic
 
 DT_NS = 5_000_000
 T0_NS = 1_000_000_000_000
@@ -57,9 +57,6 @@ def write_states(writer, ticks_per_leg, rng, *, namespace='', stamp=None, skip=(
             continue
         writer.add_topic(resolve(state_topic(leg), namespace),
                          types.get(leg, 'coordinator_msgs/msg/LegState'), [default_offer()])
-        if influences:
-            writer.add_topic(resolve(influence_topic(leg), namespace),
-                             'coordinator_msgs/msg/Influence', [default_offer()])
     for leg in LEGS:
         if leg in skip:
             continue
@@ -69,15 +66,15 @@ def write_states(writer, ticks_per_leg, rng, *, namespace='', stamp=None, skip=(
                 data = serialize_message(String(data='not a leg state'))
             else:
                 msg = state(leg, tick, stamp_ns, rng)
+                if influences and tick > 0 and tick not in sent[leg]:  # made by a tick
+                    msg.stepped = True
+                    msg.m1_caudal_mm = -8.0 * (tick % 2)
+                    msg.m2_contra_mm = 0.5 * tick
+                    msg.caudal_present = bool(tick % 3)
+                    msg.pep_unclamped_mm = -10.0 - 8.0 * (tick % 2) + 0.5 * tick
                 sent[leg].setdefault(tick, []).append(msg)
                 data = serialize_message(msg)
             writer.write(resolve(state_topic(leg), namespace), data, T0_NS + stamp_ns)
-            if influences:
-                inf = Influence(leg=leg, tick=tick, m1_caudal_mm=-8.0 * (tick % 2),
-                                m2_contra_mm=0.5 * tick, caudal_present=bool(tick % 3))
-                inf.header.stamp = msg.header.stamp
-                writer.write(resolve(influence_topic(leg), namespace), serialize_message(inf),
-                             T0_NS + stamp_ns)
     return sent
 
 
@@ -127,7 +124,7 @@ def test_leg_topics_are_found_in_the_one_namespace_of_the_bag(tmp_path, namespac
     assert bag.leg_namespace() == namespace
     assert_trajectory_is(trajectory_from_bag(bag), sent, 30)
     inf = influences_from_bag(bag)
-    np.testing.assert_array_equal(inf['R3']['m2_contra_mm'], 0.5 * np.arange(30))
+    np.testing.assert_array_equal(inf['R3']['m2_contra_mm'], 0.5 * np.arange(1, 30))
     # naming the namespace, with or without the leading '/', reads the same topics
     assert_trajectory_is(trajectory_from_bag(bag, namespace=namespace.lstrip('/')), sent, 30)
 
@@ -242,18 +239,54 @@ def test_realtime_bag_is_aligned_on_a_time_grid(tmp_path):
             assert traj.phase[k, i] == sent[leg][last][0].phase
 
 
-def test_influences_are_read_per_leg(tmp_path):
-    write_bag(tmp_path / 'b', all_ticks(10), influences=True)
+def test_influences_are_read_per_leg_from_the_stepped_states(tmp_path):
+    # tick 0 and a repeated tick 9 (a waiting leg's "still here") were made by no tick
+    ticks = {leg: list(range(10)) + [9] for leg in LEGS}
+    write_bag(tmp_path / 'b', ticks, influences=True)
     inf = influences_from_bag(tmp_path / 'b')
     assert sorted(inf) == sorted(LEGS)
-    np.testing.assert_array_equal(inf['L1']['tick'], np.arange(10))
-    np.testing.assert_array_equal(inf['R2']['m1_caudal_mm'], -8.0 * (np.arange(10) % 2))
-    np.testing.assert_array_equal(inf['R2']['m2_contra_mm'], 0.5 * np.arange(10))
-    np.testing.assert_array_equal(inf['L3']['caudal_present'], np.arange(10) % 3 != 0)
-    np.testing.assert_array_equal(inf['L1']['stamp_ns'], np.arange(10) * DT_NS)
-    write_bag(tmp_path / 'c', all_ticks(3))
-    with pytest.raises(BagError, match='no influence topic for legs L1, L2, L3, R1, R2, R3'):
-        influences_from_bag(tmp_path / 'c')
+    assert sorted(inf['L1']) == sorted(INFLUENCE_FIELDS)
+    k = np.arange(1, 10)
+    np.testing.assert_array_equal(inf['L1']['tick'], k)
+    np.testing.assert_array_equal(inf['R2']['m1_caudal_mm'], -8.0 * (k % 2))
+    np.testing.assert_array_equal(inf['R2']['m2_contra_mm'], 0.5 * k)
+    np.testing.assert_array_equal(inf['R2']['pep_unclamped_mm'], -10.0 - 8.0 * (k % 2) + 0.5 * k)
+    np.testing.assert_array_equal(inf['L3']['caudal_present'], k % 3 != 0)
+    np.testing.assert_array_equal(inf['L1']['stamp_ns'], k * DT_NS)
+    assert inf['L1']['caudal_present'].dtype == bool
+
+
+def test_a_bag_whose_states_carry_no_shifts_is_refused_naming_the_old_topic(tmp_path):
+    """A bag of leg_controller 0.1: LegState without the shifts, which were on Influence."""
+    from rosbags.typesys import get_types_from_msg, get_typestore, Stores
+
+    from leg_controller.bag.msgdefs import message_definition
+
+    full = message_definition('coordinator_msgs/msg/LegState')
+    own, deps = full.split('\n=====', 1)
+    old = own[:own.index('# The coordination of the tick')]  # the 0.1 fields
+    store = get_typestore(Stores.ROS2_JAZZY)
+    store.register(get_types_from_msg(old, 'coordinator_msgs/msg/LegState'))
+    cls = store.types['coordinator_msgs/msg/LegState']
+    header = store.types['std_msgs/msg/Header']
+    stamp = store.types['builtin_interfaces/msg/Time']
+    with BagWriter(tmp_path / 'old', custom_data={}) as writer:
+        for leg in LEGS:
+            topic = resolve(state_topic(leg))
+            writer.add_topic(topic, 'coordinator_msgs/msg/LegState', [default_offer()],
+                             message_definition=old + '\n=====' + deps,
+                             type_description_hash='RIHS01_' + '0' * 64)
+            writer.add_topic(resolve(legacy_influence_topic(leg)),
+                             'std_msgs/msg/String', [default_offer()])
+            for tick in range(3):
+                msg = cls(header=header(stamp=stamp(sec=0, nanosec=tick), frame_id=''),
+                          leg=leg, tick=tick, phase=0, position=0.0, velocity=0.0,
+                          retraction_velocity=20.0, protraction_velocity=100.0,
+                          retracted_distance=0.0, pep_threshold=-10.0, aep_threshold=10.0)
+                writer.write(topic, store.serialize_cdr(msg, cls.__msgtype__), T0_NS + tick)
+    assert trajectory_from_bag(tmp_path / 'old').position.shape == (3, 6)  # states still read
+    with pytest.raises(BagError, match=r'carry no threshold shifts .*legs/L1/influence'):
+        influences_from_bag(tmp_path / 'old')
 
 
 def test_recover_cli_repairs_a_truncated_bag(tmp_path, capsys):

@@ -386,11 +386,11 @@ def test_qos_of_rclpy_profiles_and_clear_errors_for_bad_ones():
 def test_type_hash_agrees_with_rosbags_hash_of_the_msg_files():
     # rosbags computes RIHS01 from the parsed definitions; ours is rosidl's installed value
     store = get_typestore(Stores.ROS2_JAZZY)
-    for base in ('LegState', 'Influence'):
+    for base in ('LegState', 'FootContacts'):
         name = f'coordinator_msgs/msg/{base}'
         text = msgdefs.find_msg_file('coordinator_msgs', base).read_text()
         store.register(get_types_from_msg(text, name))
-    for name in ('coordinator_msgs/msg/LegState', 'coordinator_msgs/msg/Influence',
+    for name in ('coordinator_msgs/msg/LegState', 'coordinator_msgs/msg/FootContacts',
                  'diagnostic_msgs/msg/DiagnosticArray', 'geometry_msgs/msg/Twist'):
         ours = msgdefs.type_description_hash(name)
         assert ours.startswith('RIHS01_')

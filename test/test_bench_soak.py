@@ -18,6 +18,7 @@ The soak itself (minutes of walking) is a benchmark, not a test; these check the
 applies to its samples, on hand-made numbers.
 """
 
+import ast
 import os
 import pathlib
 import sys
@@ -28,7 +29,8 @@ REPO = pathlib.Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(REPO / 'bench'))
 
 from bench_soak import (  # noqa: E402,I100
-    count_check, first_report_after, parse_published_line, read_rss_kib, rss_growth)
+    check_counts, count_check, first_report_after, KINDS, parse_published_line, read_rss_kib,
+    rss_growth)
 
 
 def test_growth_is_measured_from_the_first_sample_after_the_baseline():
@@ -87,6 +89,55 @@ def test_count_check_passes_only_when_every_published_message_is_in_the_bag():
     assert before['passed'] is False  # 5 before a report that had counted 4
 
 
+def _soak_data(legs, steps_final=5):
+    """Return a run and a bag as bench_soak builds them, every leg alike.
+
+    Each leg published 7 states: tick 0 (not a step), tick 1, tick 1 again (the repeat of a
+    waiting leg, not a step), ticks 2-5, at t = 10, 20, ... 70 ms; a report at t = 35 ms had
+    counted 3 states and 1 step. The state topic's readers all count 7.
+    """
+    ms = 1_000_000
+    state_ns = [t * ms for t in (10, 20, 30, 40, 50, 60, 70)]
+    state_ticks = [0, 1, 1, 2, 3, 4, 5]
+    step_ns = [t * ms for t in (20, 40, 50, 60, 70)]
+    readers = dict.fromkeys(('metadata_yaml', 'reader_summary', 'reader_iterated',
+                             'rosbags_connections', 'rosbags_iterated'), 7)
+    run = {'leg_exit_counts': {leg: {'states': 7, 'steps': steps_final, 'tick': 5}
+                               for leg in legs}}
+    bag = {'publish_ns': {leg: {'states': state_ns, 'steps': step_ns} for leg in legs},
+           'ticks': {leg: {'states': state_ticks, 'steps': [1, 2, 3, 4, 5]} for leg in legs},
+           'reports': {leg: [{'stamp_ns': 35 * ms, 'states': 3, 'steps': 1}]
+                       for leg in legs},
+           'counts': {f'/legs/{leg}/state': dict(readers) for leg in legs}}
+    return run, bag
+
+
+def test_steps_are_checked_as_the_stepped_states_of_the_state_topic():
+    from leg_controller.model.topology import LEGS
+
+    run, bag = _soak_data(LEGS)
+    out = check_counts(run, bag)
+    assert all(out[leg]['passed'] for leg in LEGS)
+    steps = out['L1']['steps']
+    assert (steps['recorded'], steps['after_report'], steps['before_report']) == (5, 4, 1)
+    assert steps['ticks'] == {'first': 1, 'last': 5, 'repeats': 0, 'holes': 0,
+                              'before_first': 0}
+    assert 'readers' not in steps  # only the project's reader decodes `stepped`
+    states = out['L1']['states']
+    assert states['ticks']['repeats'] == 1 and states['readers_agree'] is True
+    # the subscription is the first state (tick 0, not a step), 25 ms before the report
+    assert out['L1']['report_after_subscription_s'] == 0.025
+    # a leg that counted one step more than the bag holds stepped states fails on the steps
+    run, bag = _soak_data(LEGS, steps_final=6)
+    bad = check_counts(run, bag)['L2']
+    assert bad['states']['passed'] is True and bad['steps']['passed'] is False
+    assert bad['passed'] is False and 'missing' in bad['steps']['why']
+    # a reader of the state topic that disagrees fails the states
+    run, bag = _soak_data(LEGS)
+    bag['counts']['/legs/R1/state']['rosbags_iterated'] = 6
+    assert check_counts(run, bag)['R1']['states']['passed'] is False
+
+
 def test_count_check_without_counts_fails_and_says_why():
     assert 'exit' in count_check([1, 2], 1, 1, None)['why']
     none = count_check([1, 2], None, None, 2)
@@ -99,6 +150,28 @@ def test_report_and_exit_line_parsing():
     assert first_report_after(reports, 15)['states'] == 2
     assert first_report_after(reports, 30) is None
     log = ('[INFO] [1.0] [leg_L1]: leg L1 (realtime)\n'
-           '[INFO] [2.0] [leg_L1]: published 3030 states and 3005 influences, last tick 3029\n')
-    assert parse_published_line(log) == {'states': 3030, 'influences': 3005, 'tick': 3029}
+           '[INFO] [2.0] [leg_L1]: stopped at tick 3029: published 3030 states (3005 steps), '
+           'last tick 3029\n')
+    assert parse_published_line(log) == {'states': 3030, 'steps': 3005, 'tick': 3029}
+    # the last exit line counts (a log appended to by a restarted leg)
+    again = log + '[INFO] [9.0] [leg_L1]: published 12 states (0 steps), last tick 0\n'
+    assert parse_published_line(again) == {'states': 12, 'steps': 0, 'tick': 0}
     assert parse_published_line('no such line') is None
+    # the line of leg_controller 0.1 (with influences) is not taken for the new one
+    assert parse_published_line(
+        'published 3030 states and 3005 influences, last tick 3029') is None
+
+
+def test_exit_line_of_the_leg_node_is_parsed():
+    # the format string leg_node.main logs at exit ('...'.format(...) with 'published' in it),
+    # filled as it fills it
+    tree = ast.parse((REPO / 'leg_controller' / 'nodes' / 'leg_node.py').read_text())
+    formats = [n.func.value.value for n in ast.walk(tree)
+               if isinstance(n, ast.Call) and isinstance(n.func, ast.Attribute)
+               and n.func.attr == 'format' and isinstance(n.func.value, ast.Constant)
+               and isinstance(n.func.value.value, str) and 'published' in n.func.value.value]
+    assert len(formats) == 1
+    line = formats[0].format(stopped='stopped at tick', tick=7, states=8, steps=7)
+    assert parse_published_line(f'[INFO] [3.0] [leg_R3]: {line}\n') == {
+        'states': 8, 'steps': 7, 'tick': 7}
+    assert KINDS == ('states', 'steps')  # the keys of the line and of the reports

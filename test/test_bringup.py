@@ -65,10 +65,9 @@ def test_both_renderings_of_the_leg_parameters_are_the_same_values():
     assert leg_parameters('L1', opts)['max_ticks'] == 123
     # the recorder only: the monitor takes the progress from the recorder's status
     assert leg_parameters('L1', opts)['start_subscribers'] == 1
-    assert leg_parameters('L1', opts)['start_influence_subscribers'] == 1
     unrecorded = leg_parameters('L1', RunOptions(record=False))  # then the monitor subscribes
     assert unrecorded['start_subscribers'] == 1
-    assert unrecorded['start_influence_subscribers'] == 0
+    assert 'start_influence_subscribers' not in unrecorded  # gone with the Influence topic
 
 
 def test_complete_options_returns_a_new_value_and_names_bad_options():
@@ -259,16 +258,16 @@ def test_exit_status_says_whether_anything_died():
 def test_recorder_shortfall_names_each_topic_and_how_many_it_lacks():
     from leg_controller.bringup import recorder_shortfall, shortfall_message
 
-    expected = {'/legs/L1/state': 2001, '/legs/L3/state': 2001, '/legs/L1/influence': 2000}
+    expected = {'/legs/L1/state': 2001, '/legs/L3/state': 2001, '/legs/R1/state': 2001}
     stored = {'/legs/L1/state': 2001, '/legs/L3/state': 1773}
     shortfall = recorder_shortfall(expected, stored)
-    assert shortfall == {'/legs/L3/state': (1773, 2001), '/legs/L1/influence': (0, 2000)}
+    assert shortfall == {'/legs/L3/state': (1773, 2001), '/legs/R1/state': (0, 2001)}
     text = shortfall_message(Path('b'), shortfall)
     assert '/legs/L3/state lacks 228 of 2001' in text
-    assert '/legs/L1/influence lacks 2000 of 2000' in text
+    assert '/legs/R1/state lacks 2001 of 2001' in text
     assert '/legs/L1/state' not in text
     assert recorder_shortfall(expected, {**stored, '/legs/L3/state': 2001,
-                                         '/legs/L1/influence': 2000}) == {}
+                                         '/legs/R1/state': 2001}) == {}
 
 
 def test_lockstep_run_whose_bag_lacks_messages_fails_naming_them(
@@ -295,7 +294,7 @@ def test_lockstep_run_whose_bag_lacks_messages_fails_naming_them(
                  '--domain-id', os.environ['ROS_DOMAIN_ID']])
     err = capfd.readouterr().err
     assert code == 6, err[-2000:]
-    assert seen['/legs/L3/state'] == 41 and seen['/legs/R1/influence'] == 40  # the bag's
+    assert seen['/legs/L3/state'] == 41 and seen['/legs/R1/state'] == 41  # the bag's
     assert 'hexapod run: error: the recorder did not store every message' in err
     assert '/legs/L3/state lacks 5 of 41 (36 stored)' in err
 

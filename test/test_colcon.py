@@ -85,7 +85,7 @@ def test_install_layout_follows_ros2_run(colcon_install: pathlib.Path) -> None:
     assert not (site / 'test').exists()
     msgs = colcon_install / 'coordinator_msgs'
     assert (msgs / 'share' / 'coordinator_msgs' / 'msg' / 'LegState.msg').is_file()
-    assert (msgs / 'share' / 'coordinator_msgs' / 'msg' / 'Influence.msg').is_file()
+    assert (msgs / 'share' / 'coordinator_msgs' / 'msg' / 'FootContacts.msg').is_file()
     assert (msgs / 'share' / 'coordinator_msgs' / 'msg' / 'FootContacts.msg').is_file()
 
 

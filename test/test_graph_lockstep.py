@@ -35,7 +35,7 @@ from rosbags.highlevel import AnyReader
 
 from leg_controller.bag.reader import read_bag, trajectory_from_bag
 from leg_controller.model import LEGS, Params, random_initial_positions, simulate
-from leg_controller.topics import influence_topic, resolve, state_topic
+from leg_controller.topics import resolve, state_topic
 
 TICKS = 2000
 NAMESPACED_TICKS = 500
@@ -48,8 +48,8 @@ def read_states_with_rosbags(bag: Path, namespace: str = '') -> dict:
     with AnyReader([bag]) as reader:
         topics = {c.topic for c in reader.connections}
         legs_topics = {t for t in topics if '/legs/' in t}
-        assert legs_topics == {resolve(f(leg), namespace) for leg in LEGS
-                               for f in (state_topic, influence_topic)}, sorted(topics)
+        assert legs_topics == {resolve(state_topic(leg), namespace) for leg in LEGS}, \
+            sorted(topics)
         conns = [c for c in reader.connections if c.topic.endswith('/state')]
         assert len(conns) == 6, [c.topic for c in reader.connections]
         for conn, _t, raw in reader.messages(connections=conns):
@@ -97,10 +97,15 @@ def assert_bag_equals_simulation(bag: Path, x0: np.ndarray, steps: int = TICKS,
         assert msgs[5].protraction_velocity == Params().protraction_velocity_mm_s
         assert msgs[5].velocity == (msgs[5].protraction_velocity if msgs[5].phase
                                     else -msgs[5].retraction_velocity)
-    with AnyReader([bag]) as reader:
-        counts = {c.topic: c.msgcount for c in reader.connections}
-    for leg in LEGS:
-        assert counts[resolve(influence_topic(leg), namespace)] == steps  # one per update
+        # every state but tick 0 was made by a tick and carries the shifts it applied: the
+        # PEP before the clamp is the intrinsic PEP plus the six shifts (MODEL.md)
+        assert [m.stepped for m in msgs] == [False] + [True] * steps
+        p = Params()
+        for m in msgs[1::97]:
+            total = (m.m1_caudal_mm + m.m2_caudal_mm + m.m3_rostral_mm + m.m1_contra_mm
+                     + m.m2_contra_mm + m.m4_contra_mm)
+            assert m.pep_unclamped_mm == pytest.approx(p.pep_mm + total, abs=1e-9), m.tick
+        assert any(m.m1_caudal_mm < 0.0 for m in msgs) or leg in ('L3', 'R3')
 
 
 def test_six_processes_equal_simulator_from_random_start(tmp_path):

@@ -62,13 +62,13 @@ from rcl_interfaces.msg import Log
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
-from coordinator_msgs.msg import FootContacts, Influence, LegState
+from coordinator_msgs.msg import FootContacts, LegState
 from leg_controller import topics
 from leg_controller.model.controller import MAX_TICK, POSITION_LIMIT_MM
 from leg_controller.model.topology import LEGS, neighbours
 from leg_controller.nodes.leg_node import REJECTIONS
 from leg_controller.qos import (
-    COMMAND_QOS, DIAGNOSTICS_QOS, INFLUENCE_QOS, LEG_STATE_QOS, SIM_STATE_QOS)
+    COMMAND_QOS, DIAGNOSTICS_QOS, LEG_STATE_QOS, SIM_STATE_QOS)
 from leg_rig import leg_with_neighbour_peer  # noqa: I100,I201 - a helper of the tests
 
 LEG = 'L2'
@@ -282,7 +282,6 @@ class Rig:
         self.contacts = self.peer.create_publisher(FootContacts, topics.FOOT_CONTACTS,
                                                    SIM_STATE_QOS)
         self.states = []
-        self.influences = []
         self.diagnostics = []
         self.logs = []
         own = topics.state_topic(LEG)
@@ -292,8 +291,6 @@ class Rig:
         self.subs += [self.peer.create_subscription(LegState, own, lambda _m: None,
                                                     LEG_STATE_QOS)
                       for _ in range(len(ROLES) - 1)]
-        self.subs.append(self.peer.create_subscription(
-            Influence, topics.influence_topic(LEG), self.influences.append, INFLUENCE_QOS))
         self.subs.append(self.peer.create_subscription(
             DiagnosticArray, topics.DIAGNOSTICS, self.diagnostics.append, DIAGNOSTICS_QOS))
         self.subs.append(self.peer.create_subscription(
@@ -415,9 +412,13 @@ class Rig:
         self.checked = len(self.states)
         for inf in self.influences:
             for name in ('m1_caudal_mm', 'm2_caudal_mm', 'm3_rostral_mm', 'm1_contra_mm',
-                         'm2_contra_mm', 'm4_contra_mm', 'pep_unclamped_mm', 'pep_threshold',
-                         'aep_threshold'):
+                         'm2_contra_mm', 'm4_contra_mm', 'pep_unclamped_mm'):
                 assert math.isfinite(getattr(inf, name)), (name, inf)
+
+    @property
+    def influences(self):  # noqa: ANN201
+        """Return the states a tick made: they carry the shifts the leg applied."""
+        return [s for s in self.states if s.stepped]
 
     def check_reported(self):
         """/diagnostics carries the counts; /rosout has one warning per rejected kind."""

@@ -191,22 +191,21 @@ def test_realtime_ticks_follow_the_ros_clock_with_use_sim_time(context):
 
 
 def test_published_counts_equal_what_a_subscriber_received(context):
-    """``published`` and its /diagnostics entries count every state and influence sent."""
+    """``published`` and its /diagnostics entries count every state (and step) sent."""
     from diagnostic_msgs.msg import DiagnosticArray
 
-    from coordinator_msgs.msg import Influence
     from leg_controller.qos import DIAGNOSTICS_QOS, LEG_STATE_QOS
-    from leg_controller.topics import DIAGNOSTICS, influence_topic
+    from leg_controller.topics import DIAGNOSTICS
 
     peer = rclpy.create_node('count_peer', context=context)
-    got = {'states': 0, 'influences': 0}
+    got = {'states': 0, 'steps': 0}
     reported = []
-    peer.create_subscription(LegState, state_topic('L1'),
-                             lambda m: got.__setitem__('states', got['states'] + 1),
-                             LEG_STATE_QOS)
-    peer.create_subscription(Influence, influence_topic('L1'),
-                             lambda m: got.__setitem__('influences', got['influences'] + 1),
-                             LEG_STATE_QOS)
+
+    def count(msg):  # noqa: ANN001, ANN202
+        got['states'] += 1
+        got['steps'] += int(msg.stepped)
+
+    peer.create_subscription(LegState, state_topic('L1'), count, LEG_STATE_QOS)
     peer.create_subscription(DiagnosticArray, DIAGNOSTICS, lambda m: reported.extend(
         {kv.key: kv.value for kv in s.values} for s in m.status), DIAGNOSTICS_QOS)
     # alone, L1 hears no neighbour and walks on its own clock (realtime)
@@ -219,11 +218,11 @@ def test_published_counts_equal_what_a_subscriber_received(context):
         assert spin_until(ex, lambda: len(reported) >= 2, 10.0)
         node.stop()
         sent = node.published
-        assert sent['states'] > 50 and sent['influences'] == sent['states'] - 1, sent
+        assert sent['states'] > 50 and sent['steps'] == sent['states'] - 1, sent
         assert spin_until(ex, lambda: got == sent, 5.0), (got, sent)
         last = reported[-1]
         assert 0 < int(last['states_published']) <= sent['states'], last
-        assert int(last['influences_published']) == int(last['states_published']) - 1, last
+        assert int(last['steps_published']) == int(last['states_published']) - 1, last
     finally:
         ex.shutdown()
         node.destroy_node()
@@ -238,19 +237,17 @@ def test_stamp_conversions_round_trip():
 
 
 def test_realtime_writers_replay_the_walk_to_a_late_recorder_only(context):
-    """A late reader asking for transient local gets states and influences from the start.
+    """A late reader asking for transient local gets the states from the start.
 
     The recorder asks for it when every publisher offers it; a neighbour's best-effort
     volatile reader gets no backlog (its first state is a recent one).
     """
     from rclpy.qos import DurabilityPolicy
 
-    from coordinator_msgs.msg import Influence
     from leg_controller.nodes.recorder import adapt_request_to_offers
     from leg_controller.qos import (
         LOCKSTEP_HISTORY_DEPTH, LOCKSTEP_RUN_HISTORY_LIMIT, REALTIME_NEIGHBOUR_QOS,
         REALTIME_REPLAY_S, realtime_publisher_qos)
-    from leg_controller.topics import influence_topic
 
     # the depth: REALTIME_REPLAY_S of ticks, bounded both ways (discovery does not carry it)
     assert realtime_publisher_qos(200.0).depth == int(200 * REALTIME_REPLAY_S)
@@ -274,19 +271,16 @@ def test_realtime_writers_replay_the_walk_to_a_late_recorder_only(context):
         assert [o.durability for o in offers] == [DurabilityPolicy.TRANSIENT_LOCAL]
         request = adapt_request_to_offers(offers)
         assert request.durability == DurabilityPolicy.TRANSIENT_LOCAL
-        late, neighbour, influences = [], [], []
+        late, neighbour = [], []
         peer.create_subscription(LegState, topic, late.append, request)
         peer.create_subscription(LegState, topic, neighbour.append, REALTIME_NEIGHBOUR_QOS)
-        # the influences too: written from tick 1 on although nobody subscribed until now
-        peer.create_subscription(Influence, '/' + influence_topic('L1'), influences.append,
-                                 request)
         tick_at_subscribe = node.controller.state.tick
-        assert spin_until(ex, lambda: len(late) > tick_at_subscribe + 5 and neighbour
-                          and len(influences) > tick_at_subscribe + 5)
+        assert spin_until(ex, lambda: len(late) > tick_at_subscribe + 5 and neighbour)
         assert [m.tick for m in late[:tick_at_subscribe]] == list(range(tick_at_subscribe))
+        # with the shifts of each tick from tick 1 on (tick 0 was made by no tick)
+        assert [m.stepped for m in late[:tick_at_subscribe]] == [False] + [True] * (
+            tick_at_subscribe - 1)
         assert neighbour[0].tick >= tick_at_subscribe
-        assert [m.tick for m in influences[:tick_at_subscribe - 1]] == list(
-            range(1, tick_at_subscribe))
     finally:
         ex.shutdown()
         node.destroy_node()

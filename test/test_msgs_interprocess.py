@@ -31,14 +31,12 @@ LEG_STATE_FIELDS = {
     'position': 'double', 'velocity': 'double', 'retraction_velocity': 'double',
     'protraction_velocity': 'double', 'retracted_distance': 'double',
     'pep_threshold': 'double', 'aep_threshold': 'double',
-}
-INFLUENCE_FIELDS = {
-    'header': 'std_msgs/Header', 'leg': 'string', 'tick': 'uint64',
-    'rostral_leg': 'string', 'caudal_leg': 'string', 'contra_leg': 'string',
+    # the coordination of the tick that made the state (0.2: was coordinator_msgs/Influence)
+    'stepped': 'boolean',
     'rostral_present': 'boolean', 'caudal_present': 'boolean', 'contra_present': 'boolean',
     'm1_caudal_mm': 'double', 'm2_caudal_mm': 'double', 'm3_rostral_mm': 'double',
     'm1_contra_mm': 'double', 'm2_contra_mm': 'double', 'm4_contra_mm': 'double',
-    'pep_unclamped_mm': 'double', 'pep_threshold': 'double', 'aep_threshold': 'double',
+    'pep_unclamped_mm': 'double',
 }
 
 # Every field non-default; floats include negatives, non-integers, values with no short
@@ -49,16 +47,10 @@ SENT_STATE: Dict[str, Any] = {
     'position': -7.123456789012345, 'velocity': 0.1 + 0.2,
     'retraction_velocity': 10.0 / 3.0, 'protraction_velocity': 1.7976931348623157e308,
     'retracted_distance': -0.0, 'pep_threshold': -4.9e-324, 'aep_threshold': 3.75,
-}
-SENT_INFLUENCE: Dict[str, Any] = {
-    'header.stamp.sec': -2, 'header.stamp.nanosec': 999_999_999,
-    'header.frame_id': 'leg_L3', 'leg': 'L3', 'tick': 2 ** 63 + 5,
-    'rostral_leg': 'L2', 'caudal_leg': '', 'contra_leg': 'R3',
-    'rostral_present': True, 'caudal_present': False, 'contra_present': True,
+    'stepped': True, 'rostral_present': True, 'caudal_present': False, 'contra_present': True,
     'm1_caudal_mm': -2.5e-7, 'm2_caudal_mm': 1.0 / 7.0, 'm3_rostral_mm': -0.3183098861837907,
     'm1_contra_mm': -11.25, 'm2_contra_mm': 2.0 ** -30, 'm4_contra_mm': 98765.4321,
-    'pep_unclamped_mm': -21.000000000000004, 'pep_threshold': -19.5,
-    'aep_threshold': 0.7853981633974483,
+    'pep_unclamped_mm': -21.000000000000004,
 }
 
 
@@ -74,20 +66,13 @@ def test_leg_state_fields_match_the_contract() -> None:
     assert (LegState.STANCE, LegState.SWING) == (0, 1)
 
 
-def test_influence_fields_match_the_contract() -> None:
-    from coordinator_msgs.msg import Influence
-
-    assert Influence.get_fields_and_field_types() == INFLUENCE_FIELDS
-    assert list(Influence.get_fields_and_field_types()) == list(INFLUENCE_FIELDS)
-
-
 def test_sent_values_cover_every_field_with_non_defaults() -> None:
-    from coordinator_msgs.msg import Influence, LegState
+    from coordinator_msgs.msg import LegState
 
-    # L3 has no caudal neighbour, so its Influence carries '' and False there (exercising
-    # the empty string and False on the wire); every other field differs from its default.
-    defaults_allowed = {'caudal_leg', 'caudal_present'}
-    for msg_type, sent in ((LegState, SENT_STATE), (Influence, SENT_INFLUENCE)):
+    # L3 has no caudal neighbour, so its state carries False there (exercising False on
+    # the wire); every other field differs from its default.
+    defaults_allowed = {'caudal_present'}
+    for msg_type, sent in ((LegState, SENT_STATE),):
         names = set(msg_type.get_fields_and_field_types()) - {'header'}
         names |= {'header.stamp.sec', 'header.stamp.nanosec', 'header.frame_id'}
         assert set(sent) == names
@@ -102,12 +87,12 @@ def test_sent_values_cover_every_field_with_non_defaults() -> None:
 
 
 @pytest.mark.timeout(120)
-def test_leg_state_and_influence_round_trip_between_processes(venv_python: str) -> None:
+def test_leg_state_round_trips_between_processes(venv_python: str) -> None:
     sub = subprocess.Popen([venv_python, str(PEER), 'sub', '--timeout', '60'],
                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     pub = subprocess.Popen(
         [venv_python, str(PEER), 'pub',
-         json.dumps({'LegState': _to_wire(SENT_STATE), 'Influence': _to_wire(SENT_INFLUENCE)}),
+         json.dumps({'LegState': _to_wire(SENT_STATE)}),
          '--timeout', '60'],
         stderr=subprocess.PIPE, text=True)
     try:
@@ -124,7 +109,7 @@ def test_leg_state_and_influence_round_trip_between_processes(venv_python: str) 
     assert out.splitlines()[0] == 'READY'
     received = json.loads(out.splitlines()[-1])
 
-    for key, sent in (('LegState', SENT_STATE), ('Influence', SENT_INFLUENCE)):
+    for key, sent in (('LegState', SENT_STATE),):
         got = received[key]
         assert set(got) == set(sent)
         for name, value in sent.items():

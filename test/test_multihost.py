@@ -69,15 +69,15 @@ def test_discovery_settings_become_ros_variables():
 def test_leg_waits_for_the_recorder_where_it_runs():
     # own recorder (the monitor reads its status), own monitor, or own monitor + the
     # recording host's recorder (that host's monitor reads its status)
-    assert start_subscribers(True, False) == (1, 1)
-    assert start_subscribers(False, False) == (1, 0)
-    assert start_subscribers(False, True) == (2, 1)
+    assert start_subscribers(True, False) == 1
+    assert start_subscribers(False, False) == 1
+    assert start_subscribers(False, True) == 2
     with pytest.raises(ValueError, match='one recorder'):
         start_subscribers(True, True)
     assert watched_legs(('L1',), record_here=True) == ('L1', 'L2', 'L3', 'R1', 'R2', 'R3')
     assert watched_legs(('L1', 'L2'), record_here=False) == ('L1', 'L2')
     params = leg_parameters('R2', RunOptions(legs=('R2',), record=False, remote_recorder=True))
-    assert (params['start_subscribers'], params['start_influence_subscribers']) == (2, 1)
+    assert params['start_subscribers'] == 2
 
 
 @pytest.mark.parametrize('opts, words', [
@@ -95,11 +95,11 @@ def test_waiting_messages_name_topics_and_counts():
     before = lockstep_waiting_message(
         False, 0, [('L2', '/legs/L2/state', 1, False), ('R1', '/legs/R1/state', 0, False)],
         [('/legs/L1/state', 2, 5, 'neighbours, monitor(s), recorder'),
-         ('/legs/L1/influence', 1, 1, 'recorder')])
+         ('/legs/R1/state', 4, 4, 'neighbours, monitor(s), recorder')])
     assert 'no publisher on /legs/R1/state (0 publishers matched)' in before
     assert '/legs/L2/state' not in before  # matched: not waited for
     assert '/legs/L1/state has 2 of 5 subscribers' in before
-    assert '/legs/L1/influence' not in before
+    assert '/legs/R1/state has' not in before  # has all it waits for
     during = lockstep_waiting_message(
         True, 57, [('L2', '/legs/L2/state', 1, True), ('R1', '/legs/R1/state', 1, False)], [])
     assert during.startswith('at tick 57, waiting for the tick-57 state of R1 on '

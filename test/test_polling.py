@@ -27,13 +27,13 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import UInt64
 
-from coordinator_msgs.msg import Influence, LegState
+from coordinator_msgs.msg import LegState
 from leg_controller.bringup import spin_for, spin_until
 from leg_controller.nodes.leg_node import LegControllerNode
 from leg_controller.nodes.leg_node import make_executor
 from leg_controller.nodes.polling import PolledCallbackGroup, PollingNode, take_pending
-from leg_controller.qos import INFLUENCE_QOS, LEG_STATE_QOS
-from leg_controller.topics import CLOCK, influence_topic, state_topic
+from leg_controller.qos import LEG_STATE_QOS
+from leg_controller.topics import CLOCK, state_topic
 
 
 @pytest.mark.parametrize('kind', ['single', 'events'])
@@ -102,13 +102,13 @@ def test_realtime_leg_reads_neighbour_states_at_its_tick(context, kind):
     ex = make_executor(kind, context)
     ex.add_node(leg)
     ex.add_node(peer)
-    influences = []
+    influences = []  # the states L1 stepped to, with the shifts it applied
     try:
         clock = peer.create_publisher(Clock, CLOCK, QoSProfile(
             depth=10, reliability=ReliabilityPolicy.RELIABLE))
         l2 = peer.create_publisher(LegState, state_topic('L2'), LEG_STATE_QOS)
-        peer.create_subscription(Influence, influence_topic('L1'), influences.append,
-                                 INFLUENCE_QOS)
+        peer.create_subscription(LegState, state_topic('L1'),
+                                 lambda m: m.stepped and influences.append(m), LEG_STATE_QOS)
         assert spin_until(ex, lambda: clock.get_subscription_count() > 0
                           and l2.get_subscription_count() > 0)
         sim_ns = [1_000_000_000]
@@ -140,7 +140,7 @@ def test_realtime_leg_reads_neighbour_states_at_its_tick(context, kind):
         advance(1)
         assert spin_until(ex, lambda: len(influences) > before)
         used = influences[before]
-        assert used.caudal_present and used.caudal_leg == 'L2'
+        assert used.caudal_present
         assert used.m1_caudal_mm < 0.0  # the swinging caudal neighbour inhibits
     finally:
         ex.shutdown()

@@ -138,11 +138,14 @@ if ! stamp_ok msgs "$h_msgs"; then
     > "$BUILD/coordinator_msgs.build.log" 2>&1 \
     || { tail -n 40 "$BUILD/coordinator_msgs.build.log" >&2;
          die "cmake build failed (log: $BUILD/coordinator_msgs.build.log)"; }
+  # an interface removed from coordinator_msgs must not stay importable from an old install
+  rm -rf "$VENV"/lib/python3*/site-packages/coordinator_msgs "$VENV/share/coordinator_msgs" \
+    "$VENV/include/coordinator_msgs" "$VENV"/lib/libcoordinator_msgs__*
   cmake --install "$BUILD/coordinator_msgs" > "$BUILD/coordinator_msgs.install.log" 2>&1 \
     || { tail -n 40 "$BUILD/coordinator_msgs.install.log" >&2;
          die "cmake install failed (log: $BUILD/coordinator_msgs.install.log)"; }
   HOME="${HOME:-$BUILD}" ROS_LOG_DIR="${ROS_LOG_DIR:-$BUILD/ros_log}" "$PY" -c \
-    'from coordinator_msgs.msg import Influence, LegState; LegState(); Influence()' \
+    'from coordinator_msgs.msg import FootContacts, LegState; LegState(); FootContacts()' \
     || die 'coordinator_msgs was installed but does not import'
   stamp_set msgs "$h_msgs"
 fi

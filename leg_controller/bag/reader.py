@@ -59,13 +59,17 @@ import numpy as np
 from leg_controller.model.metrics import hold_indices, time_grid
 from leg_controller.model.topology import LEGS
 from leg_controller.model.trajectory import Trajectory
-from leg_controller.topics import influence_topic, normalise_namespace, resolve, state_topic
+from leg_controller.topics import (
+    legacy_influence_topic, normalise_namespace, resolve, state_topic)
 
 LEG_STATE_TYPE = 'coordinator_msgs/msg/LegState'
 """Message type of ``legs/<ID>/state``."""
 
-INFLUENCE_TYPE = 'coordinator_msgs/msg/Influence'
-"""Message type of ``legs/<ID>/influence``."""
+INFLUENCE_FIELDS = ('tick', 'rostral_present', 'caudal_present', 'contra_present',
+                    'm1_caudal_mm', 'm2_caudal_mm', 'm3_rostral_mm', 'm1_contra_mm',
+                    'm2_contra_mm', 'm4_contra_mm', 'pep_unclamped_mm', 'pep_threshold',
+                    'aep_threshold', 'stamp_ns', 'log_time_ns')
+"""The keys per leg of :func:`influences_from_bag`."""
 
 MCAP_MAGIC = b'\x89MCAP0\r\n'
 
@@ -146,7 +150,8 @@ class Bag:
 
     def leg_namespaces(self) -> List[str]:
         """Return, sorted, every namespace with a leg topic (``''`` is the root namespace)."""
-        suffixes = ['/' + topic(leg) for leg in LEGS for topic in (state_topic, influence_topic)]
+        suffixes = ['/' + topic(leg) for leg in LEGS
+                    for topic in (state_topic, legacy_influence_topic)]
         return sorted({name[:-len(suffix)] for name in self.topics for suffix in suffixes
                        if name.endswith(suffix)})
 
@@ -362,18 +367,35 @@ def leg_states_from_bag(path: Union[PathLike, Bag], *,
 
 def influences_from_bag(path: Union[PathLike, Bag], *,
                         namespace: Optional[str] = None) -> LegArrays:
-    """Return per leg the ``Influence`` fields as arrays (numeric fields, stamp, log time).
+    """Return per leg the threshold shifts of every model tick, as arrays.
 
-    ``namespace``: as for :func:`leg_states_from_bag`.
+    From the states a tick made (``LegState.stepped``; not tick 0, not the repeats of a
+    waiting leg), in the order recorded, the keys :data:`INFLUENCE_FIELDS`: the tick, which
+    neighbours were present, each mechanism's shift, the PEP before the min-stroke clamp,
+    the effective thresholds, header stamp and log time. ``namespace``: as for
+    :func:`leg_states_from_bag`.
 
     Raises:
-        BagError: an influence topic is missing or has the wrong type, or the namespace is
-            not given and the bag has leg topics in several.
+        BagError: a state topic is missing or has the wrong type, the namespace is not
+            given and the bag has leg topics in several, or the states carry no shifts (a
+            bag of leg_controller 0.1, whose legs published them on
+            ``legs/<ID>/influence``).
 
     """
     bag = path if isinstance(path, Bag) else read_bag(path)
-    return _per_leg(bag, _leg_topics(bag, influence_topic, namespace, 'influence'),
-                    INFLUENCE_TYPE)
+    chosen = bag.leg_namespace(namespace)
+    states = _per_leg(bag, _leg_topics(bag, state_topic, chosen, 'state'), LEG_STATE_TYPE)
+    out: LegArrays = {}
+    for leg, cols in states.items():
+        if 'stepped' not in cols:
+            old = resolve(legacy_influence_topic(leg), chosen)
+            where = (f'; this bag has them on {old} (coordinator_msgs/msg/Influence): read it '
+                     'with leg_controller 0.1') if old in bag.topics else ''
+            raise BagError(f'{bag.path}: the states of {leg} carry no threshold shifts (a '
+                           f'LegState without the field stepped){where}')
+        rows = cols['stepped']
+        out[leg] = {k: cols[k][rows] for k in INFLUENCE_FIELDS}
+    return out
 
 
 # -- Trajectory ------------------------------------------------------------------------------

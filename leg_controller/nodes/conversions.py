@@ -17,12 +17,12 @@
 import functools
 import math
 import struct
-from typing import Any, Iterable, Mapping, Optional, Tuple
+from typing import Any, Iterable, Optional, Tuple
 
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 
-from coordinator_msgs.msg import Influence, LegState
+from coordinator_msgs.msg import LegState
 from leg_controller.model.controller import LegSnapshot, StepResult
 from leg_controller.model.topology import LEGS
 
@@ -44,11 +44,33 @@ def stamp_to_s(stamp: Time) -> float:
     return stamp.sec + stamp.nanosec * 1e-9
 
 
-def snapshot_to_msg(s: LegSnapshot, stamp: Time, out: Optional[LegState] = None) -> LegState:
+def _coordination(result: Optional[StepResult]) -> Tuple[Any, ...]:
+    """Return the coordination fields of ``LegState`` (from ``stepped`` on) of a tick.
+
+    ``result`` None (a state no tick made): not stepped, no neighbour present, no shift,
+    ``pep_unclamped_mm`` NaN.
+    """
+    if result is None:
+        return (False, False, False, False, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, math.nan)
+    inf, present = result.influences, result.present
+    return (True, bool(present['rostral']), bool(present['caudal']), bool(present['contra']),
+            inf.m1_caudal_mm, inf.m2_caudal_mm, inf.m3_rostral_mm, inf.m1_contra_mm,
+            inf.m2_contra_mm, inf.m4_contra_mm, inf.pep_unclamped_mm)
+
+
+COORDINATION_FIELDS = ('stepped', 'rostral_present', 'caudal_present', 'contra_present',
+                       'm1_caudal_mm', 'm2_caudal_mm', 'm3_rostral_mm', 'm1_contra_mm',
+                       'm2_contra_mm', 'm4_contra_mm', 'pep_unclamped_mm')
+"""The fields of ``LegState`` that say what the tick that made it applied, in their order."""
+
+
+def snapshot_to_msg(s: LegSnapshot, stamp: Time, out: Optional[LegState] = None,
+                    result: Optional[StepResult] = None) -> LegState:
     """Return the ``LegState`` message of a leg's state.
 
-    With ``out``, that message is filled in and returned (a node that publishes every tick
-    reuses one message: rclpy copies it when it publishes).
+    ``result``: the step that made ``s`` (its threshold shifts fill the coordination
+    fields); None for a state no tick made (tick 0, a repeat while waiting). With ``out``,
+    that message is filled in and returned.
     """
     msg = LegState() if out is None else out
     msg.header.stamp = stamp
@@ -63,6 +85,8 @@ def snapshot_to_msg(s: LegSnapshot, stamp: Time, out: Optional[LegState] = None)
     msg.retracted_distance = s.retracted_mm
     msg.pep_threshold = s.pep_threshold_mm
     msg.aep_threshold = s.aep_threshold_mm
+    for name, value in zip(COORDINATION_FIELDS, _coordination(result)):
+        setattr(msg, name, value)
     return msg
 
 
@@ -218,15 +242,19 @@ def _leg_state_layout(leg: str) -> Tuple[struct.Struct, Tuple[Any, ...]]:
               .string(len(name[1])).primitive('Q').primitive('B'))
     for _ in range(7):
         layout.primitive('d')
+    for _ in range(4):  # stepped, rostral_present, caudal_present, contra_present
+        layout.primitive('?')
+    for _ in range(7):
+        layout.primitive('d')
     return layout.build(), frame + name
 
 
-def snapshot_to_cdr(s: LegSnapshot, stamp_ns: int) -> bytes:
+def snapshot_to_cdr(s: LegSnapshot, stamp_ns: int, result: Optional[StepResult] = None) -> bytes:
     """Return the serialized ``LegState`` of a leg's state, stamped ``stamp_ns``.
 
-    The message ``snapshot_to_msg(s, stamp_from_ns(stamp_ns))``, serialized as
-    :func:`rclpy.serialization.serialize_message` does it (same length, same bytes but for
-    the padding; the tests decode it with rclpy and with rosbags on generated states),
+    The message ``snapshot_to_msg(s, stamp_from_ns(stamp_ns), result=result)``, serialized
+    as :func:`rclpy.serialization.serialize_message` does it (same length, same bytes but
+    for the padding; the tests decode it with rclpy and with rosbags on generated states),
     packed in one step instead of filling in a message object for rclpy to convert: what
     a leg publishes at every tick (``Publisher.publish`` takes the bytes).
     """
@@ -235,71 +263,7 @@ def snapshot_to_cdr(s: LegSnapshot, stamp_ns: int) -> bytes:
                        LegState.SWING if s.swing else LegState.STANCE, s.position_mm,
                        s.velocity_mm_s, s.retraction_velocity_mm_s,
                        s.protraction_velocity_mm_s, s.retracted_mm, s.pep_threshold_mm,
-                       s.aep_threshold_mm)
-
-
-@functools.lru_cache(maxsize=None)
-def _influence_layout(leg: str, rostral: str, caudal: str,
-                      contra: str) -> Tuple[struct.Struct, Tuple[Any, ...], Tuple[Any, ...]]:
-    """Return the layout of an ``Influence`` of ``leg`` and its constant string arguments."""
-    frame, name = _cstring(f'leg_{leg}'), _cstring(leg)
-    senders = _cstring(rostral) + _cstring(caudal) + _cstring(contra)
-    layout = (_CdrLayout().primitive('i').primitive('I').string(len(frame[1]))
-              .string(len(name[1])).primitive('Q'))
-    for text in (rostral, caudal, contra):
-        layout.string(len(text.encode('utf-8')))
-    for _ in range(3):
-        layout.primitive('?')
-    for _ in range(9):
-        layout.primitive('d')
-    return layout.build(), frame + name, senders
-
-
-def influence_to_cdr(result: StepResult, senders: Mapping[str, str], stamp_ns: int) -> bytes:
-    """Return the serialized ``Influence`` of one step (as :func:`snapshot_to_cdr` does).
-
-    The message ``influence_to_msg(result, senders, stamp_from_ns(stamp_ns))``, serialized.
-    """
-    s = result.state
-    inf = result.influences
-    present = result.present
-    layout, head, names = _influence_layout(s.leg, senders.get('rostral') or '',
-                                            senders.get('caudal') or '',
-                                            senders.get('contra') or '')
-    return layout.pack(_CdrLayout.ENCAPSULATION, *_time_args(stamp_ns), *head, s.tick,
-                       *names, bool(present['rostral']), bool(present['caudal']),
-                       bool(present['contra']), inf.m1_caudal_mm, inf.m2_caudal_mm,
-                       inf.m3_rostral_mm, inf.m1_contra_mm, inf.m2_contra_mm,
-                       inf.m4_contra_mm, inf.pep_unclamped_mm, inf.pep_threshold_mm,
-                       inf.aep_threshold_mm)
-
-
-def influence_to_msg(result: StepResult, senders: Mapping[str, str], stamp: Time,
-                     out: Optional[Influence] = None) -> Influence:
-    """Return the ``Influence`` diagnostics message of one step of a leg (``out``: reused)."""
-    s = result.state
-    inf = result.influences
-    msg = Influence() if out is None else out
-    msg.header.stamp = stamp
-    msg.header.frame_id = f'leg_{s.leg}'
-    msg.leg = s.leg
-    msg.tick = int(s.tick)
-    msg.rostral_leg = senders.get('rostral') or ''
-    msg.caudal_leg = senders.get('caudal') or ''
-    msg.contra_leg = senders.get('contra') or ''
-    msg.rostral_present = bool(result.present['rostral'])
-    msg.caudal_present = bool(result.present['caudal'])
-    msg.contra_present = bool(result.present['contra'])
-    msg.m1_caudal_mm = inf.m1_caudal_mm
-    msg.m2_caudal_mm = inf.m2_caudal_mm
-    msg.m3_rostral_mm = inf.m3_rostral_mm
-    msg.m1_contra_mm = inf.m1_contra_mm
-    msg.m2_contra_mm = inf.m2_contra_mm
-    msg.m4_contra_mm = inf.m4_contra_mm
-    msg.pep_unclamped_mm = inf.pep_unclamped_mm
-    msg.pep_threshold = inf.pep_threshold_mm
-    msg.aep_threshold = inf.aep_threshold_mm
-    return msg
+                       s.aep_threshold_mm, *_coordination(result))
 
 
 def diagnostic_array(stamp: Time, name: str, hardware_id: str, warn: bool, message: str,

@@ -15,9 +15,9 @@
 """``leg_node``: one leg of the hexapod, one relaxation oscillator, one ROS 2 node.
 
 The node ``leg_<ID>`` publishes its state on ``legs/<ID>/state``
-(``coordinator_msgs/msg/LegState``) and the mechanism shifts it applied on
-``legs/<ID>/influence`` (``coordinator_msgs/msg/Influence``), and subscribes only to the
-state topics of its (at most three) neighbours. Topic names are relative
+(``coordinator_msgs/msg/LegState``, with the threshold shifts each mechanism contributed in
+the tick that made it), and subscribes only to the state topics of its (at most three)
+neighbours. Topic names are relative
 (:mod:`leg_controller.topics`): a leg started in namespace ``/robot1`` talks on
 ``/robot1/legs/<ID>/state`` and hears only the legs of that namespace. All computing is done by
 :class:`leg_controller.model.LegController`; the callbacks here convert, call, publish.
@@ -80,7 +80,7 @@ from rclpy.parameter import Parameter
 from rclpy.signals import SignalHandlerOptions
 from rclpy.utilities import remove_ros_args
 
-from coordinator_msgs.msg import FootContacts, Influence, LegState
+from coordinator_msgs.msg import FootContacts, LegState
 from leg_controller.kinematics.body_twist import twist_geometry
 from leg_controller.kinematics.description import load_description
 from leg_controller.model.command import retraction_from_twist
@@ -94,15 +94,14 @@ from leg_controller.model.topology import LEGS, neighbours
 from leg_controller.multihost import lockstep_waiting_message
 from leg_controller.node_params import leg_node_defaults, LEG_NODE_SPECS, read_only_names
 from leg_controller.nodes.conversions import (
-    diagnostic_array, influence_to_cdr, snapshot_from_cdr, snapshot_to_cdr)
+    diagnostic_array, snapshot_from_cdr, snapshot_to_cdr)
 from leg_controller.nodes.parameters import declare_table
 from leg_controller.nodes.polling import PolledCallbackGroup, PollingNode, take_pending
 from leg_controller.nodes.transport import TRANSPORTS, use_transport
 from leg_controller.qos import (
     COMMAND_QOS, DIAGNOSTICS_QOS, FOOT_CONTACTS_INPUT_QOS, LEG_STATE_QOS,
     lockstep_publisher_qos, REALTIME_NEIGHBOUR_QOS, realtime_publisher_qos)
-from leg_controller.topics import (
-    CMD_VEL, DIAGNOSTICS, FOOT_CONTACTS, influence_topic, state_topic)
+from leg_controller.topics import CMD_VEL, DIAGNOSTICS, FOOT_CONTACTS, state_topic
 
 EXIT_TICK_CONFLICT = 3
 """Exit status of a lockstep leg stopped by a second copy of a neighbour's tick."""
@@ -167,15 +166,13 @@ class LegControllerNode(PollingNode):
         self.failure: Optional[str] = None
         self._publisher_watch = PublisherWatch(list(self._roles))
 
-        self._published = {'states': 0, 'influences': 0}
+        self._published = {'states': 0, 'steps': 0}
 
-        # lockstep: the writers keep a whole run for a recorder that lags; realtime: the
+        # lockstep: the writer keeps a whole run for a recorder that lags; realtime: the
         # last seconds for a recorder that discovers this leg late (see qos.py)
-        pub_qos = ((realtime_publisher_qos(self._rate_hz),) * 2 if self._mode == 'realtime'
-                   else (lockstep_publisher_qos(self._max_ticks),) * 2)
-        self._state_pub = self.create_publisher(LegState, state_topic(leg), pub_qos[0])
-        self._influence_pub = self.create_publisher(Influence, influence_topic(leg),
-                                                    pub_qos[1])
+        pub_qos = (realtime_publisher_qos(self._rate_hz) if self._mode == 'realtime'
+                   else lockstep_publisher_qos(self._max_ticks))
+        self._state_pub = self.create_publisher(LegState, state_topic(leg), pub_qos)
         self._diag_pub = self.create_publisher(DiagnosticArray, DIAGNOSTICS, DIAGNOSTICS_QOS)
         # Realtime ticks take the neighbours' states themselves (see nodes/polling.py);
         # lockstep ticks are driven by their arrival.
@@ -240,7 +237,6 @@ class LegControllerNode(PollingNode):
         self._initial_phase = int(values['initial_phase'])
         self._max_ticks = int(values['max_ticks'])
         self._start_subscribers = int(values['start_subscribers'])
-        self._start_influence_subscribers = int(values['start_influence_subscribers'])
         self._min_ratio, self._max_ratio = self._speed_ratios(values)
         path = str(values['description_file'])
         self._twist_geometry = (twist_geometry(load_description(path), self._leg) if path
@@ -318,9 +314,7 @@ class LegControllerNode(PollingNode):
         so a leg that left after 2 s could take the last states of a run with it before the
         recorder had them.
         """
-        timeout = Duration(seconds=timeout_s)
-        return all(pub.wait_for_all_acked(timeout)
-                   for pub in (self._state_pub, self._influence_pub))
+        return bool(self._state_pub.wait_for_all_acked(Duration(seconds=timeout_s)))
 
     # -------------------------------------------------------------------- topics
     @property
@@ -345,7 +339,11 @@ class LegControllerNode(PollingNode):
 
     @property
     def published(self) -> Dict[str, int]:
-        """Return how many ``states`` and ``influences`` this leg has published."""
+        """Return how many ``states`` this leg has published, and how many of them ``steps``.
+
+        A step is a state a model tick made (``LegState.stepped``); the others are tick 0
+        and the repeats of a waiting leg.
+        """
         return dict(self._published)
 
     @property
@@ -363,7 +361,7 @@ class LegControllerNode(PollingNode):
 
     def _publish(self, snapshot: LegSnapshot, result: Optional[StepResult],
                  now_ns: Optional[int] = None) -> None:
-        """Publish a state (and the influences of the step that made it), serialized here.
+        """Publish a state (with the shifts of the step that made it), serialized here.
 
         Stamps: in lockstep the simulated time ``tick * dt_s``; in realtime ``now_ns``, the
         time the tick was taken (every tick computed in one timer callback has it), or the
@@ -376,16 +374,10 @@ class LegControllerNode(PollingNode):
             stamp_ns = int(round(snapshot.tick * self._params.dt_s * 1e9))
         else:
             stamp_ns = self.get_clock().now().nanoseconds if now_ns is None else now_ns
-        self._state_pub.publish(snapshot_to_cdr(snapshot, stamp_ns))
+        self._state_pub.publish(snapshot_to_cdr(snapshot, stamp_ns, result))
         self._published['states'] += 1
-        # Realtime writers keep the last seconds for a recorder that discovers this leg late
-        # (transient local, see qos.py), so every influence is written, as every state is.
-        # A lockstep leg waited for its influence subscribers before tick 0; with none (no
-        # recorder) it writes none, as its writer would keep the whole run.
-        if result is not None and (self._mode == 'realtime'
-                                   or self._influence_pub.get_subscription_count() > 0):
-            self._influence_pub.publish(influence_to_cdr(result, self._roles, stamp_ns))
-            self._published['influences'] += 1
+        if result is not None:
+            self._published['steps'] += 1
 
     def _on_neighbour(self, role: str, data: bytes, now_s: Optional[float] = None) -> None:
         """Take a neighbour's serialized state (realtime: ``now_s`` is the tick's time).
@@ -441,8 +433,6 @@ class LegControllerNode(PollingNode):
         wanted = len(self._roles) + self._start_subscribers
         if self._state_pub.get_subscription_count() < wanted:
             return
-        if self._influence_pub.get_subscription_count() < self._start_influence_subscribers:
-            return
         if any(s.get_publisher_count() < 1 for s in self._subs.values()):
             return
         self._started = True
@@ -463,9 +453,7 @@ class LegControllerNode(PollingNode):
                        role not in missing) for role, sub in self._subs.items()]
         subscribers = [
             (self._state_pub.topic_name, self._state_pub.get_subscription_count(),
-             len(self._roles) + self._start_subscribers, 'neighbours, monitor(s), recorder'),
-            (self._influence_pub.topic_name, self._influence_pub.get_subscription_count(),
-             self._start_influence_subscribers, 'recorder')]
+             len(self._roles) + self._start_subscribers, 'neighbours, monitor(s), recorder')]
         message = lockstep_waiting_message(self._started, tick, neighbours, subscribers)
         if message:
             self.get_logger().warning(message)
@@ -823,8 +811,8 @@ def main(args: Optional[List[str]] = None) -> int:
             node.get_logger().warning(
                 f'not every reliable subscriber acknowledged within {FLUSH_TIMEOUT_S:g} s: '
                 'the last states may be missing there')
-        node.get_logger().info('{stopped} {tick}: published {states} states and {influences} '
-                               'influences, last tick {tick}'.format(
+        node.get_logger().info('{stopped} {tick}: published {states} states ({steps} steps), '
+                               'last tick {tick}'.format(
                                    stopped=STOPPED_AT, tick=node.controller.state.tick,
                                    **node.published))
     except (ParameterError, ParameterUninitializedException) as exc:

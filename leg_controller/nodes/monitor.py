@@ -46,7 +46,7 @@ from leg_controller.model.progress import decode_samples, STATUS_KEY_PREFIX
 from leg_controller.model.topology import LEGS
 from leg_controller.nodes.polling import PolledCallbackGroup, PollingNode, take_pending
 from leg_controller.qos import DIAGNOSTICS_QOS, LEG_STATE_QOS
-from leg_controller.topics import DIAGNOSTICS, influence_topic, resolve, state_topic
+from leg_controller.topics import DIAGNOSTICS, resolve, state_topic
 
 POLL_PERIOD_S = 0.05
 """How often the state topics are read (s): up to 1000 states per leg can wait."""
@@ -77,7 +77,6 @@ class Monitor(PollingNode):
         self._legs = tuple(leg for leg in LEGS if leg in legs)
         self._last_state_s = 0.0
         self._state_topics = {leg: resolve(state_topic(leg), ns) for leg in LEGS}
-        self._influence_topics = {leg: resolve(influence_topic(leg), ns) for leg in LEGS}
         self._recorder_id = resolve(recorder_name, ns)
         self._leg_ids = {resolve(f'leg_{leg}', ns): leg for leg in LEGS}
         self._last_tick: Dict[str, int] = {}
@@ -204,8 +203,9 @@ class Monitor(PollingNode):
         return self.count_publishers(self._state_topics[leg])
 
     def recorder_subscriptions(self, leg: str) -> int:
-        """Return the discovered subscribers of ``leg``'s influence topic (recorders)."""
-        return self.count_subscribers(self._influence_topics[leg])
+        """Return the discovered subscriptions of the recorder to ``leg``'s state topic."""
+        return sum(1 for i in self.get_subscriptions_info_by_topic(self._state_topics[leg])
+                   if resolve(i.node_name, i.node_namespace) == self._recorder_id)
 
     def min_tick(self) -> int:
         """Return the newest tick every leg followed has reached (-1 before all started)."""
@@ -248,9 +248,9 @@ class Monitor(PollingNode):
         """Return True once the recorder has reported its status."""
         return self._recorder is not None
 
-    def topic(self, leg: str, kind: str = 'state') -> str:
-        """Return the absolute ``state`` or ``influence`` topic of ``leg`` in this namespace."""
-        return (self._state_topics if kind == 'state' else self._influence_topics)[leg]
+    def topic(self, leg: str) -> str:
+        """Return the absolute state topic of ``leg`` in this namespace."""
+        return self._state_topics[leg]
 
     def recorder_counts(self) -> Dict[str, int]:
         """Return the recorder's message count per topic (from its latest status)."""
@@ -263,20 +263,12 @@ class Monitor(PollingNode):
     def expected_counts(self) -> Dict[str, int]:
         """Return how many messages the legs published per topic, as far as seen here.
 
-        The monitor subscribes to the state topics only (every delivery costs CPU); a leg
-        publishes one Influence per update, i.e. one fewer than its states (tick 0 has
-        none), so the influence counts follow from the state counts. ``from_recorder``:
-        the recorder's own state counts are all there is to go by.
+        ``from_recorder``: the recorder's own state counts are all there is to go by.
         """
         if self._from_recorder:
             return {t: n for t, n in self.recorder_counts().items()
                     if t in self._state_topics.values()}
-        out = dict(self._counts)
-        for leg in self._legs:
-            n = self._counts.get(self._state_topics[leg], 0)
-            if n:
-                out[self._influence_topics[leg]] = n - 1
-        return out
+        return dict(self._counts)
 
     def recorder_has(self, expected: Dict[str, int], settle_s: float = 3.0,
                      quiet_s: float = 1.2) -> bool:

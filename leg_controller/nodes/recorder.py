@@ -17,7 +17,7 @@
 Topics whose names match one of the ``topics`` glob patterns (``*`` matches within one name
 segment, ``**`` across segments; relative patterns are resolved in the recorder's namespace,
 as topic names are, so by default a recorder in ``/robot1`` records ``/robot1/legs/*/state``,
-``/robot1/legs/*/influence``, ``/robot1/cmd_vel``, ``/robot1/hexapod/**`` and the absolute
+``/robot1/cmd_vel``, ``/robot1/hexapod/**`` and the absolute
 ``/diagnostics``) are found by a discovery timer and subscribed with raw
 (serialized) subscriptions, once the topic has a publisher, with the history of
 :data:`leg_controller.qos.RECORDER_QOS` and reliability and durability adapted to the
