@@ -347,7 +347,7 @@ def test_realtime_leg_steps_only_once_coupled_both_ways(context):
             n.destroy_node()
 
 
-def test_realtime_leg_steps_alone_after_start_wait_s(context):
+def test_realtime_leg_steps_alone_after_start_wait_s(context, capfd):
     got = []
     node = make_node(context, 'L1', mode='realtime', rate_hz=100.0, start_wait_s=0.5)
     peer = rclpy.create_node('observer', context=context)
@@ -364,6 +364,10 @@ def test_realtime_leg_steps_alone_after_start_wait_s(context):
         # the first step came no earlier than start_wait_s after tick 0 was published
         assert 0.5 <= waited < 5.0, waited
         assert all(m.tick == 0 for m in got[:got.index(next(m for m in got if m.tick > 0))])
+        # and it says whom it did not couple to, and why (each neighbour: both)
+        err = capfd.readouterr().err
+        assert 'without coupling to L2 (caudal: not heard, does not subscribe), R1 (contra: ' \
+            'not heard, does not subscribe)' in err, err[-2000:]
     finally:
         ex.shutdown()
         node.destroy_node()
