@@ -22,7 +22,7 @@
    recorded (from the closed bag), lost, and how long after the last publish the
    recorder's status reported everything. Tick 0 is a state no tick made (``stepped``
    false, no neighbour, no shift, ``pep_unclamped_mm`` NaN); every later one is a step
-   with every neighbour present and non-zero shifts. Numbers measured before the
+   the model computed with every neighbour present, with its shifts. Numbers measured before the
    ``Influence`` topics were removed fed 12 topics (12 messages per tick, a state and an
    influence per leg) at the same tick rates.
 
@@ -32,7 +32,6 @@ for 1 s, and 10 000 messages for the writer alone).
 
 import argparse
 import json
-import math
 import os
 from pathlib import Path
 import sys
@@ -48,7 +47,10 @@ from leg_controller.bag.qos_yaml import default_offer
 from leg_controller.bag.reader import read_bag
 from leg_controller.bag.writer import BagWriter
 from leg_controller.bringup import Graph
-from leg_controller.model.topology import LEGS
+from leg_controller.model.controller import LegController
+from leg_controller.model.params import Params
+from leg_controller.model.topology import LEGS, neighbours
+from leg_controller.nodes.conversions import snapshot_to_msg, stamp_from_ns
 from leg_controller.qos import DIAGNOSTICS_QOS, LEG_STATE_QOS
 from leg_controller.topics import DIAGNOSTICS, state_topic
 
@@ -64,29 +66,21 @@ MESSAGES_PER_TICK = len(LEGS)
 
 
 def synthetic_state(leg: str, stepped: bool = True) -> LegState:
-    """Return a ``LegState`` of ``leg`` as a leg publishes it (tick left at 0).
+    """Return a ``LegState`` of ``leg`` as a leg publishes it (tick left to the caller).
 
-    ``stepped``: a state a model tick made, with every neighbour present and a shift per
-    mechanism (values within their signs: mechanism 1 inhibits, 2-4 excite); otherwise the
-    initial state's coordination fields (not stepped, no neighbour, no shift, NaN).
+    Built by the node's own conversion (:func:`~leg_controller.nodes.conversions.
+    snapshot_to_msg`) from the model: ``stepped``, the state after one tick of a leg that
+    hears all its neighbours (their tick-0 states), with the shifts of that tick; otherwise
+    the initial state (not stepped, no neighbour, no shift, ``pep_unclamped_mm`` NaN).
     """
-    state = LegState(leg=leg, phase=LegState.STANCE, position=1.0, velocity=-100.0,
-                     retraction_velocity=100.0, protraction_velocity=400.0,
-                     retracted_distance=5.0, pep_threshold=-48.5, aep_threshold=50.0)
-    state.header.frame_id = f'leg_{leg}'
+    params = Params()
+    ctrl = LegController(leg, params, 0.0)
     if not stepped:
-        state.pep_unclamped_mm = math.nan
-        return state
-    state.stepped = True
-    state.rostral_present = state.caudal_present = state.contra_present = True
-    state.m1_caudal_mm = -1.5
-    state.m2_caudal_mm = 0.5
-    state.m3_rostral_mm = 0.75
-    state.m1_contra_mm = -0.25
-    state.m2_contra_mm = 0.125
-    state.m4_contra_mm = 0.375
-    state.pep_unclamped_mm = -48.5
-    return state
+        return snapshot_to_msg(ctrl.state, stamp_from_ns(0))
+    heard = {role: LegController(n, params, 5.0).state
+             for role, n in neighbours(leg).items() if n is not None}
+    result = ctrl.step(heard)
+    return snapshot_to_msg(result.state, stamp_from_ns(0), result=result)
 
 
 def bench_writer(directory: Path, count: int = WRITER_COUNT) -> float:

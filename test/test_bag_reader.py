@@ -256,6 +256,19 @@ def test_influences_are_read_per_leg_from_the_stepped_states(tmp_path):
     assert inf['L1']['caudal_present'].dtype == bool
 
 
+def test_a_leg_topic_without_messages_gives_empty_influences(tmp_path):
+    # the recorder subscribed to L1's topic but received nothing (the leg died at once)
+    ticks = {leg: ([] if leg == 'L1' else list(range(4))) for leg in LEGS}
+    write_bag(tmp_path / 'b', ticks, influences=True)
+    inf = influences_from_bag(tmp_path / 'b')
+    assert sorted(inf['L1']) == sorted(INFLUENCE_FIELDS)
+    assert all(v.size == 0 for v in inf['L1'].values())
+    assert inf['L1']['caudal_present'].dtype == bool
+    assert inf['L1']['m1_caudal_mm'].dtype == np.float64
+    assert inf['L1']['tick'].dtype == inf['L2']['tick'].dtype
+    np.testing.assert_array_equal(inf['L2']['tick'], [1, 2, 3])
+
+
 def test_a_bag_whose_states_carry_no_shifts_is_refused_naming_the_old_topic(tmp_path):
     """A bag of leg_controller 0.1: LegState without the shifts, which were on Influence."""
     from rosbags.typesys import get_types_from_msg, get_typestore, Stores

@@ -286,35 +286,59 @@ def test_realtime_tick_is_the_elapsed_time_limited():
     assert realtime_tick_s(1.01, 1.0, 0.01, 0.005) == pytest.approx(0.01)
 
 
+class Graph:
+    """Who subscribes to the leg's state, as the graph would answer; counts the questions."""
+
+    def __init__(self, subscribed):  # noqa: ANN001
+        self.subscribed = subscribed
+        self.asked = 0
+
+    def __call__(self):  # noqa: ANN204
+        self.asked += 1
+        return self.subscribed
+
+
 def test_start_gate_opens_when_coupled_both_ways_or_after_the_wait():
     roles = ['caudal', 'contra']
     gate = StartGate(roles, 3.0)
     both = {'caudal': True, 'contra': True}
-    # the first check starts the wait; hearing a neighbour is not enough ...
-    d = gate.check(10.0, {'caudal': True}, {})
-    assert not d.open and d.unheard == ('contra',) and d.not_hearing == tuple(roles)
+    graph = Graph({})
+    # the first check starts the wait; hearing a neighbour is not enough, and the graph is
+    # not asked while someone is unheard
+    d = gate.check(10.0, {'caudal': True}, graph)
+    assert not d.open and d.unheard == ('contra',) and d.not_hearing == ()
+    assert d.missing == ('contra',) and graph.asked == 0
     # ... nor hearing both while one does not subscribe to this leg yet
-    d = gate.check(11.0, both, {'caudal': True})
+    graph.subscribed = {'caudal': True}
+    d = gate.check(11.0, both, graph)
     assert not d.open and d.unheard == () and d.not_hearing == ('contra',)
+    assert graph.asked == 1
     assert not gate.is_open and gate.decision is None
-    d = gate.check(11.5, both, both)
-    assert d.open and d.unheard == () and d.not_hearing == () and d.waited_s == 1.5
-    # open for good, with the decision that opened it
-    assert gate.check(12.0, {}, {}) is d and gate.decision is d and gate.is_open
+    graph.subscribed = both
+    d = gate.check(11.5, both, graph)
+    assert d.open and d.missing == () and d.waited_s == 1.5 and d.describe({}) == ''
+    # open for good, with the decision that opened it (nothing asked any more)
+    assert gate.check(12.0, {}, graph) is d and gate.decision is d and gate.is_open
+    assert graph.asked == 2
 
 
 def test_start_gate_opens_on_the_time_limit_naming_the_missing():
     gate = StartGate(['rostral', 'caudal', 'contra'], 2.0)
-    assert not gate.check(5.0, {'rostral': True}, {'rostral': True}).open
-    assert not gate.check(6.999, {'rostral': True}, {'rostral': True}).open
-    d = gate.check(7.0, {'rostral': True, 'contra': True}, {'rostral': True})
+    graph = Graph({'rostral': True})
+    assert not gate.check(5.0, {'rostral': True}, graph).open
+    assert not gate.check(6.999, {'rostral': True}, graph).open
+    assert graph.asked == 0
+    # at the limit the graph is asked, so that the decision says who does not subscribe
+    d = gate.check(7.0, {'rostral': True, 'contra': True}, graph)
     assert d.open and d.unheard == ('caudal',) and d.not_hearing == ('caudal', 'contra')
-    assert d.waited_s == 2.0
+    assert d.waited_s == 2.0 and graph.asked == 1
+    assert d.describe({'rostral': 'L1', 'caudal': 'L3', 'contra': 'R2'}) == (
+        'L3 (caudal: not heard, does not subscribe), R2 (contra: does not subscribe)')
     # 0 s: open at the first check; a clock that went backwards waits no less
-    assert StartGate(['contra'], 0.0).check(1.0, {}, {}).open
+    assert StartGate(['contra'], 0.0).check(1.0, {}, Graph({})).open
     back = StartGate(['contra'], 1.0)
-    back.check(5.0, {}, {})
-    assert not back.check(4.0, {}, {}).open
+    back.check(5.0, {}, Graph({}))
+    assert not back.check(4.0, {}, Graph({})).open
     with pytest.raises(ValueError, match='start wait'):
         StartGate(['contra'], -1.0)
     with pytest.raises(ValueError, match='start wait'):

@@ -197,3 +197,38 @@ def test_started_lockstep_leg_logs_the_neighbour_it_waits_for(context, capfd):
         ex.shutdown()
         node.destroy_node()
         peer.destroy_node()
+
+
+def test_monitor_counts_only_the_recorders_subscriptions_to_a_leg_state(context):
+    """What a host that runs legs but records elsewhere waits for (``waiting_description``).
+
+    The recorder subscribes to the state topics (the shifts are in the states): the node
+    named ``recorder`` counts, a neighbour's or another observer's subscription does not.
+    """
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+
+    from coordinator_msgs.msg import LegState
+    from leg_controller.bringup import spin_until
+    from leg_controller.nodes.monitor import Monitor
+    from leg_controller.qos import LEG_STATE_QOS
+    from leg_controller.topics import state_topic
+
+    monitor = Monitor(from_recorder=True, context=context)
+    recorder = rclpy.create_node('recorder', context=context)
+    other = rclpy.create_node('leg_L2', context=context)
+    ex = SingleThreadedExecutor(context=context)
+    for n in (monitor, recorder, other):
+        ex.add_node(n)
+    try:
+        other.create_subscription(LegState, state_topic('L1'), lambda m: None, LEG_STATE_QOS)
+        assert spin_until(ex, lambda: monitor.count_subscribers('/legs/L1/state') == 1, 10.0)
+        assert monitor.recorder_subscriptions('L1') == 0
+        recorder.create_subscription(LegState, state_topic('L1'), lambda m: None,
+                                     LEG_STATE_QOS)
+        assert spin_until(ex, lambda: monitor.recorder_subscriptions('L1') == 1, 10.0)
+        assert monitor.recorder_subscriptions('R1') == 0
+    finally:
+        ex.shutdown()
+        for n in (monitor, recorder, other):
+            n.destroy_node()

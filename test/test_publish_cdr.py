@@ -127,6 +127,13 @@ def test_a_packed_step_carries_its_shifts(snap, stamp_ns, values, present):
                                             ('rostral', 'caudal', 'contra')]
 
 
+def test_the_coordination_fields_end_the_message_in_the_packed_order():
+    # the pack writes them positionally: their order must be the .msg file's
+    assert list(LegState.get_fields_and_field_types())[-len(COORDINATION_FIELDS):] == list(
+        COORDINATION_FIELDS)
+    assert SHIFTS == COORDINATION_FIELDS[4:]
+
+
 def test_a_published_state_reads_back_in_place():
     snap = LegSnapshot('R3', 7, True, -0.0, 0.0, 20.0, 100.0, -9.5, 10.0)
     back, stamp_s = snapshot_from_cdr(snapshot_to_cdr(snap, 3_250_000_000))

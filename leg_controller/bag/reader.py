@@ -56,8 +56,9 @@ from typing import Union
 
 import numpy as np
 
+from leg_controller.model.coordination import SHIFT_FIELDS
 from leg_controller.model.metrics import hold_indices, time_grid
-from leg_controller.model.topology import LEGS
+from leg_controller.model.topology import LEGS, ROLES
 from leg_controller.model.trajectory import Trajectory
 from leg_controller.topics import (
     legacy_influence_topic, normalise_namespace, resolve, state_topic)
@@ -65,10 +66,8 @@ from leg_controller.topics import (
 LEG_STATE_TYPE = 'coordinator_msgs/msg/LegState'
 """Message type of ``legs/<ID>/state``."""
 
-INFLUENCE_FIELDS = ('tick', 'rostral_present', 'caudal_present', 'contra_present',
-                    'm1_caudal_mm', 'm2_caudal_mm', 'm3_rostral_mm', 'm1_contra_mm',
-                    'm2_contra_mm', 'm4_contra_mm', 'pep_unclamped_mm', 'pep_threshold',
-                    'aep_threshold', 'stamp_ns', 'log_time_ns')
+INFLUENCE_FIELDS = ('tick', *(f'{role}_present' for role in ROLES), *SHIFT_FIELDS,
+                    'pep_threshold', 'aep_threshold', 'stamp_ns', 'log_time_ns')
 """The keys per leg of :func:`influences_from_bag`."""
 
 MCAP_MAGIC = b'\x89MCAP0\r\n'
@@ -387,6 +386,11 @@ def influences_from_bag(path: Union[PathLike, Bag], *,
     states = _per_leg(bag, _leg_topics(bag, state_topic, chosen, 'state'), LEG_STATE_TYPE)
     out: LegArrays = {}
     for leg, cols in states.items():
+        if cols['stamp_ns'].size == 0:  # the topic holds no state: no tick either
+            out[leg] = {k: np.zeros(0, dtype=bool if k.endswith('_present') else
+                                    np.float64 if k.endswith('mm') or k.endswith('threshold')
+                                    else np.int64) for k in INFLUENCE_FIELDS}
+            continue
         if 'stepped' not in cols:
             old = resolve(legacy_influence_topic(leg), chosen)
             where = (f'; this bag has them on {old} (coordinator_msgs/msg/Influence): read it '

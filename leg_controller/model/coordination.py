@@ -104,6 +104,14 @@ class Influences:
     aep_threshold_mm: Any
 
 
+SHIFT_FIELDS = ('m1_caudal_mm', 'm2_caudal_mm', 'm3_rostral_mm', 'm1_contra_mm',
+                'm2_contra_mm', 'm4_contra_mm', 'pep_unclamped_mm')
+"""The fields of :class:`Influences` a leg publishes in its state, under these names.
+
+``LegState`` carries them in this order (the thresholds it carries as the state's own
+``pep_threshold`` / ``aep_threshold``)."""
+
+
 def receiver_constants(params: Params, segment: Any, origin: Any = None) -> Receiver:
     """Return the :class:`Receiver` constants for a segment index (or an array of them)."""
     seg = np.asarray(segment)

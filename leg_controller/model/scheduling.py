@@ -30,7 +30,7 @@ No rclpy here, so the rules a leg node follows are unit-tested without a ROS gra
 
 from collections import deque
 from dataclasses import dataclass, fields
-from typing import Deque, Dict, List, Mapping, Optional, Sequence, Tuple
+from typing import Callable, Deque, Dict, List, Mapping, Optional, Sequence, Tuple
 
 from leg_controller.model.controller import LegSnapshot
 
@@ -452,8 +452,26 @@ class GateDecision:
     unheard: Tuple[str, ...] = ()
     """Roles not heard from (when the gate opened on the time limit, or while waiting)."""
     not_hearing: Tuple[str, ...] = ()
-    """Roles whose leg does not subscribe to this leg's state (yet)."""
+    """Roles whose leg does not subscribe to this leg's state (asked only once every
+    neighbour is heard, or at the time limit; () before that)."""
     waited_s: float = 0.0
+
+    @property
+    def missing(self) -> Tuple[str, ...]:
+        """Return the roles this leg is not coupled to (either way), in role order."""
+        return tuple(dict.fromkeys(self.unheard + self.not_hearing))
+
+    def describe(self, legs: Mapping[str, str]) -> str:
+        """Return ``L2 (caudal: not heard, does not subscribe), ...`` for the missing roles.
+
+        ``legs``: ``{role: neighbour leg}``.
+        """
+        parts = []
+        for role in self.missing:
+            why = [w for w, bad in (('not heard', role in self.unheard),
+                                    ('does not subscribe', role in self.not_hearing)) if bad]
+            parts.append(f'{legs[role]} ({role}: {", ".join(why)})')
+        return ', '.join(parts)
 
 
 class StartGate:
@@ -500,12 +518,14 @@ class StartGate:
         return self._decision
 
     def check(self, now_s: float, heard: Mapping[str, bool],
-              hears_me: Mapping[str, bool]) -> GateDecision:
+              hears_me: Callable[[], Mapping[str, bool]]) -> GateDecision:
         """Decide at ``now_s`` from who was heard and who subscribes; the first call starts.
 
-        ``heard[role]``: a state of that neighbour is present; ``hears_me[role]``: that
-        neighbour's node subscribes to this leg's state. Missing roles count as False.
-        Once open, the gate stays open and returns the decision that opened it.
+        ``heard[role]``: a state of that neighbour is present; ``hears_me()`` returns, per
+        role, whether that neighbour's node subscribes to this leg's state (a graph query:
+        called only once every neighbour is heard, or at the time limit to say who was
+        missing). Missing roles count as False. Once open, the gate stays open and returns
+        the decision that opened it.
         """
         if self._decision is not None:
             return self._decision
@@ -513,9 +533,12 @@ class StartGate:
             self._since_s = now_s
         waited = max(0.0, now_s - self._since_s)
         unheard = tuple(r for r in self._roles if not heard.get(r, False))
-        deaf = tuple(r for r in self._roles if not hears_me.get(r, False))
-        decision = GateDecision(not unheard and not deaf or waited >= self._wait_s,
-                                unheard, deaf, waited)
+        timed_out = waited >= self._wait_s
+        deaf: Tuple[str, ...] = ()
+        if not unheard or timed_out:
+            subscribed = hears_me()
+            deaf = tuple(r for r in self._roles if not subscribed.get(r, False))
+        decision = GateDecision(not unheard and not deaf or timed_out, unheard, deaf, waited)
         if decision.open:
             self._decision = decision
         return decision

@@ -24,7 +24,8 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 
 from coordinator_msgs.msg import LegState
 from leg_controller.model.controller import LegSnapshot, StepResult
-from leg_controller.model.topology import LEGS
+from leg_controller.model.coordination import SHIFT_FIELDS
+from leg_controller.model.topology import LEGS, ROLES
 
 
 def stamp_from_ns(ns: int) -> Time:
@@ -51,17 +52,17 @@ def _coordination(result: Optional[StepResult]) -> Tuple[Any, ...]:
     ``pep_unclamped_mm`` NaN.
     """
     if result is None:
-        return (False, False, False, False, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, math.nan)
+        return _NOT_STEPPED
     inf, present = result.influences, result.present
-    return (True, bool(present['rostral']), bool(present['caudal']), bool(present['contra']),
-            inf.m1_caudal_mm, inf.m2_caudal_mm, inf.m3_rostral_mm, inf.m1_contra_mm,
-            inf.m2_contra_mm, inf.m4_contra_mm, inf.pep_unclamped_mm)
+    return (True, *(bool(present[role]) for role in ROLES),
+            *(getattr(inf, name) for name in SHIFT_FIELDS))
 
 
-COORDINATION_FIELDS = ('stepped', 'rostral_present', 'caudal_present', 'contra_present',
-                       'm1_caudal_mm', 'm2_caudal_mm', 'm3_rostral_mm', 'm1_contra_mm',
-                       'm2_contra_mm', 'm4_contra_mm', 'pep_unclamped_mm')
+COORDINATION_FIELDS = ('stepped', *(f'{role}_present' for role in ROLES), *SHIFT_FIELDS)
 """The fields of ``LegState`` that say what the tick that made it applied, in their order."""
+_NOT_STEPPED = (False, *(False for _ in ROLES),
+                *(math.nan if name == 'pep_unclamped_mm' else 0.0 for name in SHIFT_FIELDS))
+"""The coordination fields of a state no tick made (tick 0, a waiting leg's repeat)."""
 
 
 def snapshot_to_msg(s: LegSnapshot, stamp: Time, out: Optional[LegState] = None,

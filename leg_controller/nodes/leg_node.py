@@ -536,26 +536,16 @@ class LegControllerNode(PollingNode):
     def _open_gate(self, now: float) -> bool:
         """Realtime: decide whether to step from now on (see :class:`StartGate`)."""
         heard = {role: snap is not None for role, snap in self._watch.states().items()}
-        all_heard = all(heard.values())
-        # the graph is asked who subscribes only once every neighbour is heard
-        decision = self._gate.check(now, heard, self._hears_me() if all_heard else {})
+        decision = self._gate.check(now, heard, self._hears_me)
         if not decision.open:
-            self._waiting_for = [self._roles[r] for r in
-                                 dict.fromkeys(decision.unheard + decision.not_hearing)]
+            self._waiting_for = [self._roles[r] for r in decision.missing]
             return False
         self._waiting_for = []
         self._tick_clock.start(self._controller.state.tick, now)
-        if decision.unheard or decision.not_hearing:  # opened on the time limit
-            hears = decision.not_hearing if all_heard else tuple(
-                r for r, ok in self._hears_me().items() if not ok)
-            missing = [f'{self._roles[r]} ({r}: '
-                       + ', '.join(w for w, bad in (('not heard', r in decision.unheard),
-                                                    ('does not subscribe', r in hears))
-                                   if bad) + ')'
-                       for r in self._roles if r in decision.unheard or r in hears]
+        if decision.missing:  # opened on the time limit
             self.get_logger().warning(
                 f'stepping after waiting {decision.waited_s:.3f} s (start_wait_s) without '
-                f'coupling to {", ".join(missing)}')
+                f'coupling to {decision.describe(self._roles)}')
         else:
             self.get_logger().info(
                 f'coupled to all neighbours after {decision.waited_s:.3f} s: stepping')
