@@ -14,7 +14,7 @@
 
 """The ablation table's numbers and what a run of the experiment costs on this machine.
 
-Runs :func:`leg_controller.sim.ablation.run_ablation` (every condition, the three speeds)
+Runs :func:`leg_controller.experiments.ablation.run_ablation` (every condition, the three speeds)
 at a reduced size and reports, per condition and speed, the summary numbers of the table
 (speed ratio, slip, falls, margins, unstable fractions, overlaps, drift) plus the CPU
 time (of the process: the walk is single-threaded) and wall time of one walk. The
@@ -36,9 +36,9 @@ import sys
 import time
 from typing import Any, Dict, List
 
+from leg_controller.experiments import ablation
 from leg_controller.kinematics.description import default_description
 from leg_controller.model import metrics, Params
-from leg_controller.sim import ablation
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from benchio import emit  # noqa: E402,I100 - the bench directory is not a package

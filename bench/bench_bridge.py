@@ -16,7 +16,7 @@
 
 Measures in one run on this machine:
 
-* compute: CPU time per command of :class:`leg_controller.kinematics.bridge.BridgeCore` in
+* compute: CPU time per command of :class:`leg_controller.runtime.bridge.BridgeCore` in
   lockstep (six states offered, foot targets, IK with clamping, speed limit) over a
   ``simulate()`` walk, against the baseline of one model tick of the six legs
   (six :class:`~leg_controller.model.LegController` steps, what the leg nodes compute per
@@ -39,10 +39,10 @@ from typing import Any, Dict, List, Optional
 
 import numpy as np
 
-from leg_controller.kinematics.bridge import BridgeCore
 from leg_controller.kinematics.description import default_description
 from leg_controller.model import LegController, LEGS, LegSnapshot, neighbours, Params, simulate
 from leg_controller.model.params import DEFAULT_INITIAL_POSITIONS_MM
+from leg_controller.runtime.bridge import BridgeCore
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from benchio import emit  # noqa: E402,I100 - the bench directory is not a package
@@ -108,7 +108,7 @@ def bench_graph(rate_hz: float, seconds: float) -> Dict[str, Any]:
     from leg_controller import topics
     from leg_controller.nodes.conversions import snapshot_to_msg
     from leg_controller.nodes.hexapod_bridge import HexapodBridgeNode
-    from leg_controller.qos import COMMAND_QOS, LEG_STATE_QOS
+    from leg_controller.nodes.qos import COMMAND_QOS, LEG_STATE_QOS
 
     params = Params(dt_s=1.0 / rate_hz)
     states = _states(params, int(seconds * rate_hz) + 10)

@@ -119,7 +119,8 @@ def main() -> int:
     result: Dict[str, Any] = {'throughput': thr, 'memory': memory}
     if not args.no_fit:
         sys.path.insert(0, str(REPO))
-        from leg_controller.model import fit, gaitstats, Params
+        from leg_controller.analysis import fit
+        from leg_controller.model import gaitstats, Params
         recs = gaitstats.read_footfall_csv(REPO / 'data' / 'aretaon_footfalls.csv', 'flat')
         target = gaitstats.target_from_statistics(gaitstats.gait_statistics(recs))
         settings = fit.FitSettings(duration_s=20.0 if not args.smoke else 4.0,

@@ -20,7 +20,7 @@ Measured in one run on one machine, each measurement in its own ROS domain:
    ``bench/pingpong_peer.py`` (``std_msgs/UInt64``, reliable): the physical reference. One
    lockstep tick needs one message hop (a leg computes tick k when its neighbours' tick k-1
    has arrived), so the lockstep rate can at best be about twice the round-trip rate.
-2. ``lockstep``: :func:`leg_controller.bringup.run_graph` with six leg processes plus the
+2. ``lockstep``: :func:`leg_controller.app.bringup.run_graph` with six leg processes plus the
    recorder, the same with ``single_process``, and (diagnostic) six processes without the
    recorder. Ticks per second from the bag's publish times (the last leg's tick 0, when
    all six are connected, to the last leg's last tick), CPU of every process over that
@@ -29,7 +29,7 @@ Measured in one run on one machine, each measurement in its own ROS domain:
 3. ``realtime`` at 200 and 1000 Hz (``--rates``): six ``leg_node`` processes, the recorder
    and the passive :class:`~leg_controller.nodes.monitor.Monitor` (fed by the recorder's
    status, as in ``hexapod run``), started by the same
-   :class:`leg_controller.bringup.Graph` as ``hexapod run`` uses. Over a
+   :class:`leg_controller.app.bringup.Graph` as ``hexapod run`` uses. Over a
    window after a warm-up: CPU per process (% of one core), ticks per second per leg and
    the period's p50/p99 (from the bag's publish times), the legs' own p50/p99 age of the
    neighbour states they used (their last ``/diagnostics`` report in the window), and the
@@ -71,8 +71,8 @@ from graph_probe import (  # noqa: E402,I100 - the bench directory is not a pack
     CpuSampler, gaps_by_phase, median, percentile, process_cpu_s, process_runqueue_wait_s,
     read_leg_messages, rounded)
 
-from leg_controller.bringup import (  # noqa: E402,I100,I202
-    Graph, run_graph, RunOptions, spin_until)
+from leg_controller.app.bringup import Graph, run_graph, spin_until  # noqa: E402,I100,I202
+from leg_controller.app.options import RunOptions  # noqa: E402
 from leg_controller.model.topology import LEGS, senders  # noqa: E402
 
 LOCKSTEP_TARGET_TICKS_PER_S = 1000.0
@@ -361,7 +361,7 @@ def measure_realtime(rate_hz: float, window_s: float, domain: int, work: Path,
     from std_msgs.msg import UInt64
     from timer_peer import TIMER_EVENTS_TOPIC, TIMER_QOS, TIMER_TOPIC
 
-    from leg_controller.qos import DIAGNOSTICS_QOS
+    from leg_controller.nodes.qos import DIAGNOSTICS_QOS
     from leg_controller.topics import DIAGNOSTICS, resolve, state_topic
 
     opts = RunOptions(mode='realtime', rate_hz=rate_hz, duration_s=window_s,
@@ -597,7 +597,7 @@ def measure_micro(domain: int, n: int) -> Dict[str, Any]:
     from leg_controller.model.topology import neighbours
     from leg_controller.nodes.conversions import (
         msg_to_snapshot, snapshot_to_cdr, snapshot_to_msg, stamp_from_ns)
-    from leg_controller.qos import LEG_STATE_QOS
+    from leg_controller.nodes.qos import LEG_STATE_QOS
 
     params = Params()
     roles = {r: g for r, g in neighbours('L2').items() if g is not None}

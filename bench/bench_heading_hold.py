@@ -15,7 +15,7 @@
 """What the heading hold does to a straight walk of the simulated hexapod, and what it costs.
 
 Walks the default robot closed loop without ROS
-(:func:`leg_controller.sim.closedloop.hold_trial`: six leg controllers with the stance
+(:func:`leg_controller.experiments.closedloop.hold_trial`: six leg controllers with the stance
 speeds of a Twist as body velocity, the bridge's joint path, MuJoCo, odometry yaw fed back
 through the heading hold) straight ahead at ``vr / vp`` 0.5 and 1.0 (``linear.x`` 0.15 and
 0.30 m/s), with the hold off and on (its default gain, 8 /s, and limit, 0.3 rad/s; the
@@ -40,10 +40,10 @@ from typing import Any, Dict, List, Optional
 
 import numpy as np
 
+from leg_controller.experiments.closedloop import hold_trial
 from leg_controller.kinematics.description import default_description
 from leg_controller.kinematics.heading import DEFAULT_GAIN_PER_S
 from leg_controller.model import Params
-from leg_controller.sim.closedloop import hold_trial
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from benchio import emit  # noqa: E402,I100 - the bench directory is not a package

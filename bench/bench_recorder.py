@@ -43,15 +43,15 @@ from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.serialization import serialize_message
 
 from coordinator_msgs.msg import LegState
+from leg_controller.app.bringup import Graph
 from leg_controller.bag.qos_yaml import default_offer
 from leg_controller.bag.reader import read_bag
 from leg_controller.bag.writer import BagWriter
-from leg_controller.bringup import Graph
 from leg_controller.model.controller import LegController
 from leg_controller.model.params import Params
 from leg_controller.model.topology import LEGS, neighbours
 from leg_controller.nodes.conversions import snapshot_to_msg, stamp_from_ns
-from leg_controller.qos import DIAGNOSTICS_QOS, LEG_STATE_QOS
+from leg_controller.nodes.qos import DIAGNOSTICS_QOS, LEG_STATE_QOS
 from leg_controller.topics import DIAGNOSTICS, state_topic
 
 TICK_RATES_HZ = (500, 1000, 2000)

@@ -21,8 +21,9 @@ at its physics step (1 ms) and at 2 ms:
   each 5 ms control period precomputed (``set_joint_targets`` + ``step`` only);
 * ``physics_and_readings``: the same plus what the ``hexapod_sim`` node reads each
   period (joint positions, velocities, efforts, body state, foot contacts);
-* ``open_loop``: the whole core path of a walk (:func:`leg_controller.sim.openloop.run_open_loop`:
-  model states -> foot trajectory -> IK -> physics -> samples);
+* ``open_loop``: the whole core path of a walk
+  (:func:`leg_controller.experiments.openloop.run_open_loop`: model states -> foot
+  trajectory -> IK -> physics -> samples);
 * ``node`` (1 ms step only): the ``hexapod_sim`` node in this process with
   ``step_on_command``, fed the same targets as ``Float64MultiArray`` messages by a second
   node that sends the next command when the odometry of the previous one arrives (one
@@ -48,11 +49,11 @@ from typing import Any, Callable, Dict, List
 import mujoco
 import numpy as np
 
+from leg_controller.experiments.openloop import run_open_loop
 from leg_controller.kinematics.description import (
     default_description, description_from_mapping, to_mapping)
 from leg_controller.model import Params, simulate
 from leg_controller.model.params import DEFAULT_INITIAL_POSITIONS_MM
-from leg_controller.sim.openloop import run_open_loop
 from leg_controller.sim.physics import HexapodPhysics
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
@@ -139,7 +140,7 @@ def bench_node(duration_s: float) -> Dict[str, Any]:
 
     from leg_controller import topics
     from leg_controller.nodes.hexapod_sim import HexapodSimNode
-    from leg_controller.qos import COMMAND_QOS, SIM_STATE_QOS
+    from leg_controller.nodes.qos import COMMAND_QOS, SIM_STATE_QOS
 
     desc = default_description()
     params = Params(retraction_ratio=RATIO)

@@ -14,7 +14,7 @@
 
 """Real-time factor of the whole simulated graph: legs + bridge + simulator + recorder.
 
-``hexapod run --sim`` (:func:`leg_controller.bringup.run_graph`) at 200 Hz control, one run
+``hexapod run --sim`` (:func:`leg_controller.app.bringup.run_graph`) at 200 Hz control, one run
 per configuration, in this process's machine:
 
 * ``lockstep`` (the baseline): lockstep legs and bridge, the simulator stepping once per
@@ -82,7 +82,8 @@ def measure(bag: Path, period_s: float, after_s: float) -> Dict[str, Any]:
 
 def run_config(name: str, duration_s: float, out_dir: Path, domain_id: int) -> Dict[str, Any]:
     """Run one configuration; return its numbers (and the load average around it)."""
-    from leg_controller.bringup import run_graph, RunOptions, summary_after_s
+    from leg_controller.app.bringup import run_graph, summary_after_s
+    from leg_controller.app.options import RunOptions
 
     config = dict(CONFIGS[name])
     opts = RunOptions(mode=config['mode'], duration_s=duration_s, rate_hz=RATE_HZ,

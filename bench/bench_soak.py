@@ -16,7 +16,7 @@
 
 Six ``leg_node`` processes at ``--rate-hz`` (200), the recorder and the passive
 :class:`~leg_controller.nodes.monitor.Monitor` (in this process), started and stopped by
-:class:`leg_controller.bringup.Graph` in the order ``hexapod run`` uses (recorder, legs;
+:class:`leg_controller.app.bringup.Graph` in the order ``hexapod run`` uses (recorder, legs;
 at the end legs first, the recorder once it holds what the monitor saw), walking for
 ``--duration`` seconds (600).
 
@@ -39,7 +39,7 @@ state (so the recorder was subscribed by then): the bag must hold exactly ``fina
 at_report`` of that leg's messages of that kind published after the report (publish time,
 the system clock of both) and exactly ``at_report`` before it, so every message the leg
 published: a realtime leg's writer replays its last seconds to a recorder that subscribes
-late (:func:`leg_controller.qos.realtime_publisher_qos`). The bag is read with the
+late (:func:`leg_controller.nodes.qos.realtime_publisher_qos`). The bag is read with the
 project's reader (every message decoded: ticks, ``stepped`` and publish times) and with
 ``rosbags`` (state counts from the connections and by iterating, undecoded); both and
 ``metadata.yaml`` must agree on each state topic's count. The steps have only the
@@ -221,7 +221,8 @@ def existing_legs(graph: Any, wait_s: float = 2.0) -> List[str]:
 
 def run_soak(args: argparse.Namespace, work: Path) -> Dict[str, Any]:
     """Walk, sample memory, stop; return the run's raw data (see the module doc)."""
-    from leg_controller.bringup import Graph, RunOptions
+    from leg_controller.app.bringup import Graph
+    from leg_controller.app.options import RunOptions
 
     opts = RunOptions(mode='realtime', rate_hz=args.rate_hz, duration_s=args.duration)
     bag_dir = work / 'bag'

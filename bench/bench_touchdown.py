@@ -14,7 +14,7 @@
 
 """What sensory touch-down does on the simulated body: a closed-loop walk, off and on.
 
-:func:`leg_controller.sim.closedloop.run_closed_loop` (six LegControllers -> the bridge's
+:func:`leg_controller.experiments.closedloop.run_closed_loop` (six LegControllers -> the bridge's
 joint path -> MuJoCo -> foot contacts -> the legs; default robot description, the leg
 nodes' default start, no ROS) at each speed ``vr / vp`` for ``--duration`` s, with:
 
@@ -42,11 +42,11 @@ from typing import Any, Dict, List
 
 import numpy as np
 
+from leg_controller.experiments.closedloop import closed_loop_numbers, run_closed_loop
 from leg_controller.kinematics.description import default_description
 from leg_controller.model import Params, simulate
 from leg_controller.model.metrics import jsonable
 from leg_controller.model.params import DEFAULT_INITIAL_POSITIONS_MM
-from leg_controller.sim.closedloop import closed_loop_numbers, run_closed_loop
 from leg_controller.sim.physics import HexapodPhysics
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))

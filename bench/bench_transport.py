@@ -56,8 +56,8 @@ sys.path.insert(0, str(BENCH_DIR))
 from benchio import emit  # noqa: E402,I100 - the bench directory is not a package
 from graph_observer import Collector, now_s  # noqa: E402
 
-from leg_controller.bag.reader import leg_states_from_bag  # noqa: E402,I100,I202
-from leg_controller.bringup import Graph  # noqa: E402
+from leg_controller.app.bringup import Graph  # noqa: E402,I100,I202
+from leg_controller.bag.reader import leg_states_from_bag  # noqa: E402
 from leg_controller.model.topology import LEGS  # noqa: E402
 from leg_controller.nodes.transport import (  # noqa: E402
     profile_path, transport_environment, UDP_LOCALHOST_PROFILE)

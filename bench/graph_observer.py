@@ -33,7 +33,7 @@ from timer_peer import TIMER_QOS, TIMER_TOPIC
 from coordinator_msgs.msg import LegState
 from leg_controller.model import LEGS
 from leg_controller.nodes.polling import PolledCallbackGroup, take_pending
-from leg_controller.qos import DIAGNOSTICS_QOS, LEG_STATE_QOS
+from leg_controller.nodes.qos import DIAGNOSTICS_QOS, LEG_STATE_QOS
 from leg_controller.topics import DIAGNOSTICS, state_topic
 
 POLL_PERIOD_S = 0.05

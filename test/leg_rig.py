@@ -24,7 +24,7 @@ from coordinator_msgs.msg import LegState
 from leg_controller import topics
 from leg_controller.model.topology import neighbours
 from leg_controller.nodes.leg_node import LegControllerNode
-from leg_controller.qos import LEG_STATE_QOS
+from leg_controller.nodes.qos import LEG_STATE_QOS
 
 
 def leg_with_neighbour_peer(context: Any, leg: str, peer_name: str, mode: str,

@@ -19,7 +19,7 @@ import pathlib
 import subprocess
 import sys
 
-from leg_controller.sim.ablation import CONDITION_NAMES
+from leg_controller.experiments.ablation import CONDITION_NAMES
 
 REPO = pathlib.Path(__file__).resolve().parent.parent
 

@@ -27,12 +27,12 @@ import numpy as np
 import pytest
 
 from leg_controller.analysis.body import body_of_bag, body_series_from_bag
+from leg_controller.analysis.body_metrics import body_metrics, BodySeries, commanded_speed_mm_s
+from leg_controller.experiments.openloop import run_open_loop
 from leg_controller.kinematics.description import default_description
 from leg_controller.model import Params, simulate
 from leg_controller.model.params import DEFAULT_INITIAL_POSITIONS_MM
 from leg_controller.model.topology import LEGS
-from leg_controller.sim.body_metrics import body_metrics, BodySeries, commanded_speed_mm_s
-from leg_controller.sim.openloop import run_open_loop
 from leg_controller.sim.physics import HexapodPhysics
 
 TICKS = 400

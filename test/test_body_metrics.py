@@ -25,12 +25,12 @@ import math
 import numpy as np
 import pytest
 
+from leg_controller.analysis import body_metrics as bm
 from leg_controller.kinematics.description import default_description
 from leg_controller.kinematics.leg import solve_ik
 from leg_controller.model import Params, simulate, stability
 from leg_controller.model.params import DEFAULT_INITIAL_POSITIONS_MM
 from leg_controller.model.topology import LEGS
-from leg_controller.sim import body_metrics as bm
 
 DT = 0.01
 
@@ -303,7 +303,7 @@ def test_feet_from_joints_hand_made_pose() -> None:
 @pytest.fixture(scope='module')
 def short_walk():
     """Return 3 s of the default walk at vr/vp 0.5 (description, params, record)."""
-    from leg_controller.sim.openloop import run_open_loop
+    from leg_controller.experiments.openloop import run_open_loop
     from leg_controller.sim.physics import HexapodPhysics
     desc = default_description()
     params = Params(retraction_ratio=0.5)

@@ -27,11 +27,13 @@ import time
 import pytest
 import yaml
 
-from leg_controller.bringup import (
-    complete_options, exit_description, Graph, leg_parameters, next_bag_dir,
-    parameter_overrides, ros_arguments, run_graph, RunError, RunOptions)
+from leg_controller.app.bringup import (
+    complete_options, Graph, leg_parameters, next_bag_dir, parameter_overrides, ros_arguments,
+    run_graph)
+from leg_controller.app.options import RunError, RunOptions
 from leg_controller.model import LEGS, Params
-from leg_controller.node_params import LEG_NODE_SPECS
+from leg_controller.supervisor import exit_description
+from leg_controller.tables import LEG_NODE_SPECS
 
 ON_SIGINT = ('import signal, sys, time\n'
              'def stop(*_):\n'
@@ -236,7 +238,7 @@ def test_next_bag_dir_numbers_siblings(tmp_path):
 
 
 def test_exit_status_says_whether_anything_died():
-    from leg_controller.bringup import ChildEvent, RunResult
+    from leg_controller.app.bringup import ChildEvent, RunResult
     from leg_controller.cli.run import exit_status, EXIT_STATUS
 
     died = ChildEvent(1.0, 'leg_L2', 'died', -9)
@@ -256,7 +258,7 @@ def test_exit_status_says_whether_anything_died():
 
 
 def test_recorder_shortfall_names_each_topic_and_how_many_it_lacks():
-    from leg_controller.bringup import recorder_shortfall, shortfall_message
+    from leg_controller.app.bringup import recorder_shortfall, shortfall_message
 
     expected = {'/legs/L1/state': 2001, '/legs/L3/state': 2001, '/legs/R1/state': 2001}
     stored = {'/legs/L1/state': 2001, '/legs/L3/state': 1773}
@@ -278,7 +280,7 @@ def test_lockstep_run_whose_bag_lacks_messages_fails_naming_them(
     it (``stored_counts``, checked here to be the bag's real ones) are reported 5 short on
     one topic, as a recorder that lost messages would leave them.
     """
-    import leg_controller.bringup as bringup
+    import leg_controller.app.bringup as bringup
     from leg_controller.cli import main
 
     real = bringup.stored_counts
@@ -307,7 +309,7 @@ def test_lockstep_drain_waits_for_the_exact_counts_then_trusts_the_bag(
     limit (shortened here) instead of calling 30 s of unchanged counts success; what
     decides is the closed bag, complete here, so the run succeeds.
     """
-    import leg_controller.bringup as bringup
+    import leg_controller.app.bringup as bringup
     from leg_controller.cli import main
     from leg_controller.nodes.monitor import Monitor
 
@@ -336,7 +338,7 @@ def test_sigint_latch_turns_the_signal_into_one_interrupt_between_spins():
     ``signal.raise_signal`` runs the Python-level handler before it returns, so each
     check below follows its signal directly (no waiting).
     """
-    from leg_controller.bringup import SigintLatch
+    from leg_controller.supervisor import SigintLatch
 
     before = signal.getsignal(signal.SIGINT)
     with SigintLatch() as latch:

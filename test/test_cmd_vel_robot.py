@@ -32,11 +32,11 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 
 from leg_controller import topics
-from leg_controller.bringup import spin_until
+from leg_controller.app.bringup import spin_until
 from leg_controller.kinematics.description import DescriptionError
 from leg_controller.nodes.hexapod_bridge import HexapodBridgeNode
 from leg_controller.nodes.leg_node import LegControllerNode
-from leg_controller.qos import COMMAND_QOS, SIM_STATE_QOS
+from leg_controller.nodes.qos import COMMAND_QOS, SIM_STATE_QOS
 
 CONFIG = Path(__file__).resolve().parent.parent / 'config' / 'hexapod.yaml'
 

@@ -26,11 +26,11 @@ import math
 import numpy as np
 import pytest
 
+from leg_controller.analysis.body_metrics import body_metrics, BodySeries
 from leg_controller.cli import main
+from leg_controller.experiments import ablation
 from leg_controller.kinematics.description import default_description
 from leg_controller.model import metrics, Params
-from leg_controller.sim import ablation
-from leg_controller.sim.body_metrics import body_metrics, BodySeries
 
 TINY = ['--speeds', '0.5', '--starts', '1', '--duration', '1.5', '--after', '0.5',
         '--seed', '7', '--quiet']
@@ -170,7 +170,7 @@ def test_planned_unstable_fraction() -> None:
     desc = default_description()
     # The tripod table at duty 0.5 always stands on one tripod around the body origin
     # (its feet stay within 30 mm of x = +-0.12, 0 at y = +-0.16): never unstable as planned.
-    from leg_controller.sim.tripod import tripod_trajectory
+    from leg_controller.experiments.tripod import tripod_trajectory
     params = Params(retraction_ratio=1.0)
     traj = tripod_trajectory(params, steps=400)
     assert ablation.planned_unstable_fraction(traj, desc, 0.0) == 0.0

@@ -21,7 +21,8 @@ import numpy as np
 import pytest
 
 from leg_controller import cli
-from leg_controller.model import fit, gaitstats, ParameterError, Params, simulate
+from leg_controller.analysis import fit
+from leg_controller.model import gaitstats, ParameterError, Params, simulate
 
 DATA = Path(__file__).resolve().parents[1] / 'data'
 

@@ -36,7 +36,7 @@ from rclpy.executors import SingleThreadedExecutor
 
 from coordinator_msgs.msg import LegState
 from leg_controller.nodes.leg_node import EXIT_TICK_CONFLICT
-from leg_controller.qos import LEG_STATE_QOS
+from leg_controller.nodes.qos import LEG_STATE_QOS
 from leg_controller.topics import state_topic
 
 

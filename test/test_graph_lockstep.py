@@ -128,8 +128,9 @@ def test_a_stalled_recorder_loses_nothing_in_lockstep(tmp_path):
     (``single_process``); a timer of the monitor, spun with the graph, watches its tick and
     stops and continues the recorder process.
     """
-    from leg_controller.bringup import run_graph, RunOptions
-    from leg_controller.qos import LOCKSTEP_HISTORY_DEPTH
+    from leg_controller.app.bringup import run_graph
+    from leg_controller.app.options import RunOptions
+    from leg_controller.nodes.qos import LOCKSTEP_HISTORY_DEPTH
 
     ticks, stop_at, ahead = 3000, 200, LOCKSTEP_HISTORY_DEPTH + 500
     x0 = random_initial_positions(Params(), 1, seed=7)[0]

@@ -28,8 +28,9 @@ import threading
 import numpy as np
 from rosbags.rosbag2 import Reader
 
+from leg_controller.app.bringup import next_bag_dir, run_graph
+from leg_controller.app.options import RunOptions
 from leg_controller.bag.reader import leg_states_from_bag
-from leg_controller.bringup import next_bag_dir, run_graph, RunOptions
 from leg_controller.model import LEGS
 
 DURATION_S = 18.0

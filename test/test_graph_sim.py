@@ -20,7 +20,7 @@ endpoints (the simulator's status, the legs' start subscribers), never a fixed t
 
 Sources of the expected values: one command per tick 0..N (the lockstep bridge) and one
 simulator step per command, so ``N + 1`` messages on each body topic; the final body pose
-equals :func:`leg_controller.sim.openloop.run_open_loop` of ``simulate()`` (the same joint
+equals :func:`leg_controller.experiments.openloop.run_open_loop` of ``simulate()`` (the same joint
 path and physics steps: the in-process test of the simulator node shows the equality); the
 speed bound (80 % of ``stride_scale * vr``) and no fall are the task's.
 """
@@ -33,13 +33,12 @@ import numpy as np
 import pytest
 
 from leg_controller.analysis.body import body_of_bag
+from leg_controller.analysis.body_metrics import commanded_speed_mm_s
 from leg_controller.bag.reader import read_bag
 from leg_controller.kinematics.description import default_description
 from leg_controller.model import Params, simulate
 from leg_controller.model.params import DEFAULT_INITIAL_POSITIONS_MM
-from leg_controller.sim.body_metrics import commanded_speed_mm_s
-from leg_controller.topics import (
-    FOOT_CONTACTS, JOINT_GROUP_COMMANDS, JOINT_STATES, ODOM, resolve)
+from leg_controller.topics import FOOT_CONTACTS, JOINT_GROUP_COMMANDS, JOINT_STATES, ODOM, resolve
 
 TICKS = 600
 NAMESPACE = '/simwalk'
@@ -74,7 +73,7 @@ def test_the_bag_holds_one_body_sample_per_tick(sim_run) -> None:
 
 @pytest.mark.timeout(300)
 def test_the_walk_equals_the_open_loop_reference(sim_run) -> None:
-    from leg_controller.sim.openloop import run_open_loop
+    from leg_controller.experiments.openloop import run_open_loop
     from leg_controller.sim.physics import HexapodPhysics
 
     bag, _ = sim_run

@@ -27,7 +27,6 @@ from rclpy.parameter import Parameter
 
 from coordinator_msgs.msg import LegState
 from leg_controller import topics
-from leg_controller.kinematics.bridge import BridgeCore
 from leg_controller.kinematics.description import default_description, description_from_mapping
 from leg_controller.kinematics.leg import solve_ik
 from leg_controller.model import LEGS, Params, simulate, Trajectory
@@ -36,6 +35,7 @@ from leg_controller.model.params import DEFAULT_INITIAL_POSITIONS_MM, ParameterE
 from leg_controller.nodes.conversions import msg_to_snapshot, snapshot_to_msg, stamp_from_ns
 from leg_controller.nodes.hexapod_bridge import (
     group_command_msg, HexapodBridgeNode, trajectory_msg)
+from leg_controller.runtime.bridge import BridgeCore
 
 DT = 0.005
 # Fast joints: the speed limit never binds, so commands are the IK of the foot targets.
@@ -169,7 +169,7 @@ def _make(context, **overrides) -> HexapodBridgeNode:
 @contextlib.contextmanager
 def _graph(context, legs, **overrides):
     """Yield a bridge, a stand-in node, their executor and stand-in state publishers."""
-    from leg_controller.qos import LEG_STATE_QOS
+    from leg_controller.nodes.qos import LEG_STATE_QOS
     bridge = _make(context, **overrides)
     peer = rclpy.create_node('stand_ins', context=context)
     ex = SingleThreadedExecutor(context=context)
@@ -190,7 +190,7 @@ def test_graph_every_tick_gives_18_finite_targets_within_limits(context) -> None
     from std_msgs.msg import Float64MultiArray
     from trajectory_msgs.msg import JointTrajectory
 
-    from leg_controller.qos import COMMAND_QOS
+    from leg_controller.nodes.qos import COMMAND_QOS
     ticks = 120
     recorded = _recorded(_run(ticks - 1))
     with _graph(context, LEGS, publish_trajectory=True) as (bridge, peer, ex, pubs):
@@ -232,7 +232,7 @@ def test_graph_every_tick_gives_18_finite_targets_within_limits(context) -> None
 def test_realtime_diagnostics_report_a_missing_leg_and_latency(context) -> None:
     from diagnostic_msgs.msg import DiagnosticArray
 
-    from leg_controller.qos import DIAGNOSTICS_QOS
+    from leg_controller.nodes.qos import DIAGNOSTICS_QOS
     with _graph(context, LEGS[:5], mode='realtime', rate_hz=100.0,  # no R3
                 leg_timeout_s=0.1) as (bridge, peer, ex, pubs):
         diags: List[DiagnosticArray] = []
@@ -314,7 +314,7 @@ def test_lockstep_legs_and_bridge_equal_the_offline_pipeline(context) -> None:
     from std_msgs.msg import Float64MultiArray
 
     from leg_controller.nodes.leg_node import LegControllerNode
-    from leg_controller.qos import COMMAND_QOS
+    from leg_controller.nodes.qos import COMMAND_QOS
     ticks = 300
     with _graph(context, ()) as (bridge, peer, ex, _pubs):
         got: List[Float64MultiArray] = []
@@ -361,8 +361,8 @@ def test_bad_parameters_exit_1_naming_them(tmp_path) -> None:
 
 
 def test_check_changes_refuses_the_first_bad_value() -> None:
-    from leg_controller.node_params import LEG_NODE_SPECS
-    from leg_controller.nodes.parameters import check_changes
+    from leg_controller.tables import LEG_NODE_SPECS
+    from leg_controller.nodes.descriptors import check_changes
     bad = check_changes(LEG_NODE_SPECS, [Parameter('m2_shift_mm', value=3.0),
                                          Parameter('m1_shift_mm', value=-1.0)])
     assert not bad.successful and "'m1_shift_mm' = -1.0" in bad.reason

@@ -144,7 +144,7 @@ def test_leg_node_accepts_the_shipped_params_file_and_a_leg_section(
     from rclpy.executors import SingleThreadedExecutor
 
     from coordinator_msgs.msg import LegState
-    from leg_controller.qos import LEG_STATE_QOS
+    from leg_controller.nodes.qos import LEG_STATE_QOS
     path = tmp_path / 'legs.yaml'
     path.write_text((repo_root / 'config' / 'stick_insect.yaml').read_text(encoding='utf-8')
                     + 'leg_L1:\n  ros__parameters:\n    initial_position: 1.0\n',
@@ -281,7 +281,7 @@ def test_recorder_on_a_full_disk_closes_the_bag_with_what_it_has(context, tmp_pa
     from rclpy.executors import SingleThreadedExecutor
     from std_msgs.msg import String
 
-    from leg_controller.qos import RECORDER_QOS
+    from leg_controller.nodes.qos import RECORDER_QOS
     with tmpfs(tmp_path / 'small', '1m') as small:
         out = small / 'bag'
         proc = subprocess.Popen(RECORDER + ['--ros-args', '-p', f'output:={out}', '-p',

@@ -67,8 +67,7 @@ from leg_controller import topics
 from leg_controller.model.controller import MAX_TICK, POSITION_LIMIT_MM
 from leg_controller.model.topology import LEGS, neighbours
 from leg_controller.nodes.leg_node import REJECTIONS
-from leg_controller.qos import (
-    COMMAND_QOS, DIAGNOSTICS_QOS, LEG_STATE_QOS, SIM_STATE_QOS)
+from leg_controller.nodes.qos import COMMAND_QOS, DIAGNOSTICS_QOS, LEG_STATE_QOS, SIM_STATE_QOS
 from leg_rig import leg_with_neighbour_peer  # noqa: I100,I201 - a helper of the tests
 
 LEG = 'L2'

@@ -35,13 +35,13 @@ from rclpy.serialization import serialize_message
 
 from coordinator_msgs.msg import LegState
 from leg_controller import topics
+from leg_controller.app.graph_check import (
+    claim_graph, claim_mask, claim_name, conflicts, GraphOccupied, parse_claim)
 from leg_controller.bag.qos_yaml import default_offer
 from leg_controller.bag.reader import duplicate_ticks
 from leg_controller.bag.writer import BagWriter
-from leg_controller.graph_check import (claim_graph, claim_mask, claim_name, conflicts,
-                                        GraphOccupied, parse_claim)
 from leg_controller.model.topology import LEGS
-from leg_controller.qos import DIAGNOSTICS_QOS, LEG_STATE_QOS
+from leg_controller.nodes.qos import DIAGNOSTICS_QOS, LEG_STATE_QOS
 from leg_rig import leg_with_neighbour_peer  # noqa: I100,I201 - a helper of the tests
 
 LEG = 'L1'
@@ -318,7 +318,7 @@ def test_duplicate_ticks_are_counted_per_leg_in_lockstep_bags_only(tmp_path):
 
 def test_hexapod_run_exits_5_when_its_lockstep_bag_holds_a_tick_twice(tmp_path, monkeypatch,
                                                                       capsys):
-    import leg_controller.bringup as bringup
+    import leg_controller.app.bringup as bringup
     from leg_controller.cli import main
 
     bag = write_bag(tmp_path / 'bag', mixed(400))

@@ -20,8 +20,8 @@ from hypothesis import given, settings, strategies as st
 import numpy as np
 import pytest
 
-from leg_controller.kinematics.description import (
-    default_description, description_from_mapping, LegGeometry)
+from leg_controller.kinematics.description import default_description, description_from_mapping
+from leg_controller.kinematics.geometry import LegGeometry
 from leg_controller.kinematics.leg import (
     forward_kinematics, joint_origins, limit_joint_step, solve_ik)
 from leg_controller.model.topology import LEGS

@@ -23,7 +23,7 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 
 from coordinator_msgs.msg import LegState
-from leg_controller.bringup import spin_for, spin_until
+from leg_controller.app.bringup import spin_for, spin_until
 from leg_controller.model import ParameterError
 from leg_controller.nodes.leg_node import leg_from_arguments, LegControllerNode
 from leg_controller.topics import CLOCK, CMD_VEL, state_topic
@@ -106,7 +106,7 @@ def test_leg_from_arguments():
 def test_cmd_vel_sets_speed_with_limits_and_bad_messages_do_not_crash(context):
     from geometry_msgs.msg import Twist
 
-    from leg_controller.qos import COMMAND_QOS, LEG_STATE_QOS
+    from leg_controller.nodes.qos import COMMAND_QOS, LEG_STATE_QOS
     node = make_node(context, 'L1', mode='realtime', rate_hz=100.0,
                      start_wait_s=0.0)
     peer = rclpy.create_node('peer', context=context)
@@ -194,7 +194,7 @@ def test_published_counts_equal_what_a_subscriber_received(context):
     """``published`` and its /diagnostics entries count every state (and step) sent."""
     from diagnostic_msgs.msg import DiagnosticArray
 
-    from leg_controller.qos import DIAGNOSTICS_QOS, LEG_STATE_QOS
+    from leg_controller.nodes.qos import DIAGNOSTICS_QOS, LEG_STATE_QOS
     from leg_controller.topics import DIAGNOSTICS
 
     peer = rclpy.create_node('count_peer', context=context)
@@ -245,7 +245,7 @@ def test_realtime_writers_replay_the_walk_to_a_late_recorder_only(context):
     from rclpy.qos import DurabilityPolicy
 
     from leg_controller.nodes.recorder import adapt_request_to_offers
-    from leg_controller.qos import (
+    from leg_controller.nodes.qos import (
         LOCKSTEP_HISTORY_DEPTH, LOCKSTEP_RUN_HISTORY_LIMIT, REALTIME_NEIGHBOUR_QOS,
         REALTIME_REPLAY_S, realtime_publisher_qos)
 
@@ -294,7 +294,7 @@ def _neighbour_peer(context, leg, listens_to):
     """
     from leg_controller.model import LegController, Params
     from leg_controller.nodes.conversions import snapshot_to_cdr
-    from leg_controller.qos import LEG_STATE_QOS, REALTIME_NEIGHBOUR_QOS
+    from leg_controller.nodes.qos import LEG_STATE_QOS, REALTIME_NEIGHBOUR_QOS
 
     peer = rclpy.create_node(f'leg_{leg}', context=context)
     pub = peer.create_publisher(LegState, state_topic(leg), LEG_STATE_QOS)
@@ -315,7 +315,7 @@ def test_realtime_leg_steps_only_once_coupled_both_ways(context):
     """
     from diagnostic_msgs.msg import DiagnosticArray
 
-    from leg_controller.qos import DIAGNOSTICS_QOS, REALTIME_NEIGHBOUR_QOS
+    from leg_controller.nodes.qos import DIAGNOSTICS_QOS, REALTIME_NEIGHBOUR_QOS
     from leg_controller.topics import DIAGNOSTICS
 
     node = make_node(context, 'L1', mode='realtime', rate_hz=100.0, start_wait_s=60.0)
@@ -351,7 +351,7 @@ def test_realtime_leg_steps_alone_after_start_wait_s(context, capfd):
     got = []
     node = make_node(context, 'L1', mode='realtime', rate_hz=100.0, start_wait_s=0.5)
     peer = rclpy.create_node('observer', context=context)
-    from leg_controller.qos import LEG_STATE_QOS
+    from leg_controller.nodes.qos import LEG_STATE_QOS
     peer.create_subscription(LegState, state_topic('L1'), got.append, LEG_STATE_QOS)
     ex = SingleThreadedExecutor(context=context)
     ex.add_node(node)

@@ -19,7 +19,7 @@ way a realtime graph delivers them: each leg numbers its ticks from its own star
 ticks at its own moments. At several points of the walk the live label is compared with
 the last gait window of the summary of a bag holding the same states, both as a monitor that
 hears every state computes it and as one fed by the recorder's status (each leg's phase
-changes only, :mod:`leg_controller.model.progress`) does.
+changes only, :mod:`leg_controller.runtime.progress`) does.
 """
 
 from pathlib import Path
@@ -29,13 +29,14 @@ from rclpy.serialization import serialize_message
 
 from coordinator_msgs.msg import LegState
 from leg_controller.analysis.summary import load_bag
+from leg_controller.app.bringup import live_label, summary_after_s
+from leg_controller.app.options import RunOptions
 from leg_controller.bag.writer import BagWriter
-from leg_controller.bringup import live_label, RunOptions, summary_after_s
 from leg_controller.model import LEGS, Params, simulate
 from leg_controller.model.metrics import compute_gait_metrics
 from leg_controller.model.params import DEFAULT_INITIAL_POSITIONS_MM
-from leg_controller.model.progress import PhaseRecord, STATUS_KEY_PREFIX
 from leg_controller.nodes.monitor import Monitor
+from leg_controller.runtime.progress import PhaseRecord, STATUS_KEY_PREFIX
 from leg_controller.topics import resolve, state_topic
 
 DT_S = 0.005

@@ -18,7 +18,7 @@ import pytest
 
 from leg_controller.model import LegController, ParameterError, Params
 from leg_controller.model.command import retraction_from_twist
-from leg_controller.model.scheduling import (
+from leg_controller.runtime.scheduling import (
     LockstepInbox, NeighbourWatch, PublisherWatch, realtime_steps, realtime_tick_s, StartGate,
     TickClock, TickConflict)
 

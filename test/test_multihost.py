@@ -12,7 +12,7 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""The pure rules of a graph over several hosts (leg_controller/multihost.py) and the options.
+"""The pure rules of a graph over several hosts (leg_controller/runtime/multihost.py), options.
 
 The graph itself over three network namespaces is test_graph_multihost.py.
 """
@@ -22,11 +22,12 @@ import sys
 
 import pytest
 
-from leg_controller.bringup import check_hosts, leg_parameters, RunError, RunOptions
-from leg_controller.multihost import (
-    discovery_environment, lockstep_waiting_message, monitor_name, parse_discovery,
-    parse_legs, start_subscribers, waiting_description, watched_legs)
+from leg_controller.app.bringup import check_hosts, leg_parameters
+from leg_controller.app.options import RunError, RunOptions
 from leg_controller.nodes.transport import profile_path, transport_environment
+from leg_controller.runtime.multihost import (
+    discovery_environment, lockstep_waiting_message, monitor_name, parse_discovery, parse_legs,
+    start_subscribers, waiting_description, watched_legs)
 
 
 def test_parse_legs_orders_and_checks_names():
@@ -159,12 +160,12 @@ def test_started_lockstep_leg_logs_the_neighbour_it_waits_for(context, capfd):
     import rclpy
 
     from coordinator_msgs.msg import LegState
-    from leg_controller.bringup import spin_until
+    from leg_controller.app.bringup import spin_until
     from leg_controller.model import Params
     from leg_controller.model.controller import LegController
     from leg_controller.nodes.conversions import snapshot_to_msg, stamp_from_ns
     from leg_controller.nodes.leg_node import LegControllerNode, WAIT_LOG_PERIOD_S
-    from leg_controller.qos import LEG_STATE_QOS
+    from leg_controller.nodes.qos import LEG_STATE_QOS
     from leg_controller.topics import state_topic
     from rclpy.executors import SingleThreadedExecutor
 
@@ -209,9 +210,9 @@ def test_monitor_counts_only_the_recorders_subscriptions_to_a_leg_state(context)
     from rclpy.executors import SingleThreadedExecutor
 
     from coordinator_msgs.msg import LegState
-    from leg_controller.bringup import spin_until
+    from leg_controller.app.bringup import spin_until
     from leg_controller.nodes.monitor import Monitor
-    from leg_controller.qos import LEG_STATE_QOS
+    from leg_controller.nodes.qos import LEG_STATE_QOS
     from leg_controller.topics import state_topic
 
     monitor = Monitor(from_recorder=True, context=context)

@@ -20,7 +20,7 @@ import sys
 from typing import List
 
 REPO = pathlib.Path(__file__).resolve().parent.parent
-TYPED_PACKAGES = ['leg_controller/model', 'leg_controller/node_params.py',
+TYPED_PACKAGES = ['leg_controller/schema.py', 'leg_controller/model', 'leg_controller/tables.py',
                   'leg_controller/topics.py', 'leg_controller/kinematics', 'leg_controller/sim']
 
 

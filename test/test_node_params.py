@@ -32,10 +32,9 @@ import yaml
 
 from leg_controller.model import Params, SPECS
 from leg_controller.model.params import EXTENSION_KEYS
-from leg_controller.node_params import (
-    BRIDGE_SPECS, LEG_NODE_OWN_SPECS, LEG_NODE_SPECS, markdown_table, NODE_KEYS,
+from leg_controller.tables import (
+    BRIDGE_SPECS, HEXAPOD_SIM_SPECS, LEG_NODE_OWN_SPECS, LEG_NODE_SPECS, markdown_table, NODE_KEYS,
     read_only_names, RECORDER_SPECS)
-from leg_controller.sim.settings import HEXAPOD_SIM_SPECS
 
 README = Path(__file__).resolve().parent.parent / 'README.md'
 

@@ -12,13 +12,13 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""A leg's phases kept as their changes (leg_controller/model/progress.py), pure core."""
+"""A leg's phases kept as their changes (leg_controller/runtime/progress.py), pure core."""
 
 import numpy as np
 import pytest
 
 from leg_controller.model.metrics import hold_indices
-from leg_controller.model.progress import decode_samples, PhaseRecord, PhaseSample
+from leg_controller.runtime.progress import decode_samples, PhaseRecord, PhaseSample
 
 
 def test_keeps_first_changes_and_newest_and_round_trips_as_text():

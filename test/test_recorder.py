@@ -17,7 +17,7 @@
 The test process publishes K LegState messages (after the recorder's subscription has
 matched), waits until the recorder's own status on /diagnostics reports K, stops it with a
 signal and checks the exit code, metadata.yaml and what ``rosbags`` reads back. The
-recorder is started by the bring-up's :class:`~leg_controller.bringup.Graph`.
+recorder is started by the bring-up's :class:`~leg_controller.app.bringup.Graph`.
 """
 
 import contextlib
@@ -34,10 +34,10 @@ from std_msgs.msg import String
 import yaml
 
 from coordinator_msgs.msg import LegState
-from leg_controller.bringup import Graph
-from leg_controller.model.progress import decode_samples, MAX_CHANGES, STATUS_KEY_PREFIX
+from leg_controller.app.bringup import Graph
+from leg_controller.nodes.qos import DIAGNOSTICS_QOS, LEG_STATE_QOS
 from leg_controller.nodes.recorder import glob_to_regex, parse_custom_data
-from leg_controller.qos import DIAGNOSTICS_QOS, LEG_STATE_QOS
+from leg_controller.runtime.progress import decode_samples, MAX_CHANGES, STATUS_KEY_PREFIX
 from leg_controller.topics import DIAGNOSTICS, state_topic
 
 K = 250

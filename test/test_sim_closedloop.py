@@ -14,7 +14,7 @@
 
 """The closed loop legs -> joints -> MuJoCo body -> foot contacts -> legs (no ROS).
 
-:func:`leg_controller.sim.closedloop.run_closed_loop` with the default description, the
+:func:`leg_controller.experiments.closedloop.run_closed_loop` with the default description, the
 leg nodes' default start and ``vr / vp = 0.5``. Off (the default), the contacts change
 nothing: the walk is the open-loop walk of the ``simulate()`` gait, bit for bit. On, the
 legs' trajectory is what ``simulate()`` computes from the contacts they used, bit for bit
@@ -33,14 +33,13 @@ hold to cut yaw and lateral drift to a quarter and a half of that.
 import numpy as np
 import pytest
 
+from leg_controller.experiments.closedloop import (
+    hold_trial, run_closed_loop, speed_for_ratio, swing_durations_s)
+from leg_controller.experiments.openloop import run_open_loop
 from leg_controller.kinematics.description import default_description
 from leg_controller.kinematics.heading import HeadingHold
 from leg_controller.model import Params, simulate
-from leg_controller.model.params import DEFAULT_INITIAL_POSITIONS_MM as X0
-from leg_controller.model.params import ParameterError
-from leg_controller.sim.closedloop import (
-    hold_trial, run_closed_loop, speed_for_ratio, swing_durations_s)
-from leg_controller.sim.openloop import run_open_loop
+from leg_controller.model.params import DEFAULT_INITIAL_POSITIONS_MM as X0, ParameterError
 from leg_controller.sim.physics import HexapodPhysics
 
 STEPS = 400  # 2 s

@@ -34,9 +34,9 @@ from leg_controller.kinematics.description import default_description
 from leg_controller.model.params import ParameterError
 from leg_controller.model.topology import LEGS
 from leg_controller.nodes.hexapod_sim import HexapodSimNode
-from leg_controller.qos import CLOCK_QOS, COMMAND_QOS, DIAGNOSTICS_QOS, SIM_STATE_QOS
+from leg_controller.nodes.qos import CLOCK_QOS, COMMAND_QOS, DIAGNOSTICS_QOS, SIM_STATE_QOS
 from leg_controller.sim.mjcf import start_height_m
-from leg_controller.sim.settings import HEXAPOD_SIM_SPECS
+from leg_controller.tables import HEXAPOD_SIM_SPECS
 
 
 class Probe:
@@ -267,7 +267,7 @@ def test_lockstep_legs_bridge_and_sim_equal_the_open_loop_walk(context) -> None:
     from leg_controller.model.params import DEFAULT_INITIAL_POSITIONS_MM
     from leg_controller.nodes.hexapod_bridge import HexapodBridgeNode
     from leg_controller.nodes.leg_node import LegControllerNode
-    from leg_controller.sim.openloop import run_open_loop
+    from leg_controller.experiments.openloop import run_open_loop
     from leg_controller.sim.physics import HexapodPhysics
 
     ticks = 200

@@ -159,7 +159,7 @@ def short_walk():
     """Return the SimRecord of a 0.3 s open-loop walk."""
     from leg_controller.model import Params, simulate
     from leg_controller.model.params import DEFAULT_INITIAL_POSITIONS_MM
-    from leg_controller.sim.openloop import run_open_loop
+    from leg_controller.experiments.openloop import run_open_loop
 
     params = Params(retraction_ratio=0.5)
     trajectory = simulate(params, steps=60, initial_positions=DEFAULT_INITIAL_POSITIONS_MM)

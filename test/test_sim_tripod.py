@@ -22,9 +22,9 @@ the model: stance ``A / vr``, swing ``A / vp``), worked out for the default stro
 import numpy as np
 import pytest
 
+from leg_controller.experiments.tripod import tripod_cycle_s, tripod_duty_factor, tripod_trajectory
 from leg_controller.model import metrics, Params
 from leg_controller.model.topology import LEGS
-from leg_controller.sim.tripod import tripod_cycle_s, tripod_duty_factor, tripod_trajectory
 
 
 @pytest.mark.parametrize('ratio', [0.3, 0.5, 1.0])

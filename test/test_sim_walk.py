@@ -28,11 +28,11 @@ import math
 import numpy as np
 import pytest
 
+from leg_controller.experiments.openloop import run_open_loop, trajectory_states
 from leg_controller.kinematics.description import default_description
 from leg_controller.model import Params, simulate
 from leg_controller.model.params import DEFAULT_INITIAL_POSITIONS_MM
 from leg_controller.model.topology import LEGS
-from leg_controller.sim.openloop import run_open_loop, trajectory_states
 from leg_controller.sim.physics import HexapodPhysics
 
 DURATION_S = 10.0

@@ -18,12 +18,13 @@ from pathlib import Path
 
 import pytest
 
-from leg_controller import simrun
-from leg_controller.bringup import leg_parameters, run_graph, RunError, RunOptions
+from leg_controller.app import simrun
+from leg_controller.app.bringup import leg_parameters, run_graph
+from leg_controller.app.options import RunError, RunOptions
 from leg_controller.kinematics.description import default_description, load_description
 from leg_controller.model import LEGS, Params
-from leg_controller.node_params import BRIDGE_SPECS, check, LEG_NODE_SPECS, ROS_KEYS
-from leg_controller.sim.settings import HEXAPOD_SIM_SPECS
+from leg_controller.tables import BRIDGE_SPECS, check, LEG_NODE_SPECS, ROS_KEYS
+from leg_controller.tables import HEXAPOD_SIM_SPECS
 
 
 def _valid(specs, params) -> None:

@@ -62,13 +62,14 @@ def test_rmw_choice_changes_nothing_and_bad_kind_is_refused():
 
 
 def test_run_starts_legs_on_udp_unless_told_otherwise():
-    from leg_controller.bringup import RunOptions
+    from leg_controller.app.options import RunOptions
 
     assert RunOptions().transport == 'udp'  # a killed leg must not stall the others
 
 
 def test_run_refuses_an_unknown_transport():
-    from leg_controller.bringup import complete_options, RunError, RunOptions
+    from leg_controller.app.bringup import complete_options
+    from leg_controller.app.options import RunError, RunOptions
     from leg_controller.model.params import Params
 
     with pytest.raises(RunError, match='transport'):
@@ -101,7 +102,7 @@ def test_leg_process_transport(context, transport, uses_shm, monkeypatch):
     from rclpy.executors import SingleThreadedExecutor
 
     from coordinator_msgs.msg import LegState
-    from leg_controller.qos import LEG_STATE_QOS
+    from leg_controller.nodes.qos import LEG_STATE_QOS
 
     monkeypatch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     for name in ('FASTRTPS_DEFAULT_PROFILES_FILE', 'FASTDDS_DEFAULT_PROFILES_FILE',

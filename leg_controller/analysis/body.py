@@ -18,32 +18,31 @@ A bag recorded with a body (``hexapod run --sim``) holds ``joint_states``
 (``sensor_msgs/JointState``), ``odom`` (``nav_msgs/Odometry``) and ``hexapod/foot_contacts``
 (``coordinator_msgs/FootContacts``). :func:`body_series_from_bag` joins the three by header
 stamp (the simulator stamps all three of a tick alike) into a
-:class:`~leg_controller.sim.body_metrics.BodySeries`, the feet by forward kinematics of the
-joint states (:func:`~leg_controller.sim.body_metrics.feet_from_joints`);
-:func:`body_of_bag` returns :func:`~leg_controller.sim.body_metrics.body_metrics` of it as a
+:class:`~leg_controller.analysis.body_metrics.BodySeries`, the feet by forward kinematics of the
+joint states (:func:`~leg_controller.analysis.body_metrics.feet_from_joints`);
+:func:`body_of_bag` returns :func:`~leg_controller.analysis.body_metrics.body_metrics` of it as a
 dict, or None for a bag without those topics (a run without a body: not an error).
 
 The commanded speed is ``1000 * linear.x`` mm/s of the last ``cmd_vel`` in the bag (the
 robot's body velocity), else ``stride_scale * vr`` of the run's parameters
-(:func:`~leg_controller.sim.body_metrics.commanded_speed_mm_s`). The robot description is
+(:func:`~leg_controller.analysis.body_metrics.commanded_speed_mm_s`). The robot description is
 the file the run names in the bag's ``custom_data`` (``description_file``), else the
 built-in default robot.
 """
 
 import math
 from pathlib import Path
-from typing import Any, Dict, List, Optional, Tuple, Union
+from typing import Any, Dict, List, Optional, Tuple
 
 import numpy as np
 
+from leg_controller.analysis.body_metrics import (
+    body_metrics, BodySeries, commanded_speed_mm_s, feet_from_joints)
 from leg_controller.kinematics.description import (
     default_description, load_description, RobotDescription)
 from leg_controller.model.params import Params
 from leg_controller.model.topology import LEGS
-from leg_controller.sim.body_metrics import (
-    body_metrics, BodySeries, commanded_speed_mm_s, feet_from_joints)
-from leg_controller.topics import (
-    CMD_VEL, FOOT_CONTACTS, JOINT_STATES, ODOM, resolve, state_topic)
+from leg_controller.topics import CMD_VEL, FOOT_CONTACTS, JOINT_STATES, ODOM, resolve, state_topic
 
 JOINT_STATE_TYPE = 'sensor_msgs/msg/JointState'
 ODOMETRY_TYPE = 'nav_msgs/msg/Odometry'
@@ -158,9 +157,9 @@ def body_series_from_bag(bag: Any, namespace: Optional[str] = None,
                       foot_position_m=feet_from_joints(desc, q, pose[:, :3], pose[:, 3:]))
 
 
-def _run_params(bag: Any, params_file: Optional[Union[str, Path]]) -> Params:
-    if params_file:
-        return Params.from_yaml(params_file)
+def _run_params(bag: Any, params: Optional[Params]) -> Params:
+    if params is not None:
+        return params
     params = Params()
     ratio = bag.custom_data.get('retraction_ratio')
     if ratio:
@@ -168,14 +167,14 @@ def _run_params(bag: Any, params_file: Optional[Union[str, Path]]) -> Params:
     return params
 
 
-def body_of_bag(bag: Any, params_file: Optional[Union[str, Path]] = None, *,
+def body_of_bag(bag: Any, params: Optional[Params] = None, *,
                 after_s: float = 0.0, namespace: Optional[str] = None
                 ) -> Optional[Dict[str, Any]]:
     """Return the body numbers of ``bag`` (BodyMetrics fields and sources), or None.
 
-    ``params_file`` gives ``vr`` when the bag has no ``cmd_vel`` (default: the model's
-    defaults with the run's ``retraction_ratio`` from ``custom_data``); ``after_s`` skips
-    the start (falls count over the whole walk).
+    ``params`` (the run's, e.g. read from its params file) gives ``vr`` when the bag has no
+    ``cmd_vel`` (default: the model's defaults with the run's ``retraction_ratio`` from
+    ``custom_data``); ``after_s`` skips the start (falls count over the whole walk).
     """
     from leg_controller.bag.reader import read_bag
 
@@ -190,7 +189,7 @@ def body_of_bag(bag: Any, params_file: Optional[Union[str, Path]] = None, *,
     if twists:
         commanded, origin = 1000.0 * abs(float(twists[-1].linear.x)), 'cmd_vel linear.x'
     else:
-        commanded = commanded_speed_mm_s(desc, _run_params(b, params_file))
+        commanded = commanded_speed_mm_s(desc, _run_params(b, params))
         origin = 'stride_scale * vr'
     duration = float(series.time_s[-1])
     skip = min(float(after_s), 0.5 * duration)

@@ -18,7 +18,7 @@ import itertools
 import math
 import os
 from pathlib import Path
-from typing import Any, Dict, List, Optional, Tuple, Union
+from typing import AbstractSet, Any, Dict, List, Optional, Tuple, Union
 
 import numpy as np
 
@@ -32,15 +32,20 @@ class InputError(ValueError):
     """A missing or unreadable input file, or a bad option value (reported, exit code 2)."""
 
 
-def load_params(path: Optional[Union[str, Path]]) -> Params:
-    """Return ``Params()`` for None or ``'default'``, else ``Params.from_yaml(path)``."""
+def load_params(path: Optional[Union[str, Path]], *,
+                ignore: AbstractSet[str] = frozenset()) -> Params:
+    """Return ``Params()`` for None or ``'default'``, else ``Params.from_yaml(path)``.
+
+    ``ignore``: keys of the file that are not the model's (the CLI passes the nodes' keys,
+    :data:`leg_controller.tables.NODE_KEYS`).
+    """
     if path is None or str(path) == 'default':
         return Params()
     p = Path(path)
     if not p.is_file():
         raise InputError(f'parameter file {str(p)!r} does not exist (give a YAML params '
                          f'file such as config/stick_insect.yaml, or "default")')
-    return Params.from_yaml(p)
+    return Params.from_yaml(p, ignore=ignore)
 
 
 def load_bag(path: Union[str, Path], namespace: Optional[str] = None

@@ -20,7 +20,7 @@ from pathlib import Path
 import sys
 from typing import Any, Dict, List, Optional, Tuple
 
-from leg_controller.analysis import cliutil
+from leg_controller.cli import common
 
 
 def register(subparsers: Any) -> None:
@@ -31,7 +31,7 @@ def register(subparsers: Any) -> None:
                     'phases of adjacent pairs (circular mean and spread), overlapping swings, '
                     'gait label over time, static stability margin, ipsilateral lag against '
                     'period.')
-    cliutil.add_source_arguments(parser)
+    common.add_source_arguments(parser)
     parser.add_argument('--params', metavar='PARAMS', default=None,
                         help='params YAML giving the body geometry for the stability margin '
                              'of a bag (default: built-in defaults)')
@@ -51,7 +51,7 @@ def register(subparsers: Any) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run ``hexapod analyze``."""
-    return cliutil.run_reporting_errors('analyze', lambda: _analyze(args))
+    return common.run_reporting_errors('analyze', lambda: _analyze(args))
 
 
 def _analyze(args: argparse.Namespace) -> int:
@@ -64,8 +64,8 @@ def _analyze(args: argparse.Namespace) -> int:
         _write_json(args.json, {'source': str(args.bag), 'error': message,
                                 'duplicate_ticks': _json_duplicates(duplicates)})
         print(f'hexapod analyze: error: {message}', file=sys.stderr)
-        return cliutil.EXIT_USAGE
-    traj, _, source, params = cliutil.load_source(args)
+        return common.EXIT_USAGE
+    traj, _, source, params = common.load_source(args)
     gm = metrics.compute_gait_metrics(traj, after_s=float(args.after),
                                       min_ticks=int(args.min_ticks),
                                       window_s=float(args.window), geometry=params)
@@ -75,7 +75,8 @@ def _analyze(args: argparse.Namespace) -> int:
         doc['duplicate_ticks'] = {}
     if getattr(args, 'bag', None):
         from leg_controller.analysis.body import body_of_bag, format_body, json_safe, NO_BODY
-        body = body_of_bag(args.bag, args.params, after_s=float(args.after),
+        body = body_of_bag(args.bag, params if getattr(args, 'params', None) else None,
+                           after_s=float(args.after),
                            namespace=getattr(args, 'namespace', None))
         print(format_body(body) if body is not None else NO_BODY)
         if body is not None:

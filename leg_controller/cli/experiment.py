@@ -18,7 +18,7 @@ import argparse
 from pathlib import Path
 from typing import Any, List
 
-from leg_controller.analysis import cliutil
+from leg_controller.cli import common
 
 QUICK = {'starts': 1, 'duration': 4.0, 'after': 1.0}
 """What ``--quick`` sets (unless given explicitly): one start, 4 s walks, 1 s transient."""
@@ -41,7 +41,7 @@ def _names(text: str) -> List[str]:
 
 def register(subparsers: Any) -> None:
     """Add the ``experiment`` subcommand and its ``ablation`` experiment."""
-    from leg_controller.sim.ablation import CONDITIONS, SPEED_RATIOS
+    from leg_controller.experiments.ablation import CONDITIONS, SPEED_RATIOS
     parser = subparsers.add_parser(
         'experiment', help='experiments on the simulated hexapod (ablation)',
         description='Experiments that walk the MuJoCo hexapod open loop.')
@@ -92,7 +92,7 @@ def register(subparsers: Any) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run ``hexapod experiment ablation``."""
-    return cliutil.run_reporting_errors('experiment ablation', lambda: _ablation(args))
+    return common.run_reporting_errors('experiment ablation', lambda: _ablation(args))
 
 
 def _pick(value: Any, quick: bool, key: str, default: Any) -> Any:
@@ -102,9 +102,9 @@ def _pick(value: Any, quick: bool, key: str, default: Any) -> Any:
 
 
 def _ablation(args: argparse.Namespace) -> int:
-    from leg_controller.analysis.summary import load_params
+    from leg_controller.cli.common import load_params
     from leg_controller.kinematics.description import default_description, load_description
-    from leg_controller.sim import ablation
+    from leg_controller.experiments import ablation
     starts = int(_pick(args.starts, args.quick, 'starts', 5))
     duration = float(_pick(args.duration, args.quick, 'duration', 10.0))
     after = float(_pick(args.after, args.quick, 'after', 2.0))
@@ -117,7 +117,7 @@ def _ablation(args: argparse.Namespace) -> int:
     result = ablation.run_ablation(
         desc, params, speeds=args.speeds, conditions=names, starts=starts, seed=int(args.seed),
         duration_s=duration, after_s=after, settle_s=float(args.settle),
-        progress=None if args.quiet else cliutil.progress_bar)
+        progress=None if args.quiet else common.progress_bar)
     out_dir = Path(args.output_dir)
     csv_path = ablation.write_csv(result.summary, args.csv or out_dir / 'ablation.csv')
     json_path = ablation.write_json(result, args.json or out_dir / 'ablation.json')

@@ -19,7 +19,7 @@ import json
 from pathlib import Path
 from typing import Any
 
-from leg_controller.analysis import cliutil
+from leg_controller.cli import common
 
 NAMES = ('fig3', 'fig4', 'fig5', 'phases', 'lag')
 
@@ -51,12 +51,13 @@ def register(subparsers: Any) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run ``hexapod figure``."""
-    return cliutil.run_reporting_errors('figure', lambda: _figure(args))
+    return common.run_reporting_errors('figure', lambda: _figure(args))
 
 
 def _figure(args: argparse.Namespace) -> int:
     from leg_controller.analysis import figures
-    from leg_controller.analysis.summary import InputError, load_params
+    from leg_controller.analysis.summary import InputError
+    from leg_controller.cli.common import load_params
     params = load_params(args.params)
     if args.ratio is not None:
         params = params.replace(retraction_ratio=float(args.ratio))

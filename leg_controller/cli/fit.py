@@ -20,7 +20,7 @@ import math
 from pathlib import Path
 from typing import Any, Dict
 
-from leg_controller.analysis import cliutil
+from leg_controller.cli import common
 
 
 def register(subparsers: Any) -> None:
@@ -79,15 +79,17 @@ def register(subparsers: Any) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run ``hexapod fit``."""
-    return cliutil.run_reporting_errors('fit', lambda: _fit(args))
+    return common.run_reporting_errors('fit', lambda: _fit(args))
 
 
 def _fit(args: argparse.Namespace) -> int:
     import yaml
 
-    from leg_controller.analysis.summary import InputError, load_params
+    from leg_controller.analysis.summary import InputError
+    from leg_controller.cli.common import load_params
     from leg_controller.cli.stats import load_statistics_source
-    from leg_controller.model import fit, gaitstats
+    from leg_controller.analysis import fit
+    from leg_controller.model import gaitstats
     target_stats, target, recs = load_statistics_source(args.target, trials=args.trials)
     if args.speed is not None:
         mean_s, _, sd_s = str(args.speed).partition(':')
@@ -139,10 +141,10 @@ def _fit(args: argparse.Namespace) -> int:
             return
         note = f'best distance {best:.4g}, {elapsed:.0f} s'
         if total:
-            cliutil.progress_bar(gen, total, note)
+            common.progress_bar(gen, total, note)
         else:
-            cliutil.progress_bar(int(min(elapsed, args.budget)), int(math.ceil(args.budget)),
-                                 f's, generation {gen}, {note}')
+            common.progress_bar(int(min(elapsed, args.budget)), int(math.ceil(args.budget)),
+                                f's, generation {gen}, {note}')
 
     result = fit.fit(target, base, free, settings=settings, generations=generations,
                      budget_s=args.budget, popsize=int(args.popsize),

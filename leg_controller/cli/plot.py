@@ -17,7 +17,7 @@
 import argparse
 from typing import Any
 
-from leg_controller.analysis import cliutil
+from leg_controller.cli import common
 
 
 def register(subparsers: Any) -> None:
@@ -27,7 +27,7 @@ def register(subparsers: Any) -> None:
         description="Step pattern in the style of the paper's Fig. 3: one trace per leg "
                     '(L1..L3, R1..R3 top to bottom, up = forward) and a podogram of the '
                     'swings, in-phase contralateral swings marked.')
-    cliutil.add_source_arguments(parser)
+    common.add_source_arguments(parser)
     parser.add_argument('-o', '--output', default='step_pattern.png', metavar='FILE',
                         help='output .png or .svg (default step_pattern.png)')
     parser.add_argument('--after', type=float, default=0.0, metavar='S',
@@ -39,7 +39,7 @@ def register(subparsers: Any) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run ``hexapod plot``."""
-    return cliutil.run_reporting_errors('plot', lambda: _plot(args))
+    return common.run_reporting_errors('plot', lambda: _plot(args))
 
 
 def _plot(args: argparse.Namespace) -> int:
@@ -47,7 +47,7 @@ def _plot(args: argparse.Namespace) -> int:
     from leg_controller.model import metrics
     if not str(args.output).lower().endswith(('.png', '.svg')):
         raise ValueError(f'output file {args.output!r} must end in .png or .svg')
-    traj, ratio, source, _ = cliutil.load_source(args)
+    traj, ratio, source, _ = common.load_source(args)
     part, t0 = steps.cut(traj, float(args.after))
     title = steps.step_pattern_title(part, ratio)
     out = steps.plot_step_pattern(part, args.output, title=title, time_offset_s=t0,

@@ -59,9 +59,9 @@ def register(subparsers: Any) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run ``hexapod render``; a bad input exits 2, rendering impossible here exits 1."""
-    from leg_controller.analysis import cliutil
+    from leg_controller.cli import common
     try:
-        return cliutil.run_reporting_errors('render', lambda: _render(args))
+        return common.run_reporting_errors('render', lambda: _render(args))
     except RuntimeError as exc:
         print(f'hexapod render: error: {exc}', file=sys.stderr)
         return 1
@@ -102,7 +102,7 @@ def _render(args: argparse.Namespace) -> int:
 def _open_loop(desc: Any, duration_s: float, ratio: float) -> Any:
     from leg_controller.model import Params, simulate
     from leg_controller.model.params import DEFAULT_INITIAL_POSITIONS_MM
-    from leg_controller.sim.openloop import run_open_loop
+    from leg_controller.experiments.openloop import run_open_loop
     from leg_controller.sim.physics import HexapodPhysics
     from leg_controller.sim.render import sequence_from_record
 

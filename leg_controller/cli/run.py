@@ -20,10 +20,11 @@ from pathlib import Path
 import sys
 from typing import Any, List
 
-from leg_controller.bringup import CHECK_WAIT_S
-from leg_controller.model.params import DEFAULT_INITIAL_POSITIONS_MM, ParameterError
+from leg_controller.app.options import CHECK_WAIT_S
+from leg_controller.model.params import DEFAULT_INITIAL_POSITIONS_MM, ParameterError, Params
 from leg_controller.model.topology import LEGS
-from leg_controller.multihost import discovery_environment
+from leg_controller.runtime.multihost import discovery_environment
+from leg_controller.tables import params_from_file
 
 # The exit codes of ``hexapod run`` (shown by --help; the README lists them too).
 EXIT_STATUS = """\
@@ -106,7 +107,7 @@ def _namespace(text: str) -> str:
 
 
 def _legs(text: str) -> Any:
-    from leg_controller.multihost import parse_legs
+    from leg_controller.runtime.multihost import parse_legs
     try:
         return parse_legs(text)
     except ValueError as exc:
@@ -114,7 +115,7 @@ def _legs(text: str) -> Any:
 
 
 def _discovery(text: str) -> Any:
-    from leg_controller.multihost import parse_discovery
+    from leg_controller.runtime.multihost import parse_discovery
     try:
         return parse_discovery(text)
     except ValueError as exc:
@@ -258,8 +259,9 @@ def exit_status(result: Any, duplicates: bool = False) -> int:
 
 def run(args: argparse.Namespace) -> int:
     """Run the graph; print the bag location and the summary."""
-    from leg_controller.bringup import RunError, run_graph, RunOptions, shortfall_message
-    from leg_controller.graph_check import GraphOccupied
+    from leg_controller.app.options import RunError, RunOptions
+    from leg_controller.app.bringup import run_graph, shortfall_message
+    from leg_controller.app.graph_check import GraphOccupied
     from leg_controller.nodes.leg_node import EXIT_TICK_CONFLICT
 
     if args.ticks is None and args.duration is None:
@@ -360,16 +362,16 @@ def _print_summary(bag: Path, params_file: Any, after_s: float) -> None:
     try:
         from leg_controller.analysis.summary import format_summary, load_bag
         from leg_controller.model.metrics import compute_gait_metrics
-        from leg_controller.model.params import Params
         traj, _ = load_bag(bag)
-        params = Params.from_yaml(params_file) if params_file else Params()
+        params = params_from_file(params_file) if params_file else Params()
         gm = compute_gait_metrics(traj, geometry=params, after_s=after_s)
         print(format_summary(gm, str(bag)))
     except Exception as exc:  # noqa: BLE001 - the run itself succeeded; say why not
         print(f'hexapod run: no summary of {bag}: {exc}', file=sys.stderr)
     try:
         from leg_controller.analysis.body import body_of_bag, format_body
-        body = body_of_bag(bag, params_file, after_s=after_s)
+        body = body_of_bag(bag, params_from_file(params_file) if params_file else None,
+                           after_s=after_s)
         if body is not None:
             print(format_body(body))
     except Exception as exc:  # noqa: BLE001 - as above

@@ -20,7 +20,7 @@ import math
 from pathlib import Path
 from typing import Any, List, Optional, Tuple, Union
 
-from leg_controller.analysis import cliutil
+from leg_controller.cli import common
 
 
 def register(subparsers: Any) -> None:
@@ -65,7 +65,7 @@ def register(subparsers: Any) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run ``hexapod stats``."""
-    return cliutil.run_reporting_errors('stats', lambda: _stats(args))
+    return common.run_reporting_errors('stats', lambda: _stats(args))
 
 
 def _fmt(x: Any) -> str:
@@ -126,8 +126,10 @@ def _stats(args: argparse.Namespace) -> int:
 
 def _model_comparison(args: argparse.Namespace, target: Any) -> Any:
     """Return the statistics, distance terms and distance of a model run against target."""
-    from leg_controller.analysis.summary import InputError, load_params
-    from leg_controller.model import fit, gaitstats
+    from leg_controller.analysis.summary import InputError
+    from leg_controller.cli.common import load_params
+    from leg_controller.analysis import fit
+    from leg_controller.model import gaitstats
     from leg_controller.model.metrics import jsonable
     params_path = str(args.model)
     if args.starts < 1 or not args.duration > args.settle >= 0.0:

@@ -18,7 +18,7 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from leg_controller.analysis import cliutil
+from leg_controller.cli import common
 
 
 def register(subparsers: Any) -> None:
@@ -51,18 +51,18 @@ def register(subparsers: Any) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run ``hexapod sweep``."""
-    return cliutil.run_reporting_errors('sweep', lambda: _sweep(args))
+    return common.run_reporting_errors('sweep', lambda: _sweep(args))
 
 
 def _sweep(args: argparse.Namespace) -> int:
     from leg_controller.analysis import sweep
-    from leg_controller.analysis.summary import load_params
+    from leg_controller.cli.common import load_params
     metric = sweep.check_metric(args.metric)
     varies = [sweep.parse_vary(v) for v in args.vary]
     params = load_params(args.params)
     rows = sweep.run_sweep(params, varies, starts=int(args.starts), steps=int(args.steps),
                            seed=int(args.seed), after_s=float(args.after),
-                           progress=None if args.quiet else cliutil.progress_bar)
+                           progress=None if args.quiet else common.progress_bar)
     out_dir = Path(args.output_dir)
     csv_path = sweep.write_csv(rows, out_dir / 'sweep.csv')
     title = (f'{sweep.METRIC_LABELS[metric]}, {args.starts} starts x {len(rows)} grid points')

@@ -22,7 +22,7 @@
   (stance on the ground line, swing on a smooth lift);
 - :mod:`~leg_controller.kinematics.joints`: the 18 joint targets of the whole robot from
   the six leg states, with joint position and velocity limits;
-- :mod:`~leg_controller.kinematics.bridge`: when the ``hexapod_bridge`` node computes a
+- :mod:`~leg_controller.runtime.bridge`: when the ``hexapod_bridge`` node computes a
   command and from which states (lockstep ticks, realtime timer, missing legs, latency).
 - :mod:`~leg_controller.kinematics.body_twist`: a robot's body velocity on ``cmd_vel`` as
   each leg's stance-speed geometry (neutral foot ``y``, ``stride_scale``);

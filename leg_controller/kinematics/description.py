@@ -21,12 +21,13 @@ Frames and conventions (used by the kinematics, the bridge and the simulator ali
 - **Mount frame** of a leg: origin at the leg's mount point ``mount_m`` (body frame),
   rotated about ``z`` by ``mount_yaw_rad`` (left legs ``+pi/2``, right legs ``-pi/2`` by
   default: ``x'`` points outward).
-- **Chain**: coxa hinge about :data:`COXA_AXIS` at the mount; the coxa link runs
-  ``coxa_m`` along the coxa frame's ``x``; femur hinge about :data:`FEMUR_AXIS` there; the
-  femur link runs ``femur_m`` along ``x``; tibia hinge about :data:`TIBIA_AXIS`; the tibia
-  link runs ``tibia_m`` along ``x`` to the foot. All joint angles 0: the leg is straight
-  and horizontal along the mount's ``x'``. A positive femur or tibia angle raises the link
-  beyond it (so a standing leg has a positive femur and a negative tibia angle).
+- **Chain** (axes in :mod:`~leg_controller.kinematics.geometry`): coxa hinge about
+  ``COXA_AXIS`` at the mount; the coxa link runs ``coxa_m`` along the coxa frame's ``x``;
+  femur hinge about ``FEMUR_AXIS`` there; the femur link runs ``femur_m`` along ``x``;
+  tibia hinge about ``TIBIA_AXIS``; the tibia link runs ``tibia_m`` along ``x`` to the
+  foot. All joint angles 0: the leg is straight and horizontal along the mount's ``x'``. A
+  positive femur or tibia angle raises the link beyond it (so a standing leg has a
+  positive femur and a negative tibia angle).
 - **Joint order** of every 18-vector (commands, joint states):
   :attr:`RobotDescription.joint_names`, by default legs ``L1 L2 L3 R1 R2 R3``, each coxa,
   femur, tibia; the YAML's ``joint_order`` may list the 18 names in another order (that of
@@ -45,76 +46,14 @@ import math
 from pathlib import Path
 from typing import Any, cast, Dict, List, Mapping, Optional, Tuple, Union
 
-from leg_controller.model.params import check_value, ParameterError, Spec
+from leg_controller.kinematics.geometry import JOINTS, JointSpec, LegGeometry
+from leg_controller.kinematics.leg import solve_ik
 from leg_controller.model.topology import LEGS
-
-JOINTS: Tuple[str, ...] = ('coxa', 'femur', 'tibia')
-"""Joint kinds of a leg, from body to foot."""
-
-COXA_AXIS: Tuple[float, float, float] = (0.0, 0.0, 1.0)
-"""Coxa hinge axis in the mount frame (yaw; positive turns the leg counter-clockwise)."""
-FEMUR_AXIS: Tuple[float, float, float] = (0.0, -1.0, 0.0)
-"""Femur hinge axis in the coxa frame (pitch; positive raises the femur)."""
-TIBIA_AXIS: Tuple[float, float, float] = (0.0, -1.0, 0.0)
-"""Tibia hinge axis in the femur frame (pitch; positive raises the tibia)."""
+from leg_controller.schema import check_value, ParameterError, Spec
 
 
 class DescriptionError(ParameterError):
     """A robot description value of the wrong type, out of range, or an unknown key."""
-
-
-@dataclass(frozen=True)
-class JointSpec:
-    """One joint of a leg.
-
-    Attributes:
-        name: the joint name on the robot (e.g. ``L1_coxa_joint`` or ``l_front_coxa_joint``).
-        min_rad: lower position limit (rad).
-        max_rad: upper position limit (rad), above ``min_rad``.
-        max_velocity_rad_s: largest speed the bridge commands (rad/s, > 0).
-
-    """
-
-    name: str
-    min_rad: float
-    max_rad: float
-    max_velocity_rad_s: float
-
-    def contains(self, q_rad: float) -> bool:
-        """Return True if ``q_rad`` lies within ``[min_rad, max_rad]``."""
-        return self.min_rad <= q_rad <= self.max_rad
-
-
-@dataclass(frozen=True)
-class LegGeometry:
-    """Geometry and joints of one leg (see the module docstring for the frames).
-
-    Attributes:
-        leg: leg ID, one of ``L1 L2 L3 R1 R2 R3``.
-        mount_m: coxa joint position (x, y, z) in the body frame (m).
-        mount_yaw_rad: yaw of the mount frame about the body ``z`` (rad).
-        coxa_m: coxa link length (m).
-        femur_m: femur link length (m).
-        tibia_m: tibia link length (m).
-        joints: the coxa, femur and tibia joints, in that order.
-        neutral_foot_m: foot position (x, y) in the body frame (m) when the model position is
-            0; the foot stands at ``z = -stance_height_m``.
-
-    """
-
-    leg: str
-    mount_m: Tuple[float, float, float]
-    mount_yaw_rad: float
-    coxa_m: float
-    femur_m: float
-    tibia_m: float
-    joints: Tuple[JointSpec, JointSpec, JointSpec]
-    neutral_foot_m: Tuple[float, float]
-
-    @property
-    def joint_names(self) -> Tuple[str, str, str]:
-        """Return the coxa, femur and tibia joint names."""
-        return (self.joints[0].name, self.joints[1].name, self.joints[2].name)
 
 
 @dataclass(frozen=True)
@@ -310,8 +249,6 @@ class RobotDescription:
 
 def _check_neutral_reachable(desc: RobotDescription, g: LegGeometry) -> None:
     """Raise unless the neutral stance foot of ``g`` is reachable within its joint limits."""
-    from leg_controller.kinematics.leg import solve_ik  # local: leg.py imports this module
-
     foot = (g.neutral_foot_m[0], g.neutral_foot_m[1], -desc.stance_height_m)
     result = solve_ik(g, foot)
     if result.clamped:

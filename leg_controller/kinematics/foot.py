@@ -37,7 +37,8 @@ foot steeply. The memory this needs (lift-off, progress, lift) is kept by
 import math
 from typing import Optional, Tuple
 
-from leg_controller.kinematics.description import LegGeometry, RobotDescription
+from leg_controller.kinematics.description import RobotDescription
+from leg_controller.kinematics.geometry import LegGeometry
 
 Vec3 = Tuple[float, float, float]
 

@@ -27,7 +27,7 @@ to that rate::
 ``w_cmd`` of the interval between two updates is the one given at the earlier update (the
 command that was in force). The forward speed is passed through unchanged. Pure Python,
 no rclpy: the ``hexapod_bridge`` node (parameter ``heading_hold``) and the closed-loop
-simulation (:mod:`leg_controller.sim.closedloop`) use it alike.
+simulation (:mod:`leg_controller.experiments.closedloop`) use it alike.
 """
 
 from dataclasses import dataclass

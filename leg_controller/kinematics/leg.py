@@ -28,7 +28,7 @@ from typing import List, Sequence, Tuple
 import numpy as np
 import numpy.typing as npt
 
-from leg_controller.kinematics.description import JointSpec, LegGeometry
+from leg_controller.kinematics.geometry import JointSpec, LegGeometry
 
 Vec3 = Tuple[float, float, float]
 

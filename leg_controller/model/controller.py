@@ -193,7 +193,7 @@ class LegController:
         """Move the tick counter forward to ``tick`` without moving the leg (realtime join).
 
         A realtime leg that (re)starts while its neighbours are walking takes over their
-        tick numbering (see :func:`leg_controller.model.scheduling.realtime_steps`); its
+        tick numbering (see :func:`leg_controller.runtime.scheduling.realtime_steps`); its
         position and phase stay as they are.
         """
         if tick < self._state.tick:

@@ -21,7 +21,6 @@ in :data:`SPECS`; validation and the ROS parameter descriptors both read it.
 """
 
 from dataclasses import dataclass, fields, replace as dc_replace
-import math
 from pathlib import Path
 from typing import AbstractSet, Any, Dict, Mapping, Optional, Tuple, Union
 
@@ -29,63 +28,9 @@ import numpy as np
 import numpy.typing as npt
 
 from leg_controller.model.topology import LEGS, NUM_LEGS
+from leg_controller.schema import check_value, ParameterError, ParamValue, read_params_file, Spec
 
 UPDATE_ORDERS = ('synchronous', 'sequential')
-
-
-class ParameterError(ValueError):
-    """A parameter value outside its allowed range, of the wrong type, or an unknown key."""
-
-
-@dataclass(frozen=True)
-class Spec:
-    """What one parameter may be.
-
-    Attributes:
-        kind: ``'float'``, ``'int'``, ``'bool'``, ``'str'``, ``'floats'`` (a fixed-length
-            list) or ``'strs'`` (a list of text of any length).
-        default: the default value (a tuple for ``'floats'`` and ``'strs'``).
-        description: one line with the unit, shown in ROS parameter descriptors.
-        low: smallest allowed value (floats, ints), or ``None``.
-        high: largest allowed value (floats, ints), or ``None``.
-        low_open: the bound ``low`` itself is not allowed.
-        high_open: the bound ``high`` itself is not allowed.
-        length: the list length for ``'floats'``.
-        choices: allowed strings for ``'str'``.
-        read_only: fixed when the node starts; a change at run time is refused.
-
-    """
-
-    kind: str
-    default: Any
-    description: str
-    low: Optional[float] = None
-    high: Optional[float] = None
-    low_open: bool = False
-    high_open: bool = False
-    length: int = 0
-    choices: Tuple[str, ...] = ()
-    read_only: bool = False
-
-    def allowed(self) -> str:
-        """Describe the allowed values in words, for error messages."""
-        if self.kind == 'bool':
-            return 'true or false'
-        if self.kind == 'strs':
-            return 'a list of text'
-        if self.kind == 'str':
-            if not self.choices:
-                return 'any text'
-            return 'one of ' + ', '.join(repr(c) for c in self.choices)
-        lo = '-inf' if self.low is None else repr(self.low)
-        hi = 'inf' if self.high is None else repr(self.high)
-        rng = f'{"(" if self.low is None or self.low_open else "["}{lo}, {hi}' \
-              f'{")" if self.high is None or self.high_open else "]"}'
-        if self.kind == 'floats':
-            return f'a list of {self.length} finite numbers, each in {rng}'
-        if self.kind == 'int':
-            return f'a whole number in {rng}'
-        return f'a finite number in {rng}'
 
 
 def _f(default: float, description: str, low: Optional[float] = None,
@@ -171,63 +116,10 @@ model is MODEL.md's unless asked otherwise; they are model parameters (not the l
 because they change the oscillator's transition and :func:`~leg_controller.model.simulate`
 applies them to given foot contacts too."""
 
-ParamValue = Union[float, int, bool, str, Tuple[float, ...], Tuple[str, ...]]
-
 
 def _check(name: str, value: Any) -> ParamValue:
     """Validate ``value`` for model parameter ``name`` and return it in canonical form."""
     return check_value(name, SPECS[name], value)
-
-
-def check_value(name: str, spec: Spec, value: Any) -> ParamValue:
-    """Validate ``value`` against ``spec`` and return it in canonical form.
-
-    Raises:
-        ParameterError: naming ``name``, the value and what is allowed.
-
-    """
-
-    def bad(why: str) -> ParameterError:
-        return ParameterError(
-            f'parameter {name!r} = {value!r} is invalid: {why}; allowed: {spec.allowed()}')
-
-    def number(v: Any) -> float:
-        if isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)):
-            raise bad(f'expected a number, got {type(v).__name__}')
-        f = float(v)
-        if not math.isfinite(f):
-            raise bad('not finite')
-        if spec.low is not None and (f < spec.low or (spec.low_open and f == spec.low)):
-            raise bad('below the allowed range')
-        if spec.high is not None and (f > spec.high or (spec.high_open and f == spec.high)):
-            raise bad('above the allowed range')
-        return f
-
-    if spec.kind == 'int':
-        if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
-            raise bad(f'expected a whole number, got {type(value).__name__}')
-        number(value)
-        return int(value)
-    if spec.kind == 'bool':
-        if not isinstance(value, (bool, np.bool_)):
-            raise bad(f'expected true or false, got {type(value).__name__}')
-        return bool(value)
-    if spec.kind == 'str':
-        if not isinstance(value, str) or (spec.choices and value not in spec.choices):
-            raise bad('not an allowed choice')
-        return value
-    if spec.kind == 'strs':
-        if isinstance(value, (str, bytes)) or not hasattr(value, '__len__') or not all(
-                isinstance(v, str) for v in value):
-            raise bad('expected a list of text')
-        return tuple(value)
-    if spec.kind == 'floats':
-        if isinstance(value, (str, bytes)) or not hasattr(value, '__len__'):
-            raise bad(f'expected a list of {spec.length} numbers')
-        if len(value) != spec.length:
-            raise bad(f'expected {spec.length} values, got {len(value)}')
-        return tuple(number(v) for v in value)
-    return number(value)
 
 
 @dataclass(frozen=True)
@@ -289,17 +181,13 @@ class Params:
     # ----------------------------------------------------------------- construction
     @classmethod
     def from_mapping(cls, values: Mapping[str, Any], *,
-                     ignore: Optional[AbstractSet[str]] = None) -> 'Params':
+                     ignore: AbstractSet[str] = frozenset()) -> 'Params':
         """Build from a mapping of parameter names; unknown keys (not in ``ignore``) raise.
 
-        ``ignore`` defaults to the keys the nodes own (``leg_controller.node_params.NODE_KEYS``,
-        read from the nodes' parameter tables, so a params file that a node accepts is
-        accepted here too).
+        The model knows only its own names: a caller whose mapping also holds a node's
+        parameters names them in ``ignore`` (:func:`leg_controller.tables.params_from_file`
+        passes every node table's keys).
         """
-        if ignore is None:
-            # Imported here: node_params builds its tables on this module's Spec and SPECS.
-            from leg_controller.node_params import NODE_KEYS
-            ignore = NODE_KEYS
         unknown = sorted(k for k in values if k not in SPECS and k not in ignore)
         if unknown:
             raise ParameterError(
@@ -308,16 +196,17 @@ class Params:
         return cls(**{k: v for k, v in values.items() if k in SPECS})
 
     @classmethod
-    def from_yaml(cls, path: Union[str, Path], node: Optional[str] = None) -> 'Params':
+    def from_yaml(cls, path: Union[str, Path], node: Optional[str] = None, *,
+                  ignore: AbstractSet[str] = frozenset()) -> 'Params':
         """Read a ROS 2 params file (``/**: ros__parameters: {...}``).
 
         The ``/**`` section holds the model; when ``node`` (e.g. ``'leg_L1'``) is given, its
-        own section (``leg_L1:`` or ``/leg_L1:``) is merged on top. Keys of the nodes'
-        parameter tables (``leg_controller.node_params.NODE_KEYS``) are ignored; any other
-        unknown key raises.
+        own section (``leg_L1:`` or ``/leg_L1:``) is merged on top. Keys in ``ignore`` are
+        skipped, any other unknown key raises. A params file that also configures the nodes
+        is read with :func:`leg_controller.tables.params_from_file`, which ignores the keys
+        of the nodes' parameter tables.
         """
-        values = read_params_file(path, node)
-        return cls.from_mapping(values)
+        return cls.from_mapping(read_params_file(path, node), ignore=ignore)
 
     def replace(self, **changes: Any) -> 'Params':
         """Return a new validated parameter set with ``changes`` applied."""
@@ -355,48 +244,6 @@ class Params:
     def retraction_velocity_mm_s(self, leg: str) -> float:
         """Return the stance speed ``vr`` of ``leg`` in mm/s."""
         return float(self.retraction_velocities_mm_s()[LEGS.index(leg)])
-
-
-def read_params_file(path: Union[str, Path], node: Optional[str] = None) -> Dict[str, Any]:
-    """Return the merged ``ros__parameters`` of a params file for ``node`` (or ``/**``)."""
-    import yaml  # local import: PyYAML is only needed for files
-
-    p = Path(path)
-    try:
-        text = p.read_text(encoding='utf-8')
-    except OSError as exc:
-        raise ParameterError(f'cannot read params file {str(p)!r}: {exc.strerror}') from None
-    except UnicodeDecodeError as exc:
-        raise ParameterError(f'params file {str(p)!r} is not valid YAML: not UTF-8 text '
-                             f'(byte {exc.start})') from None
-    try:
-        doc = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, 'problem_mark', None)
-        where = f' (line {mark.line + 1}, column {mark.column + 1})' if mark else ''
-        what = getattr(exc, 'problem', None) or str(exc).splitlines()[0]
-        raise ParameterError(f'params file {str(p)!r} is not valid YAML: {what}{where}') from None
-    if not isinstance(doc, dict):
-        raise ParameterError(
-            f'params file {str(p)!r} must map node names to {{ros__parameters: ...}}')
-    merged: Dict[str, Any] = {}
-    sections = ['/**', '**']
-    if node:
-        sections += [node, '/' + node]
-    for key in sections:
-        section = doc.get(key)
-        if section is None:
-            continue
-        if not isinstance(section, dict) or not isinstance(
-                section.get('ros__parameters', {}), dict):
-            raise ParameterError(
-                f'params file {str(p)!r}: section {key!r} must hold a ros__parameters mapping')
-        merged.update(section.get('ros__parameters') or {})
-    if '/**' not in doc and '**' not in doc and not (node and (node in doc or '/' + node in doc)):
-        raise ParameterError(
-            f"params file {str(p)!r} has no '/**' section"
-            + (f' and no {node!r} section' if node else ''))
-    return merged
 
 
 DEFAULT_INITIAL_POSITIONS_MM: Tuple[float, ...] = (6.0, -1.0, -8.0, -4.0, 3.0, 9.0)

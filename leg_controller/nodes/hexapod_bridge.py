@@ -28,12 +28,12 @@ standard inputs of ros2_control:
   (``publish_trajectory``).
 
 Foot targets, inverse kinematics, joint limits and the joint speed limit are computed by
-:class:`leg_controller.kinematics.bridge.BridgeCore`; this node converts and publishes.
+:class:`leg_controller.runtime.bridge.BridgeCore`; this node converts and publishes.
 ``mode`` ``lockstep`` computes a command for each complete set of six states of one tick;
 ``realtime`` at ``rate_hz`` from the newest states (a leg silent for ``leg_timeout_s``
 keeps its last foot target). ``/diagnostics`` reports missing legs, clamped targets,
 speed-limited joints, ignored states and the command latency p50/p99. Parameters:
-:data:`leg_controller.node_params.BRIDGE_SPECS`.
+:data:`leg_controller.tables.BRIDGE_SPECS`.
 
 Heading hold (``heading_hold:=true``, off by default): the body velocity command comes in on
 ``hexapod/heading_hold/cmd_vel`` (``geometry_msgs/Twist``); on each ``odom`` message
@@ -59,19 +59,19 @@ from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from coordinator_msgs.msg import LegState
 from leg_controller import topics
-from leg_controller.kinematics.bridge import BridgeCore, BridgeTick
+from leg_controller.analysis.body_metrics import roll_pitch_yaw_rad
 from leg_controller.kinematics.description import (
     default_description, DescriptionError, load_description)
 from leg_controller.kinematics.heading import HeadingHold, HeadingHoldOutput
 from leg_controller.model.params import ParameterError
 from leg_controller.model.topology import LEGS
-from leg_controller.node_params import BRIDGE_SPECS
 from leg_controller.nodes.conversions import diagnostic_array, msg_to_snapshot, stamp_to_s
-from leg_controller.nodes.parameters import check_changes, declare_table, run_node
-from leg_controller.qos import (
+from leg_controller.nodes.descriptors import check_changes, declare_table, run_node
+from leg_controller.nodes.qos import (
     COMMAND_QOS, DIAGNOSTICS_QOS, LEG_STATE_QOS, LOCKSTEP_BRIDGE_STATE_QOS, LOCKSTEP_COMMAND_QOS,
     ODOMETRY_INPUT_QOS)
-from leg_controller.sim.body_metrics import roll_pitch_yaw_rad
+from leg_controller.runtime.bridge import BridgeCore, BridgeTick
+from leg_controller.tables import BRIDGE_SPECS
 
 NODE_NAME = 'hexapod_bridge'
 

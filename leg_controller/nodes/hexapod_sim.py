@@ -44,7 +44,7 @@ reported on ``/diagnostics``, with the number of command publishers matched
 deterministic: the sim waits for each command, so a slow machine only makes it slower
 (its command subscription and state publishers are then deep, so that none is lost while
 it lags; the legs, the bridge and this node then compute exactly
-what :func:`leg_controller.sim.openloop.run_open_loop` computes).
+what :func:`leg_controller.experiments.openloop.run_open_loop` computes).
 """
 
 import math
@@ -68,13 +68,13 @@ from leg_controller.kinematics.description import (
     default_description, load_description, RobotDescription)
 from leg_controller.model.params import ParameterError
 from leg_controller.nodes.conversions import diagnostic_array, stamp_from_ns
-from leg_controller.nodes.parameters import check_changes, declare_table, run_node
-from leg_controller.qos import (
+from leg_controller.nodes.descriptors import check_changes, declare_table, run_node
+from leg_controller.nodes.qos import (
     CLOCK_QOS, COMMAND_QOS, DIAGNOSTICS_QOS, LOCKSTEP_COMMAND_QOS, LOCKSTEP_SIM_STATE_QOS,
     SIM_STATE_QOS)
 from leg_controller.sim.mjcf import BODY_NAME
 from leg_controller.sim.physics import BodyState, FootContactState, HexapodPhysics
-from leg_controller.sim.settings import HEXAPOD_SIM_SPECS
+from leg_controller.tables import HEXAPOD_SIM_SPECS
 
 ODOM_FRAME = 'odom'
 """Frame of the odometry pose (the simulation's world frame)."""

@@ -30,19 +30,19 @@ Modes (parameter ``mode``):
 - ``realtime``: a timer at ``rate_hz`` on the node's clock (``use_sim_time`` works); each
   tick (``dt_s = 1 / rate_hz``) uses the latest neighbour states, taken at the tick. A leg
   computes the ticks due by the clock but stays at most ``max_lead_ticks`` ahead of every
-  present neighbour (:func:`leg_controller.model.scheduling.realtime_steps`). A neighbour
+  present neighbour (:func:`leg_controller.runtime.scheduling.realtime_steps`). A neighbour
   not heard from for ``neighbour_timeout_s`` is absent (neutral) and reported on
   ``/diagnostics`` (absolute, as ROS tools expect; the status's ``hardware_id`` is the
   node's full name). Header stamps: the node clock's time when the tick was taken (ticks
   caught up in one timer callback share it). At start (and so after a restart) the leg
   publishes its initial state at once but steps only once it is coupled both ways: it
   hears every neighbour and every neighbour's node ``leg_<ID>`` subscribes to its state, or
-  after ``start_wait_s`` (:class:`~leg_controller.model.scheduling.StartGate`).
+  after ``start_wait_s`` (:class:`~leg_controller.runtime.scheduling.StartGate`).
 
 One publisher per neighbour topic: a second one (another graph on the same domain and
 namespace) is reported on ``/diagnostics`` (level WARN, ``<role>_publishers``) and logged when
 it appears and when it goes, in both modes. In lockstep a second copy of a neighbour's tick
-(:class:`~leg_controller.model.scheduling.TickConflict`) stops the leg: it logs an error
+(:class:`~leg_controller.runtime.scheduling.TickConflict`) stops the leg: it logs an error
 naming the neighbour, the tick and what differed, reports it on ``/diagnostics`` (level
 ERROR) and the process exits with :data:`EXIT_TICK_CONFLICT`. In realtime the newest state
 is used and repeated ticks are normal (a waiting neighbour repeats its tick, a restarted one
@@ -87,20 +87,19 @@ from leg_controller.model.command import retraction_from_twist
 from leg_controller.model.contact import ContactWatch, own_contact
 from leg_controller.model.controller import LegController, LegSnapshot, StepResult
 from leg_controller.model.params import check_value, ParameterError, Params, SPECS
-from leg_controller.model.scheduling import (
+from leg_controller.model.topology import LEGS, neighbours
+from leg_controller.nodes.conversions import diagnostic_array, snapshot_from_cdr, snapshot_to_cdr
+from leg_controller.nodes.descriptors import declare_table
+from leg_controller.nodes.polling import PolledCallbackGroup, PollingNode, take_pending
+from leg_controller.nodes.qos import (
+    COMMAND_QOS, DIAGNOSTICS_QOS, FOOT_CONTACTS_INPUT_QOS, LEG_STATE_QOS, lockstep_publisher_qos,
+    REALTIME_NEIGHBOUR_QOS, realtime_publisher_qos)
+from leg_controller.nodes.transport import TRANSPORTS, use_transport
+from leg_controller.runtime.multihost import lockstep_waiting_message
+from leg_controller.runtime.scheduling import (
     LockstepInbox, NeighbourWatch, PublisherWatch, realtime_steps, StartGate, TickClock,
     TickConflict)
-from leg_controller.model.topology import LEGS, neighbours
-from leg_controller.multihost import lockstep_waiting_message
-from leg_controller.node_params import leg_node_defaults, LEG_NODE_SPECS, read_only_names
-from leg_controller.nodes.conversions import (
-    diagnostic_array, snapshot_from_cdr, snapshot_to_cdr)
-from leg_controller.nodes.parameters import declare_table
-from leg_controller.nodes.polling import PolledCallbackGroup, PollingNode, take_pending
-from leg_controller.nodes.transport import TRANSPORTS, use_transport
-from leg_controller.qos import (
-    COMMAND_QOS, DIAGNOSTICS_QOS, FOOT_CONTACTS_INPUT_QOS, LEG_STATE_QOS,
-    lockstep_publisher_qos, REALTIME_NEIGHBOUR_QOS, realtime_publisher_qos)
+from leg_controller.tables import leg_node_defaults, LEG_NODE_SPECS, read_only_names
 from leg_controller.topics import CMD_VEL, DIAGNOSTICS, FOOT_CONTACTS, state_topic
 
 EXIT_TICK_CONFLICT = 3

@@ -21,7 +21,7 @@ from:
 
 - ``from_recorder`` (what ``hexapod run`` uses when it records): from the recorder's status,
   which carries each leg's newest tick and its recent phase changes
-  (:mod:`leg_controller.model.progress`), twice a second. The monitor then subscribes to no
+  (:mod:`leg_controller.runtime.progress`), twice a second. The monitor then subscribes to no
   state topic at all: six more reliable readers of every state would cost the legs a send
   each and this process about a quarter of a core in lockstep;
 - otherwise from every leg's state topic (polled every :data:`POLL_PERIOD_S`, see
@@ -42,10 +42,10 @@ import numpy as np
 import numpy.typing as npt
 
 from coordinator_msgs.msg import LegState
-from leg_controller.model.progress import decode_samples, STATUS_KEY_PREFIX
 from leg_controller.model.topology import LEGS
 from leg_controller.nodes.polling import PolledCallbackGroup, PollingNode, take_pending
-from leg_controller.qos import DIAGNOSTICS_QOS, LEG_STATE_QOS
+from leg_controller.nodes.qos import DIAGNOSTICS_QOS, LEG_STATE_QOS
+from leg_controller.runtime.progress import decode_samples, STATUS_KEY_PREFIX
 from leg_controller.topics import DIAGNOSTICS, resolve, state_topic
 
 POLL_PERIOD_S = 0.05
@@ -62,7 +62,7 @@ class Monitor(PollingNode):
         recorder_name: node name of the recorder whose status counts (same namespace).
         legs: the legs whose state topics it subscribes to and answers for (default all
             six; on a host that runs some legs of a graph spread over several computers,
-            those: see :mod:`leg_controller.multihost`).
+            those: see :mod:`leg_controller.runtime.multihost`).
         from_recorder: take the legs' progress from the recorder's status instead of
             subscribing to their states (see the module docstring).
         **kwargs: passed to ``rclpy.node.Node`` (e.g. ``namespace``, ``context``).

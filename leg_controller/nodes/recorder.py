@@ -20,7 +20,7 @@ as topic names are, so by default a recorder in ``/robot1`` records ``/robot1/le
 ``/robot1/cmd_vel``, ``/robot1/hexapod/**`` and the absolute
 ``/diagnostics``) are found by a discovery timer and subscribed with raw
 (serialized) subscriptions, once the topic has a publisher, with the history of
-:data:`leg_controller.qos.RECORDER_QOS` and reliability and durability adapted to the
+:data:`leg_controller.nodes.qos.RECORDER_QOS` and reliability and durability adapted to the
 publishers' offers as rosbag2 does (:func:`adapt_request_to_offers`). The subscriptions are
 polled (:mod:`leg_controller.nodes.polling`): every ``poll_period_s`` a timer takes what
 arrived on each of them, instead of one executor wake-up per message. Each message's bytes,
@@ -36,9 +36,9 @@ Status: a ``diagnostic_msgs/DiagnosticArray`` on ``/diagnostics`` every
 node's full name) whose key/values are: one entry per recorded topic (key = topic name,
 value = messages written), ``total``, ``errors``, ``bag`` (the bag directory), and for
 each recorded topic of type ``coordinator_msgs/msg/LegState`` the live progress of that leg,
-key ``phases <topic>`` (:data:`~leg_controller.model.progress.STATUS_KEY_PREFIX`), value
+key ``phases <topic>`` (:data:`~leg_controller.runtime.progress.STATUS_KEY_PREFIX`), value
 the leg's first state, the states at which its phase changed and its newest state as
-:meth:`leg_controller.model.progress.PhaseRecord.encode` writes them (``hexapod run`` shows
+:meth:`leg_controller.runtime.progress.PhaseRecord.encode` writes them (``hexapod run`` shows
 its progress from these, so that it need not subscribe to every state itself). The recorder
 does not record its own status messages (``/diagnostics`` messages whose statuses all come
 from this node are skipped). Tools wait on these counts before stopping the recorder.
@@ -70,12 +70,12 @@ from rclpy.serialization import deserialize_message
 
 from leg_controller.bag.qos_yaml import profile_to_dict
 from leg_controller.bag.writer import BagWriter
-from leg_controller.model.progress import PhaseRecord, STATUS_KEY_PREFIX
-from leg_controller.node_params import RECORDER_SPECS
 from leg_controller.nodes.conversions import leg_state_progress
-from leg_controller.nodes.parameters import declare_table
+from leg_controller.nodes.descriptors import declare_table
 from leg_controller.nodes.polling import PolledCallbackGroup, take_pending
-from leg_controller.qos import DIAGNOSTICS_QOS, RECORDER_QOS
+from leg_controller.nodes.qos import DIAGNOSTICS_QOS, RECORDER_QOS
+from leg_controller.runtime.progress import PhaseRecord, STATUS_KEY_PREFIX
+from leg_controller.tables import RECORDER_SPECS
 from leg_controller.topics import DIAGNOSTICS, resolve
 
 DEFAULT_TOPICS = list(RECORDER_SPECS['topics'].default)

@@ -39,7 +39,7 @@ from rclpy.node import Node
 from coordinator_msgs.msg import LegState
 from leg_controller.model.topology import LEGS
 from leg_controller.nodes.polling import PolledCallbackGroup
-from leg_controller.qos import COMMAND_QOS, DIAGNOSTICS_QOS, REALTIME_NEIGHBOUR_QOS
+from leg_controller.nodes.qos import COMMAND_QOS, DIAGNOSTICS_QOS, REALTIME_NEIGHBOUR_QOS
 from leg_controller.topics import CMD_VEL, DIAGNOSTICS, resolve, state_topic
 
 CMD_VEL_PERIOD_S = 1.0

@@ -20,7 +20,7 @@
 - :mod:`~leg_controller.sim.physics`: :class:`HexapodPhysics`, joint targets in, joint
   states, body odometry and foot contacts out;
 - :mod:`~leg_controller.sim.render`: headless rendering of a recorded state sequence.
-- :mod:`~leg_controller.sim.closedloop`: walks with the leg controllers in the loop: foot
+- :mod:`~leg_controller.experiments.closedloop`: walks with the leg controllers in the loop: foot
   contacts back to the legs, optionally a body velocity command and the heading hold on
   the odometry yaw.
 

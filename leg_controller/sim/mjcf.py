@@ -43,8 +43,8 @@ import math
 from typing import List, Sequence
 import xml.etree.ElementTree as ET
 
-from leg_controller.kinematics.description import (
-    COXA_AXIS, FEMUR_AXIS, JOINTS, RobotDescription, TIBIA_AXIS)
+from leg_controller.kinematics.description import RobotDescription
+from leg_controller.kinematics.geometry import COXA_AXIS, FEMUR_AXIS, JOINTS, TIBIA_AXIS
 from leg_controller.kinematics.leg import solve_ik
 
 BODY_NAME = 'base_link'

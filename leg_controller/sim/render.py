@@ -15,7 +15,7 @@
 """Headless rendering of a hexapod's state sequence with the model's chase camera.
 
 A state sequence is what a simulated run records: per sample its time, the body pose and
-the joint angles (:class:`~leg_controller.sim.openloop.SimRecord`, or the same arrays read
+the joint angles (:class:`~leg_controller.experiments.openloop.SimRecord`, or the same arrays read
 from a bag). :func:`render_frames` replays it into the MJCF model of the description and
 renders RGB frames at a fixed frame rate, off screen; :func:`write_frames` stores them as
 PNG files in a directory, an animated GIF, or an MP4 (only where ``ffmpeg`` is on the
@@ -113,7 +113,11 @@ def _gl_context(name: str, width: int, height: int) -> Any:
 
 
 def sequence_from_record(record: Any) -> StateSequence:
-    """Return the :class:`StateSequence` of a :class:`~leg_controller.sim.openloop.SimRecord`."""
+    """Return the :class:`StateSequence` of an open-loop record.
+
+    ``record``: a :class:`~leg_controller.experiments.openloop.SimRecord` (or anything with
+    its fields).
+    """
     return StateSequence(time_s=record.time_s, body_position_m=record.body_position_m,
                          body_quaternion_wxyz=record.body_quaternion_wxyz,
                          joint_positions_rad=record.joint_positions_rad,

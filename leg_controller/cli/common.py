@@ -19,17 +19,29 @@ they run.
 """
 
 import argparse
+from pathlib import Path
 import sys
-from typing import Callable, Optional, Tuple, TypeVar
+from typing import Callable, Optional, Tuple, TypeVar, Union
 
-from leg_controller.analysis.summary import load_bag, load_params, simulate_run
+from leg_controller.analysis import summary
+from leg_controller.analysis.summary import load_bag, simulate_run
 from leg_controller.model.params import Params
 from leg_controller.model.trajectory import Trajectory
+from leg_controller.tables import NODE_KEYS
 
 EXIT_USAGE = 2
 """Exit code of a bad input or option (as argparse uses)."""
 
 R = TypeVar('R')
+
+
+def load_params(path: Optional[Union[str, Path]]) -> Params:
+    """Return the model parameters of a params file (``None``/``'default'``: the defaults).
+
+    The nodes' own keys in the file are ignored (:data:`leg_controller.tables.NODE_KEYS`),
+    so the file a graph runs with is read here too; any other unknown key raises.
+    """
+    return summary.load_params(path, ignore=NODE_KEYS)
 
 
 def add_source_arguments(parser: argparse.ArgumentParser) -> None:

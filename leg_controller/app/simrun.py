@@ -15,8 +15,8 @@
 """``hexapod run --sim``: the bridge and the simulated body beside the legs and the recorder.
 
 The parameters of the two extra nodes come from their tables
-(:data:`~leg_controller.node_params.BRIDGE_SPECS`,
-:data:`~leg_controller.sim.settings.HEXAPOD_SIM_SPECS`) and the run's options:
+(:data:`~leg_controller.tables.BRIDGE_SPECS`,
+:data:`~leg_controller.tables.HEXAPOD_SIM_SPECS`) and the run's options:
 
 - **lockstep** (the default of ``hexapod run``): lockstep legs, a lockstep bridge (one
   command per complete tick) and a simulator with ``step_on_command`` (one control period
@@ -56,7 +56,7 @@ SIM_TOPICS = (JOINT_STATES, ODOM, FOOT_CONTACTS)
 
 def default_description_file() -> Optional[Path]:
     """Return ``config/hexapod.yaml`` of this source tree or colcon install (None: neither)."""
-    here = Path(__file__).resolve().parent.parent / 'config' / 'hexapod.yaml'
+    here = Path(__file__).resolve().parents[2] / 'config' / 'hexapod.yaml'
     if here.is_file():
         return here
     try:
@@ -76,10 +76,10 @@ def description_file(opts: Any) -> str:
 
 
 def check_options(opts: Any) -> None:
-    """Raise :class:`~leg_controller.bringup.RunError` for sim options that cannot run."""
+    """Raise :class:`~leg_controller.app.options.RunError` for sim options that cannot run."""
     import math
 
-    from leg_controller.bringup import RunError
+    from leg_controller.app.options import RunError
 
     if not opts.sim:
         for name, value in (('--sim-time', opts.sim_time), ('--cmd-vel', opts.cmd_vel),
@@ -160,8 +160,8 @@ class SimBody:
     """The simulator, the bridge and the watcher of one run (see the module docstring).
 
     Args:
-        graph: the run's :class:`~leg_controller.bringup.Graph` (entered).
-        opts: the run's completed :class:`~leg_controller.bringup.RunOptions`.
+        graph: the run's :class:`~leg_controller.app.bringup.Graph` (entered).
+        opts: the run's completed :class:`~leg_controller.app.options.RunOptions`.
         params: the model parameters of the run (``dt_s``).
 
     """
@@ -186,7 +186,7 @@ class SimBody:
             RunError: a process died, or they did not connect within the startup limit.
 
         """
-        from leg_controller.bringup import RunError, STARTUP_TIMEOUT_S
+        from leg_controller.app.options import RunError, STARTUP_TIMEOUT_S
 
         graph, opts = self._graph, self._opts
         graph.start_node('hexapod_sim', 'hexapod_sim', sim_parameters(opts, self._params))
@@ -212,7 +212,7 @@ class SimBody:
             RunError: the legs did not subscribe to ``cmd_vel`` or did not acknowledge it.
 
         """
-        from leg_controller.bringup import RunError, STARTUP_TIMEOUT_S
+        from leg_controller.app.options import RunError, STARTUP_TIMEOUT_S
 
         watch = self.watch
         if self._opts.cmd_vel is not None:

@@ -22,7 +22,7 @@
   themselves; it is reported missing after ``leg_timeout_s``.
 - ``realtime``: :meth:`BridgeCore.tick` (from the node's timer) computes a command from the
   newest state of every leg; a leg not heard from for ``leg_timeout_s`` is absent and
-  keeps its last foot target (:class:`~leg_controller.model.scheduling.NeighbourWatch`).
+  keeps its last foot target (:class:`~leg_controller.runtime.scheduling.NeighbourWatch`).
 
 Times are seconds on the node's clock. Latency (what the node reports): from the header
 stamp of the newest state used to the publication in ``realtime``; in ``lockstep``, where
@@ -39,8 +39,8 @@ import numpy as np
 from leg_controller.kinematics.description import RobotDescription
 from leg_controller.kinematics.joints import JointCommand, JointCommander
 from leg_controller.model.controller import LegSnapshot
-from leg_controller.model.scheduling import NeighbourWatch, realtime_tick_s
 from leg_controller.model.topology import LEGS
+from leg_controller.runtime.scheduling import NeighbourWatch, realtime_tick_s
 
 BRIDGE_MODES = ('lockstep', 'realtime')
 """Values of the bridge's ``mode``."""

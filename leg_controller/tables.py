@@ -16,7 +16,7 @@
 
 Each entry states a parameter's kind, default, description, allowed range and whether it
 is fixed at start (``read_only``). Everything else derives from these tables: the ROS
-parameter descriptors and the declaration of a node (``leg_controller.nodes.parameters``),
+parameter descriptors and the declaration of a node (``leg_controller.nodes.descriptors``),
 the keys that ``Params.from_yaml`` accepts beside the model's (:data:`NODE_KEYS`), the
 run-time checks, and the README's parameter table (:func:`markdown_table`, kept equal by a
 test). A new kind of node (a bridge, a simulator) adds its table to :data:`NODE_TABLES`.
@@ -24,16 +24,17 @@ test). A new kind of node (a bridge, a simulator) adds its table to :data:`NODE_
 Pure Python, no rclpy.
 """
 
-from typing import AbstractSet, Any, Dict, FrozenSet, Iterable, Mapping, Optional
+from pathlib import Path
+from typing import AbstractSet, Any, Dict, FrozenSet, Iterable, Mapping, Optional, Union
 
-from leg_controller.kinematics.bridge import BRIDGE_MODES
 from leg_controller.kinematics.heading import DEFAULT_GAIN_PER_S, DEFAULT_MAX_CORRECTION_RAD_S
 from leg_controller.model.command import MAX_RATIO, MIN_RATIO
 from leg_controller.model.controller import MAX_TICK, POSITION_LIMIT_MM
 from leg_controller.model.params import (
-    check_value, DEFAULT_INITIAL_POSITIONS_MM, ParameterError, ParamValue, Spec, SPECS)
+    check_value, DEFAULT_INITIAL_POSITIONS_MM, ParameterError, Params, ParamValue, Spec, SPECS)
 from leg_controller.model.topology import LEGS
-from leg_controller.sim.settings import HEXAPOD_SIM_SPECS
+from leg_controller.runtime.bridge import BRIDGE_MODES
+from leg_controller.sim.defaults import CONTACT_FORCE_THRESHOLD_N
 from leg_controller.topics import (
     CMD_VEL, DIAGNOSTICS, HEADING_HOLD_CMD_VEL, JOINT_GROUP_COMMANDS, JOINT_STATES,
     JOINT_TRAJECTORY, LEG_STATES, ODOM)
@@ -143,6 +144,30 @@ BRIDGE_SPECS: Dict[str, Spec] = {
 """Every parameter of the ``hexapod_bridge`` node (the two ``publish_*`` switches and the heading
 hold's gain and limit may change at run time)."""
 
+HEXAPOD_SIM_SPECS: Dict[str, Spec] = {
+    'description_file': Spec('str', '', 'robot description YAML (the format of '
+                             'config/hexapod.yaml); empty: the built-in default robot',
+                             read_only=True),
+    'control_period_s': Spec('float', 0.005, 'simulated time advanced per tick (s); the '
+                             'physics steps the whole number of its own steps nearest to it',
+                             0.0001, 1.0, read_only=True),
+    'step_on_command': Spec('bool', False, 'advance one control period per accepted command '
+                            'instead of on a timer (with lockstep legs and bridge the walk is '
+                            'then deterministic and independent of the machine speed)',
+                            read_only=True),
+    'publish_clock': Spec('bool', False, 'publish the simulated time on /clock and stamp '
+                          'everything with it (run the other nodes with use_sim_time); the '
+                          'ticks are then paced at real_time_factor', read_only=True),
+    'real_time_factor': Spec('float', 1.0, 'with publish_clock (and without step_on_command): '
+                             'simulated s per wall s to aim for', 0.01, 100.0, read_only=True),
+    'contact_force_threshold_n': Spec('float', CONTACT_FORCE_THRESHOLD_N, 'a foot is in '
+                                      'contact when its normal '
+                                      'force exceeds this (N)', 0.0, 10000.0),
+    'diagnostics_period_s': Spec('float', 1.0, 'period of the /diagnostics report (s, node '
+                                 'clock)', 0.05, 3600.0, read_only=True),
+}
+"""Every parameter of the simulator node."""
+
 NODE_TABLES: Dict[str, Mapping[str, Spec]] = {'leg_node': LEG_NODE_SPECS,
                                               'recorder': RECORDER_SPECS,
                                               'hexapod_bridge': BRIDGE_SPECS,
@@ -155,6 +180,15 @@ ROS_KEYS: FrozenSet[str] = frozenset({'use_sim_time'})
 NODE_KEYS: FrozenSet[str] = frozenset(
     name for table in NODE_TABLES.values() for name in table if name not in SPECS) | ROS_KEYS
 """Keys of a params file that belong to a node, not to the model."""
+
+
+def params_from_file(path: Union[str, Path], node: Optional[str] = None) -> Params:
+    """Read the model parameters of a params file that may also configure the nodes.
+
+    As :meth:`Params.from_yaml`, with the keys of every node table (:data:`NODE_KEYS`)
+    ignored: a file that a node accepts is accepted here too; any other unknown key raises.
+    """
+    return Params.from_yaml(path, node, ignore=NODE_KEYS)
 
 
 def read_only_names(specs: Mapping[str, Spec]) -> FrozenSet[str]:

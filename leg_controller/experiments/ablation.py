@@ -16,10 +16,10 @@
 
 For each speed ``vr / vp`` and each :data:`CONDITIONS` entry, several random starts walk
 the MuJoCo hexapod open loop: the gait (:func:`~leg_controller.model.simulate` with the
-condition's parameters, or the fixed :func:`~leg_controller.sim.tripod.tripod_trajectory`)
-goes through :func:`~leg_controller.sim.openloop.run_open_loop` (the bridge's joint path)
+condition's parameters, or the fixed :func:`~leg_controller.experiments.tripod.tripod_trajectory`)
+goes through :func:`~leg_controller.experiments.openloop.run_open_loop` (the bridge's joint path)
 into a fresh :class:`~leg_controller.sim.physics.HexapodPhysics`. Each run gives the body
-numbers of :func:`~leg_controller.sim.body_metrics.body_metrics` plus the overlapping
+numbers of :func:`~leg_controller.analysis.body_metrics.body_metrics` plus the overlapping
 ipsilateral and contralateral swings of the gait
 (:func:`~leg_controller.model.metrics.overlap_counts`, episodes of at least ``min_ticks``
 ticks). :func:`summarise` averages the runs of a condition and speed.
@@ -40,14 +40,14 @@ from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple
 import numpy as np
 import numpy.typing as npt
 
+from leg_controller.analysis.body_metrics import body_metrics, BodySeries, commanded_speed_mm_s
+from leg_controller.experiments.tripod import tripod_trajectory
 from leg_controller.kinematics.description import RobotDescription
 from leg_controller.model import metrics
 from leg_controller.model.params import Params
 from leg_controller.model.simulator import simulate
 from leg_controller.model.stability import feet_margin_mm
 from leg_controller.model.trajectory import Trajectory
-from leg_controller.sim.body_metrics import body_metrics, BodySeries, commanded_speed_mm_s
-from leg_controller.sim.tripod import tripod_trajectory
 
 
 @dataclass(frozen=True)
@@ -168,7 +168,7 @@ def walk(description: RobotDescription, trajectory: Trajectory, params: Params,
          settle_s: float) -> Any:
     """Drive a fresh physics model with ``trajectory``; return its SimRecord."""
     # MuJoCo is imported only when a body walks, so the tables and plots work without it.
-    from leg_controller.sim.openloop import run_open_loop
+    from leg_controller.experiments.openloop import run_open_loop
     from leg_controller.sim.physics import HexapodPhysics
     return run_open_loop(HexapodPhysics(description), trajectory, params, settle_s=settle_s)
 

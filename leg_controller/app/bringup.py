@@ -27,8 +27,8 @@ The parameters of a leg come from one place, :func:`leg_parameters`, rendered ei
 ``--ros-args -p`` arguments (:func:`ros_arguments`) or as rclpy ``parameter_overrides``
 (:func:`parameter_overrides`). :func:`run_graph`, behind ``hexapod run``, is a Graph with a
 monitor, the recorder and six legs (or those of them that run on this host, when the graph
-is spread over several: :mod:`leg_controller.multihost`; with ``sim``, also the bridge and
-the simulated body: :mod:`leg_controller.simrun`), plus progress on a terminal. Nothing
+is spread over several: :mod:`leg_controller.runtime.multihost`; with ``sim``, also the bridge and
+the simulated body: :mod:`leg_controller.app.simrun`), plus progress on a terminal. Nothing
 here changes the caller's options or ``os.environ``: children get their environment
 explicitly.
 """
@@ -39,47 +39,27 @@ from pathlib import Path
 import signal
 import subprocess
 import sys
-import threading
 import time
-from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, TextIO, Tuple
+from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, TextIO
 
 import numpy as np
 
+from leg_controller.app import simrun
+from leg_controller.app.graph_check import claim_graph
+from leg_controller.app.options import (
+    CHECK_PERIOD_S, DRAIN_TIMEOUT_S, RECORDER_TIMEOUT_S, REMOTE_END_GRACE_S,
+    REMOTE_QUIET_S, REMOTE_REPORT_PERIOD_S, REMOTE_STARTUP_TIMEOUT_S, RunError, RunOptions,
+    STALL_TIMEOUT_S, STARTUP_TIMEOUT_S)
 from leg_controller.model.metrics import GAIT_WINDOW_S, live_gait_window
 from leg_controller.model.params import (
-    DEFAULT_INITIAL_POSITIONS_MM, Params, read_params_file, SPECS)
+    Params, read_params_file, SPECS)
 from leg_controller.model.topology import LEGS
-from leg_controller.multihost import (
-    monitor_name, start_subscribers, waiting_description, watched_legs)
 from leg_controller.nodes.transport import TRANSPORTS
+from leg_controller.runtime.multihost import (
+    monitor_name, start_subscribers, waiting_description, watched_legs)
+from leg_controller.supervisor import exit_description, SigintLatch, stop_process, STOP_TIMEOUT_S
+from leg_controller.tables import params_from_file
 from leg_controller.topics import normalise_namespace
-
-STARTUP_TIMEOUT_S = 60.0
-"""Wall-clock limit for all nodes to discover each other."""
-RECORDER_TIMEOUT_S = 30.0
-"""Wall-clock limit for the recorder to report its first status."""
-REMOTE_STARTUP_TIMEOUT_S = 600.0
-"""Wall-clock limit for the legs to connect when some of the graph runs on other hosts
-(they are started by hand there)."""
-REMOTE_REPORT_PERIOD_S = 5.0
-"""How often a host whose graph runs partly elsewhere says what it still waits for (s)."""
-REMOTE_QUIET_S = 1.0
-"""Realtime, recording only: after the duration, record until the legs (on other hosts)
-have been silent this long (s) ..."""
-REMOTE_END_GRACE_S = 30.0
-"""... but at most this much longer (s)."""
-STALL_TIMEOUT_S = 30.0
-"""Lockstep: give up when no leg advanced for this long (wall clock)."""
-DRAIN_TIMEOUT_S = 30.0
-"""Limit for the recorder to report every message before it is stopped anyway (lockstep:
-a bag still short of the exact counts then is an error, :func:`recorder_shortfall`)."""
-STOP_TIMEOUT_S = 15.0
-"""How long a child may take to exit after each of SIGINT, SIGTERM (then SIGKILL)."""
-CHECK_PERIOD_S = 0.1
-"""How often :meth:`Graph.spin_until` looks whether a child died (s)."""
-CHECK_WAIT_S = 3.0
-"""How long :func:`run_graph` looks for another graph on its domain and namespace before it
-starts anything (s; :func:`leg_controller.graph_check.claim_graph` says why it must wait)."""
 
 EXECUTABLES: Dict[str, str] = {
     'leg_node': 'leg_controller.nodes.leg_node',
@@ -101,55 +81,6 @@ DRAIN_RANK = STOP_RANKS['recorder']
 """Before children of this rank or above are stopped, :meth:`Graph.stop` waits for ``drain``."""
 
 
-class SigintLatch:
-    """SIGINT as a flag that :class:`Graph` turns into ``KeyboardInterrupt`` between spins.
-
-    Python's own handler raises ``KeyboardInterrupt`` in whatever Python code runs when the
-    signal comes, and part of that code runs inside rclpy's C++: building a taken message,
-    an EventsExecutor callback. There the exception surfaces as rclpy's ``RuntimeError``
-    ("Unable to convert call argument ...") or as a failed callback, and ``hexapod run``
-    exited 1 instead of stopping cleanly with 130 (seen in CI,
-    ``test_graph_isolation``). The latch only notes the signal; :meth:`Graph.spin_once`
-    and :meth:`Graph.spin_until` raise it once, in plain Python, when the executor has
-    returned. Later SIGINTs while the graph stops are ignored (the stop goes on).
-    Installed for the ``with`` block in the main thread, the previous handler restored at
-    its end; elsewhere (another thread) it changes nothing.
-    """
-
-    def __init__(self) -> None:
-        self._pending = False
-        self._raised = False
-        self._previous: Any = None
-        self._installed = False
-
-    def _on_signal(self, _signum: int, _frame: Any) -> None:
-        if not self._raised:
-            self._pending = True
-
-    def take(self) -> bool:
-        """Return True once, for the first SIGINT since the latch was installed."""
-        if self._pending:
-            self._pending = False
-            self._raised = True
-            return True
-        return False
-
-    def __enter__(self) -> 'SigintLatch':
-        if threading.current_thread() is threading.main_thread():
-            self._previous = signal.signal(signal.SIGINT, self._on_signal)
-            self._installed = True
-        return self
-
-    def __exit__(self, *_exc: Any) -> None:
-        if self._installed:
-            signal.signal(signal.SIGINT, self._previous)
-            self._installed = False
-
-
-class RunError(RuntimeError):
-    """The graph could not be started or did not finish (the message says why)."""
-
-
 def spin_until(executor: Any, condition: Callable[[], bool], timeout_s: float = 10.0,
                period_s: float = 0.02) -> bool:
     """Spin ``executor`` until ``condition()`` holds or ``timeout_s`` passed; return it."""
@@ -164,25 +95,6 @@ def spin_until(executor: Any, condition: Callable[[], bool], timeout_s: float = 
 def spin_for(executor: Any, seconds: float, period_s: float = 0.02) -> None:
     """Spin ``executor`` for ``seconds`` (wall clock)."""
     spin_until(executor, lambda: False, seconds, period_s)
-
-
-def stop_process(proc: 'subprocess.Popen[Any]', timeout_s: float = STOP_TIMEOUT_S,
-                 signalled: bool = False) -> int:
-    """Stop ``proc`` with SIGINT, then SIGTERM, then SIGKILL; return its exit code.
-
-    With ``signalled`` the SIGINT was sent already and is not repeated (a second SIGINT
-    during a clean shutdown ends a Python process with KeyboardInterrupt).
-    """
-    for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGKILL):
-        if proc.poll() is not None:
-            break
-        if not (signalled and sig == signal.SIGINT):
-            proc.send_signal(sig)
-        try:
-            return proc.wait(timeout=timeout_s)
-        except subprocess.TimeoutExpired:
-            continue
-    return proc.wait()
 
 
 # ----------------------------------------------------------------------------- parameters
@@ -215,53 +127,12 @@ def parameter_overrides(params: Mapping[str, Any]) -> List[Any]:
             for k, v in params.items()]
 
 
-@dataclass(frozen=True)
-class RunOptions:
-    """What :func:`run_graph` runs (see ``hexapod run --help``)."""
-
-    params_file: Optional[Path] = None
-    mode: str = 'lockstep'
-    ticks: Optional[int] = None
-    duration_s: Optional[float] = None
-    rate_hz: float = 200.0
-    initial_positions_mm: Sequence[float] = DEFAULT_INITIAL_POSITIONS_MM
-    initial_phases: Sequence[int] = (0, 0, 0, 0, 0, 0)
-    out_dir: Optional[Path] = None
-    domain_id: Optional[int] = None
-    single_process: bool = False
-    record: bool = True
-    executor: str = 'auto'
-    transport: str = 'udp'
-    """Transport of the leg processes (:data:`~leg_controller.nodes.transport.TRANSPORTS`):
-    ``udp`` in both modes by default. ``rmw`` (shared memory on one host) costs less per
-    message, but a process killed while holding its shared-memory port's lock stalls the
-    processes that send to it, and the stale ports outlive it (README, "Known limits")."""
-    extra_leg_args: Sequence[str] = ()
-    namespace: str = ''
-    respawn: bool = False
-    respawn_delay_s: float = 1.0
-    check_wait_s: float = CHECK_WAIT_S
-    legs: Sequence[str] = LEGS
-    """The legs that run here (a graph spread over several hosts runs the others there)."""
-    remote_recorder: bool = False
-    """Another host records this graph: lockstep legs here wait for its recorder."""
-
-    sim: bool = False
-    """Also start the bridge and the simulated body (:mod:`leg_controller.simrun`)."""
-    sim_time: bool = False
-    """With ``sim`` in realtime: the simulator publishes ``/clock``, legs and bridge follow."""
-    cmd_vel: Optional[Tuple[float, float]] = None
-    """Body velocity ``(linear.x m/s, angular.z rad/s)`` published on ``cmd_vel``."""
-    description_file: Optional[Path] = None
-    """Robot description of bridge, simulator and legs (None: the built-in hexapod)."""
-
-
 def leg_parameters(leg: str, opts: RunOptions) -> Dict[str, Any]:
     """Return the node parameters of ``leg`` that ``opts`` sets (the params file aside).
 
     The legs wait in lockstep for the recorder (here, whose status the monitor reads, or on
     another host, with this host's monitor) or without one for the monitor to subscribe
-    before tick 0 (:func:`~leg_controller.multihost.start_subscribers`).
+    before tick 0 (:func:`~leg_controller.runtime.multihost.start_subscribers`).
     """
     i = LEGS.index(leg)
     extra = start_subscribers(opts.record, opts.remote_recorder)
@@ -273,8 +144,7 @@ def leg_parameters(leg: str, opts: RunOptions) -> Dict[str, Any]:
     if opts.mode == 'lockstep' and opts.ticks:
         out['max_ticks'] = int(opts.ticks)
     if opts.sim:
-        from leg_controller.simrun import with_sim_subscribers
-        out = with_sim_subscribers(opts, out)
+        out = simrun.with_sim_subscribers(opts, out)
     return out
 
 
@@ -316,18 +186,6 @@ class ChildEvent:
         if self.kind == 'died':
             return f'{self.name} died at {self.time_s:.1f} s: {exit_description(self.code)}'
         return f'{self.name} restarted at {self.time_s:.1f} s (pid {self.pid})'
-
-
-def exit_description(code: Optional[int]) -> str:
-    """Return ``exit code N`` or ``killed by SIGNAME`` for a Popen return code."""
-    if code is None:
-        return 'still running'
-    if code < 0:
-        try:
-            return f'killed by {signal.Signals(-code).name}'
-        except ValueError:
-            return f'killed by signal {-code}'
-    return f'exit code {code}'
 
 
 class Graph:
@@ -530,7 +388,7 @@ class Graph:
 
         ``from_recorder``: it takes the legs' progress from the recorder's status and
         subscribes to no state topic. ``node_name``: its ROS name (one per host:
-        :func:`~leg_controller.multihost.monitor_name`); :meth:`node` finds it as
+        :func:`~leg_controller.runtime.multihost.monitor_name`); :meth:`node` finds it as
         ``hexapod_monitor`` whatever its name.
         """
         from leg_controller.nodes.monitor import Monitor
@@ -890,9 +748,9 @@ def run_graph(opts: RunOptions, *, stream: TextIO = sys.stderr,
     connected (then calls ``on_ready`` with the graph); shows progress until the last tick
     or the end of the duration (or Ctrl-C); stops the legs, waits until the recorder holds
     every message and stops it. Before anything starts it refuses (raises
-    :class:`~leg_controller.graph_check.GraphOccupied`) when another graph runs on its domain
+    :class:`~leg_controller.app.graph_check.GraphOccupied`) when another graph runs on its domain
     and namespace (it looks for ``opts.check_wait_s``: see
-    :func:`~leg_controller.graph_check.claim_graph`). ``env`` is the children's environment
+    :func:`~leg_controller.app.graph_check.claim_graph`). ``env`` is the children's environment
     (default: this process's, with ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`` unless set).
 
     Once walking, a process that dies is reported at once (one line on ``stream``). A leg:
@@ -903,19 +761,18 @@ def run_graph(opts: RunOptions, *, stream: TextIO = sys.stderr,
     killed recorder is recovered (:func:`recover_bag`) before this returns. A recorder that
     exits by itself (e.g. its disk is full: it closes its bag and says so) ends the run.
     With ``opts.sim`` the simulator and the bridge start before the legs and the run waits
-    for the simulator's last step (:class:`leg_controller.simrun.SimBody`); either of them
+    for the simulator's last step (:class:`leg_controller.app.simrun.SimBody`); either of them
     dying ends the run.
     """
-    params = Params.from_yaml(opts.params_file) if opts.params_file else Params()
+    params = params_from_file(opts.params_file) if opts.params_file else Params()
     if opts.params_file:  # every leg's own section too, before anything starts
-        from leg_controller.node_params import check, LEG_NODE_SPECS
+        from leg_controller.tables import check, LEG_NODE_SPECS
         for leg in LEGS:
-            Params.from_yaml(opts.params_file, f'leg_{leg}')
+            params_from_file(opts.params_file, f'leg_{leg}')
             for name, value in read_params_file(opts.params_file, f'leg_{leg}').items():
                 if name in LEG_NODE_SPECS and name not in SPECS:  # the model's: just checked
                     check(LEG_NODE_SPECS, name, value)
     opts = complete_options(opts, params)
-    from leg_controller import simrun
     simrun.check_options(opts)
     if not (opts.respawn_delay_s >= 0.0 and np.isfinite(opts.respawn_delay_s)):
         raise RunError(f'respawn delay {opts.respawn_delay_s!r} s must be finite and >= 0')
@@ -932,7 +789,6 @@ def run_graph(opts: RunOptions, *, stream: TextIO = sys.stderr,
             raise RunError(f'cannot create the bag directory {str(out_dir)!r}: '
                            f'{exc.strerror or exc}') from None
 
-    from leg_controller.graph_check import claim_graph
     from leg_controller.nodes.leg_node import resolve_executor
 
     progress = _Progress(stream)

@@ -32,7 +32,7 @@ model's ``dt_s``):
    legs; a leg uses its contact only with ``touchdown_from_contact``).
 
 With neither a command nor ``touchdown_from_contact`` the walk is the open-loop one
-(:func:`~leg_controller.sim.openloop.run_open_loop` of the same :func:`simulate` gait), bit
+(:func:`~leg_controller.experiments.openloop.run_open_loop` of the same :func:`simulate` gait), bit
 for bit. The contacts each update used are returned, so that :func:`simulate` given them
 (``contacts=``) reproduces the legs' trajectory bit for bit: one rule, two paths.
 """
@@ -44,6 +44,8 @@ from typing import Any, Dict, List, Optional, Tuple, Union
 import numpy as np
 import numpy.typing as npt
 
+from leg_controller.analysis.body_metrics import body_metrics, BodySeries, roll_pitch_yaw_rad
+from leg_controller.experiments.openloop import SampleLog, SimRecord
 from leg_controller.kinematics.body_twist import twist_geometries
 from leg_controller.kinematics.description import RobotDescription
 from leg_controller.kinematics.heading import HeadingHold
@@ -55,14 +57,8 @@ from leg_controller.model.gaitstats import footfalls_from_trajectory
 from leg_controller.model.params import DEFAULT_INITIAL_POSITIONS_MM, Params
 from leg_controller.model.topology import LEGS, neighbours
 from leg_controller.model.trajectory import Trajectory
-from leg_controller.sim.body_metrics import body_metrics, BodySeries, roll_pitch_yaw_rad
-from leg_controller.sim.openloop import SampleLog, SimRecord
+from leg_controller.sim.defaults import CONTACT_FORCE_THRESHOLD_N
 from leg_controller.sim.physics import HexapodPhysics
-from leg_controller.sim.settings import HEXAPOD_SIM_SPECS
-
-CONTACT_FORCE_THRESHOLD_N: float = float(HEXAPOD_SIM_SPECS['contact_force_threshold_n'].default)
-"""Default contact threshold (N): the ``hexapod_sim`` node's, so the legs here see what they
-would see on ``hexapod/foot_contacts``."""
 
 
 @dataclass(frozen=True)
@@ -252,10 +248,10 @@ def closed_loop_numbers(run: ClosedLoopRun, description: RobotDescription, param
     """Return the body numbers of a closed-loop walk (as the ablation's) and its swings.
 
     ``after_s``: start of the measured part (s from the start of the walk) for the body
-    numbers and the overlaps (:func:`leg_controller.sim.ablation.run_numbers`); the swing
+    numbers and the overlaps (:func:`leg_controller.experiments.ablation.run_numbers`); the swing
     and contact numbers cover the whole walk.
     """
-    from leg_controller.sim.ablation import run_numbers  # (it imports the model's tables)
+    from leg_controller.experiments.ablation import run_numbers
     out: Dict[str, Any] = run_numbers(run.trajectory, run.record, description, params,
                                       after_s=after_s)
     swings = np.asarray(swing_durations_s(run.trajectory), dtype=np.float64)

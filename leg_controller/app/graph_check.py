@@ -31,7 +31,7 @@ different legs (one host runs L1..L3, another R1..R3 and the recorder) do not co
 Discovery takes time: a new participant announces itself and the others answer within a
 few tens of milliseconds on one host, but a loaded machine can take longer, and nothing can
 tell "no other graph" from "not discovered yet" but waiting. So the look lasts ``wait_s``
-(:data:`~leg_controller.bringup.CHECK_WAIT_S` by default; once a conflict is seen it ends
+(:data:`~leg_controller.app.options.CHECK_WAIT_S` by default; once a conflict is seen it ends
 when nothing changed for :data:`SETTLE_S` and every publisher found is named, to name all
 there is), spinning the graph's executor meanwhile (no sleeps). A graph killed with SIGKILL
 is still listed by participants that knew it until its DDS lease ends, but a new participant
@@ -43,7 +43,7 @@ from pathlib import Path
 import time
 from typing import Any, Dict, List, Optional, Sequence, Tuple
 
-from leg_controller.bringup import CHECK_WAIT_S, RunError
+from leg_controller.app.options import CHECK_WAIT_S, RunError
 from leg_controller.model.topology import LEGS
 from leg_controller.topics import resolve, state_topic
 
@@ -162,7 +162,7 @@ def claim_graph(graph: Any, *, legs: Sequence[str] = LEGS, recorder: bool = True
     node is still added, so that others find this graph).
 
     Args:
-        graph: an entered :class:`~leg_controller.bringup.Graph`.
+        graph: an entered :class:`~leg_controller.app.bringup.Graph`.
         legs: the legs the bring-up starts.
         recorder: whether it starts the recorder.
         wait_s: how long to look (s).

@@ -145,7 +145,7 @@ class BodySeries:
 
     @classmethod
     def from_record(cls, record: Any) -> 'BodySeries':
-        """Return the series of a :class:`leg_controller.sim.openloop.SimRecord`."""
+        """Return the series of a :class:`leg_controller.experiments.openloop.SimRecord`."""
         return cls(record.time_s, record.body_position_m, record.body_quaternion_wxyz,
                    record.contact, record.normal_force_n, record.foot_position_m)
 

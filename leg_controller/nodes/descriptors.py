@@ -12,7 +12,7 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""ROS side of the parameter tables of :mod:`leg_controller.node_params`.
+"""ROS side of the parameter tables of :mod:`leg_controller.tables`.
 
 :func:`descriptor` turns one :class:`~leg_controller.model.params.Spec` into a
 ``ParameterDescriptor`` (description with the allowed values, range, ``read_only``), and
