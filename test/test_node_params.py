@@ -12,9 +12,10 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""The node parameter tables: one source for the model loader, the nodes and the README.
+"""The parameter tables: one source for the model loader, the nodes and the reference docs.
 
-A params file with every parameter the README lists must load through ``Params.from_yaml``
+docs/reference/parameters.md holds the generated tables. A params file with every parameter
+it lists must load through ``Params.from_yaml``
 (as ``hexapod run --params`` reads it) and through a leg node, with the values arriving;
 the descriptors a node serves (``describe_parameters``) carry the tables' read-only flags
 and ranges, and rclpy refuses a change of a read-only parameter.
@@ -37,13 +38,14 @@ from leg_controller.node_params import (
     read_only_names, RECORDER_SPECS)
 from leg_controller.sim.settings import HEXAPOD_SIM_SPECS
 
-README = Path(__file__).resolve().parent.parent / 'README.md'
+REPO = Path(__file__).resolve().parent.parent
+PARAMETERS_DOC = REPO / 'docs' / 'reference' / 'parameters.md'
 
 
-def readme_parameters() -> list:
-    """Return the parameter names of the README's parameter tables (not its other tables)."""
+def documented_parameters() -> list:
+    """Return the parameter names of the tables in docs/reference/parameters.md."""
     tables = re.findall(r'^\| parameter \| default \|.*\n((?:\|.*\n)+)',
-                        README.read_text(encoding='utf-8'), re.M)
+                        PARAMETERS_DOC.read_text(encoding='utf-8'), re.M)
     return [name for rows in tables
             for name in re.findall(r'^\| `([a-z_0-9]+)` \|', rows, re.M)]
 
@@ -54,7 +56,7 @@ def non_default(name: str):
     if spec.kind == 'bool':
         return not spec.default
     if name == 'description_file':
-        return str(README.parent / 'config' / 'hexapod.yaml')
+        return str(REPO / 'config' / 'hexapod.yaml')
     if spec.kind == 'strs':
         return ['a=1'] if name == 'custom_data' else ['legs/*/state']
     if spec.kind == 'str':
@@ -67,8 +69,9 @@ def non_default(name: str):
 
 
 def write_params_file(path: Path, bag: Path) -> dict:
-    """Write every README parameter (node ones changed, model ones as in MODEL.md)."""
-    values = {name: non_default(name) for name in readme_parameters() if name not in SPECS}
+    """Write every documented parameter (node ones changed, model ones as in MODEL.md)."""
+    values = {name: non_default(name) for name in documented_parameters()
+              if name not in SPECS}
     values['output'] = str(bag)
     values.update({name: list(s.default) if s.kind == 'floats' else s.default
                    for name, s in SPECS.items()})
@@ -83,16 +86,19 @@ def assert_declared_with(node, specs, values: dict) -> None:
         assert (list(got) if isinstance(want, list) else got) == want, name
 
 
-def test_the_readme_tables_are_the_node_tables():
-    text = README.read_text(encoding='utf-8')
+def test_the_documented_tables_are_the_spec_tables():
+    text = PARAMETERS_DOC.read_text(encoding='utf-8')
+    where = 'docs/reference/parameters.md: replace the '
     tables = (LEG_NODE_OWN_SPECS, RECORDER_SPECS, BRIDGE_SPECS, HEXAPOD_SIM_SPECS)
     for specs in tables:
         table = markdown_table(specs)
-        assert table in text, 'README.md: replace the parameter table with:\n' + table
-    # the model parameters beyond MODEL.md have a table of their own
+        assert table in text, where + 'parameter table with:\n' + table
+    # the model parameters of MODEL.md, and those beyond it in a table of their own
+    model = markdown_table(SPECS, skip=frozenset(EXTENSION_KEYS))
+    assert model in text, where + 'model parameter table with:\n' + model
     extension = markdown_table(SPECS, names=EXTENSION_KEYS)
-    assert extension in text, 'README.md: replace the touch-down table with:\n' + extension
-    assert set(readme_parameters()) == set().union(*tables) | set(EXTENSION_KEYS)
+    assert extension in text, where + 'touch-down table with:\n' + extension
+    assert set(documented_parameters()) == set().union(*tables) | set(SPECS)
 
 
 def test_node_keys_and_read_only_come_from_the_table():
@@ -105,7 +111,7 @@ def test_node_keys_and_read_only_come_from_the_table():
     assert 'm1_shift_mm' not in fixed and 'min_speed_ratio' not in fixed
 
 
-def test_every_readme_parameter_loads_through_from_yaml_and_the_nodes(tmp_path, context):
+def test_every_documented_parameter_loads_through_from_yaml_and_the_nodes(tmp_path, context):
     f = tmp_path / 'all.yaml'
     values = write_params_file(f, tmp_path / 'bag')
     assert Params.from_yaml(f) == Params()
