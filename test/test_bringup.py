@@ -72,6 +72,18 @@ def test_both_renderings_of_the_leg_parameters_are_the_same_values():
     assert 'start_influence_subscribers' not in unrecorded  # gone with the Influence topic
 
 
+def test_text_parameters_stay_text_when_rendered_as_ros_arguments():
+    """An empty text (rcl refused ``-p description_file:=``) or one YAML reads as a number."""
+    texts = ['', 'true', '1.5', 'a: b', "it's", 'say "hi"', '/tmp/x y']
+    args = ros_arguments('n', '', {f'p{i}': t for i, t in enumerate(texts)})
+    items = args[args.index('__ns:=/') + 1:]
+    assert items[::2] == ['-p'] * len(texts)
+    got = [yaml.safe_load(item.split(':=', 1)[1]) for item in items[1::2]]
+    assert got == texts
+    listed = ros_arguments('n', '', {'topics': ('', 'true')})[-1].split(':=', 1)[1]
+    assert yaml.safe_load(listed) == ['', 'true']
+
+
 def test_complete_options_returns_a_new_value_and_names_bad_options():
     opts = RunOptions(duration_s=1.0)
     done = complete_options(opts, Params())

@@ -34,6 +34,7 @@ explicitly.
 """
 
 from dataclasses import dataclass, field
+import json
 import os
 from pathlib import Path
 import signal
@@ -99,14 +100,20 @@ def spin_for(executor: Any, seconds: float, period_s: float = 0.02) -> None:
 
 # ----------------------------------------------------------------------------- parameters
 def _ros_value(value: Any) -> str:
-    """Return ``value`` as written after ``-p name:=`` (YAML, as rcl parses it)."""
+    """Return ``value`` as written after ``-p name:=`` (YAML, as rcl parses it).
+
+    Text is written as a double-quoted scalar (JSON's escapes are YAML's), so that an empty
+    text (rcl refuses ``-p name:=``) or one that reads as another type (``true``, ``1.5``)
+    stays text.
+    """
+    if isinstance(value, str):
+        return json.dumps(value)
     if isinstance(value, bool):
         return 'true' if value else 'false'
     if isinstance(value, float):
         return repr(value)
     if isinstance(value, (list, tuple)):
-        return '[' + ','.join(f'"{v}"' if isinstance(v, str) else _ros_value(v)
-                              for v in value) + ']'
+        return '[' + ','.join(_ros_value(v) for v in value) + ']'
     return str(value)
 
 
