@@ -82,6 +82,8 @@ def test_text_parameters_stay_text_when_rendered_as_ros_arguments():
     assert got == texts
     listed = ros_arguments('n', '', {'topics': ('', 'true')})[-1].split(':=', 1)[1]
     assert yaml.safe_load(listed) == ['', 'true']
+    # plain text stays plain (a leg node reads its own -p leg:=ID before rcl does)
+    assert ros_arguments('n', '', {'leg': 'L1'})[-1] == 'leg:=L1'
 
 
 def test_complete_options_returns_a_new_value_and_names_bad_options():

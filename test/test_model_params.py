@@ -20,6 +20,7 @@ import pytest
 
 from leg_controller.model import ParameterError, Params, SPECS
 from leg_controller.model.params import EXTENSION_KEYS
+from leg_controller.tables import params_from_file
 
 CONFIG = Path(__file__).resolve().parent.parent / 'config' / 'stick_insect.yaml'
 
@@ -59,13 +60,19 @@ def test_config_file_holds_the_defaults():
     assert Params.from_yaml(CONFIG) == Params()
 
 
-def test_node_section_is_merged_and_node_keys_ignored(tmp_path):
+def test_node_section_is_merged_and_node_keys_ignored_when_the_caller_names_them(tmp_path):
     f = tmp_path / 'p.yaml'
     f.write_text('/**:\n  ros__parameters:\n    retraction_ratio: 0.3\n    mode: lockstep\n'
                  'leg_L1:\n  ros__parameters:\n    initial_position: 4.0\n'
                  '    retraction_ratio: 0.4\n')
-    assert Params.from_yaml(f).retraction_ratio == 0.3
-    assert Params.from_yaml(f, node='leg_L1').retraction_ratio == 0.4
+    node_keys = {'mode', 'initial_position'}
+    assert Params.from_yaml(f, ignore=node_keys).retraction_ratio == 0.3
+    assert Params.from_yaml(f, node='leg_L1', ignore=node_keys).retraction_ratio == 0.4
+    # the model knows only its own names: a node key it was not told of is unknown
+    with pytest.raises(ParameterError, match="unknown parameter.*'mode'"):
+        Params.from_yaml(f)
+    # tables.params_from_file tells it every node table's keys
+    assert params_from_file(f, 'leg_L1') == Params(retraction_ratio=0.4)
 
 
 @pytest.mark.parametrize('kwargs, words', [

@@ -15,7 +15,7 @@
 """The parameter tables: one source for the model loader, the nodes and the reference docs.
 
 docs/reference/parameters.md holds the generated tables. A params file with every parameter
-it lists must load through ``Params.from_yaml``
+it lists must load through ``tables.params_from_file``
 (as ``hexapod run --params`` reads it) and through a leg node, with the values arriving;
 the descriptors a node serves (``describe_parameters``) carry the tables' read-only flags
 and ranges, and rclpy refuses a change of a read-only parameter.
@@ -35,7 +35,7 @@ from leg_controller.model import Params, SPECS
 from leg_controller.model.params import EXTENSION_KEYS
 from leg_controller.tables import (
     BRIDGE_SPECS, HEXAPOD_SIM_SPECS, LEG_NODE_OWN_SPECS, LEG_NODE_SPECS, markdown_table, NODE_KEYS,
-    read_only_names, RECORDER_SPECS)
+    params_from_file, read_only_names, RECORDER_SPECS)
 
 REPO = Path(__file__).resolve().parent.parent
 PARAMETERS_DOC = REPO / 'docs' / 'reference' / 'parameters.md'
@@ -110,11 +110,11 @@ def test_node_keys_and_read_only_come_from_the_table():
     assert 'm1_shift_mm' not in fixed and 'min_speed_ratio' not in fixed
 
 
-def test_every_documented_parameter_loads_through_from_yaml_and_the_nodes(tmp_path, context):
+def test_every_documented_parameter_loads_through_params_from_file_and_the_nodes(tmp_path, context):
     f = tmp_path / 'all.yaml'
     values = write_params_file(f, tmp_path / 'bag')
-    assert Params.from_yaml(f) == Params()
-    assert Params.from_yaml(f, node='leg_L2') == Params()
+    assert params_from_file(f) == Params()
+    assert params_from_file(f, node='leg_L2') == Params()
     from leg_controller.nodes.leg_node import LegControllerNode
     from leg_controller.nodes.recorder import Recorder
     args = ['--ros-args', '--params-file', str(f)]

@@ -44,6 +44,7 @@ import time
 from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, TextIO
 
 import numpy as np
+import yaml
 
 from leg_controller.app import simrun
 from leg_controller.app.graph_check import claim_graph
@@ -99,15 +100,23 @@ def spin_for(executor: Any, seconds: float, period_s: float = 0.02) -> None:
 
 
 # ----------------------------------------------------------------------------- parameters
+def _reads_as_itself(text: str) -> bool:
+    try:
+        return bool(text) and yaml.safe_load(text) == text
+    except yaml.YAMLError:
+        return False
+
+
 def _ros_value(value: Any) -> str:
     """Return ``value`` as written after ``-p name:=`` (YAML, as rcl parses it).
 
-    Text is written as a double-quoted scalar (JSON's escapes are YAML's), so that an empty
-    text (rcl refuses ``-p name:=``) or one that reads as another type (``true``, ``1.5``)
-    stays text.
+    Text that YAML reads back as itself is written plain (``L1``: what a leg node's own
+    look at ``-p leg:=`` expects); other text as a double-quoted scalar (JSON's escapes are
+    YAML's), so that an empty text (rcl refuses ``-p name:=``) or one that reads as another
+    type (``true``, ``1.5``) stays text.
     """
     if isinstance(value, str):
-        return json.dumps(value)
+        return value if _reads_as_itself(value) else json.dumps(value)
     if isinstance(value, bool):
         return 'true' if value else 'false'
     if isinstance(value, float):
