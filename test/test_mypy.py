@@ -12,7 +12,7 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""Static type check of the model core with the [mypy] configuration of setup.cfg."""
+"""Static type check of the pure layers with the [mypy] configuration of setup.cfg."""
 
 import pathlib
 import subprocess
@@ -20,8 +20,12 @@ import sys
 from typing import List
 
 REPO = pathlib.Path(__file__).resolve().parent.parent
-TYPED_PACKAGES = ['leg_controller/schema.py', 'leg_controller/model', 'leg_controller/tables.py',
-                  'leg_controller/topics.py', 'leg_controller/kinematics', 'leg_controller/sim']
+TYPED_PACKAGES = ['leg_controller/schema.py', 'leg_controller/model', 'leg_controller/topics.py',
+                  'leg_controller/kinematics', 'leg_controller/sim', 'leg_controller/bag',
+                  'leg_controller/analysis', 'leg_controller/runtime',
+                  'leg_controller/experiments', 'leg_controller/tables.py',
+                  'leg_controller/supervisor.py']
+"""Everything below the nodes (the pure layers of .importlinter) and the supervisor."""
 
 
 def _mypy(paths: List[str]) -> 'subprocess.CompletedProcess[str]':

@@ -59,10 +59,10 @@ def _stamp_ns(msg: Any) -> int:
 def bag_namespace(bag: Any, namespace: Optional[str] = None) -> str:
     """Return the namespace of the body topics: ``namespace``, else the bag's legs' one."""
     if namespace is not None:
-        return bag.leg_namespace(namespace)
+        return str(bag.leg_namespace(namespace))
     if bag.leg_namespaces():
-        return bag.leg_namespace()
-    return bag.leg_namespace(bag.custom_data.get('namespace', ''))
+        return str(bag.leg_namespace())
+    return str(bag.leg_namespace(bag.custom_data.get('namespace', '')))
 
 
 def bag_description(bag: Any) -> Tuple[RobotDescription, str]:

@@ -355,7 +355,7 @@ class BagWriter:
         footer = RecordBuilder()
         Footer(summary_start=self._complete_bytes + len(head), summary_offset_start=0,
                summary_crc=0).write(footer)
-        return head + body + footer.end() + MCAP0_MAGIC
+        return bytes(head + body + footer.end() + MCAP0_MAGIC)
 
     def __enter__(self) -> 'BagWriter':
         """Return the writer."""
