@@ -64,8 +64,8 @@ import numpy as np
 BENCH_DIR = Path(__file__).resolve().parent
 sys.path.insert(0, str(BENCH_DIR))
 
-from bench_graph import load_average  # noqa: E402,I100 - the bench directory is not a package
-from benchio import emit  # noqa: E402
+from benchio import emit  # noqa: E402,I100 - the bench directory is not a package
+from graphbench import load_average  # noqa: E402
 
 from leg_controller.model.topology import LEGS  # noqa: E402,I100,I202
 

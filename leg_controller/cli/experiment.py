@@ -12,7 +12,11 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""``hexapod experiment ablation``: what each mechanism buys the simulated body."""
+"""``hexapod experiment``: the ablation on the simulated body and the paper's section 5.2.
+
+``ablation``: what each mechanism buys the simulated body; ``section52``: overlapping
+contralateral swings of the reference model with unequal left/right retraction speeds.
+"""
 
 import argparse
 from pathlib import Path
@@ -40,11 +44,12 @@ def _names(text: str) -> List[str]:
 
 
 def register(subparsers: Any) -> None:
-    """Add the ``experiment`` subcommand and its ``ablation`` experiment."""
+    """Add the ``experiment`` subcommand and its ``ablation`` and ``section52`` experiments."""
     from leg_controller.experiments.ablation import CONDITIONS, SPEED_RATIOS
     parser = subparsers.add_parser(
-        'experiment', help='experiments on the simulated hexapod (ablation)',
-        description='Experiments that walk the MuJoCo hexapod open loop.')
+        'experiment', help='experiments (ablation on the simulated hexapod, section52)',
+        description='Experiments: ablation walks the MuJoCo hexapod open loop; section52 '
+                    'runs the reference model alone.')
     experiments = parser.add_subparsers(dest='experiment', metavar='EXPERIMENT')
     experiments.required = True
     abl = experiments.add_parser(
@@ -88,11 +93,53 @@ def register(subparsers: Any) -> None:
                      help='plot path, .png or .svg (default DIR/ablation.png)')
     abl.add_argument('--quiet', action='store_true', help='no progress bar')
     abl.set_defaults(func=run)
+    _register_section52(experiments)
+
+
+def _register_section52(experiments: Any) -> None:
+    from leg_controller.experiments import section52
+    sizes = section52.SIZES
+    sec = experiments.add_parser(
+        'section52', help="the paper's section 5.2: left legs retracting faster",
+        description="The paper's section 5.2 (MODEL.md: report, not required): overlapping "
+                    'contralateral swings per segment from many random starts of the '
+                    'reference model, with the left legs 0, 5 and 10 % faster than the right, '
+                    'for front-strongest (1.0, 0.5, 0.25) and rear-strongest (0.25, 0.5, 1.0) '
+                    'contralateral coupling. Writes DIR/section52.json (settings and every '
+                    'condition) and DIR/section52.md (the table) and prints the table.')
+    sec.add_argument('--runs', type=int, default=None,
+                     help=f'random starts per condition (default {sizes["default"]["runs"]})')
+    sec.add_argument('--steps', type=int, default=None,
+                     help=f'ticks per run (default {sizes["default"]["steps"]})')
+    sec.add_argument('--seed', type=int, default=section52.DEFAULT_SEED,
+                     help=f'seed of the random starts (default {section52.DEFAULT_SEED})')
+    sec.add_argument('--params', default='default', metavar='PARAMS',
+                     help='model params YAML ("default" for the built-in defaults)')
+    size = sec.add_mutually_exclusive_group()
+    size.add_argument('--quick', action='store_true',
+                      help=f'{sizes["quick"]["runs"]} runs of {sizes["quick"]["steps"]} ticks '
+                           '(explicit --runs/--steps win)')
+    size.add_argument('--smoke', action='store_true',
+                      help=f'{sizes["smoke"]["runs"]} runs of {sizes["smoke"]["steps"]} ticks '
+                           '(an output check, not a result)')
+    sec.add_argument('-o', '--output-dir', default='section52', metavar='DIR',
+                     help='output directory (default ./section52)')
+    sec.add_argument('--json', default=None, metavar='PATH',
+                     help='JSON path (default DIR/section52.json)')
+    sec.add_argument('--markdown', default=None, metavar='PATH',
+                     help='Markdown table path (default DIR/section52.md)')
+    sec.add_argument('--quiet', action='store_true', help='no progress bar')
+    sec.set_defaults(func=run_section52)
 
 
 def run(args: argparse.Namespace) -> int:
     """Run ``hexapod experiment ablation``."""
     return common.run_reporting_errors('experiment ablation', lambda: _ablation(args))
+
+
+def run_section52(args: argparse.Namespace) -> int:
+    """Run ``hexapod experiment section52``."""
+    return common.run_reporting_errors('experiment section52', lambda: _section52(args))
 
 
 def _pick(value: Any, quick: bool, key: str, default: Any) -> Any:
@@ -126,4 +173,20 @@ def _ablation(args: argparse.Namespace) -> int:
     print(ablation.format_table(result.summary))
     print(f'{len(result.runs)} runs in {result.wall_s:.0f} s; wrote {csv_path}, {json_path}, '
           f'{md_path} and {png}')
+    return 0
+
+
+def _section52(args: argparse.Namespace) -> int:
+    from leg_controller.experiments import section52
+    size = section52.SIZES['smoke' if args.smoke else 'quick' if args.quick else 'default']
+    runs = int(args.runs if args.runs is not None else size['runs'])
+    steps = int(args.steps if args.steps is not None else size['steps'])
+    result = section52.run_section52(
+        common.load_params(args.params), runs=runs, steps=steps, seed=int(args.seed),
+        progress=None if args.quiet else common.progress_bar)
+    out_dir = Path(args.output_dir)
+    json_path = section52.write_json(result, args.json or out_dir / 'section52.json')
+    md_path = section52.write_markdown(result, args.markdown or out_dir / 'section52.md')
+    print(section52.format_table(result))
+    print(f'wrote {json_path} and {md_path}')
     return 0

@@ -16,41 +16,56 @@
 
 With the left legs retracting faster than the right ones, the paper finds that the segment
 with the strongest contralateral coupling makes the fewest overlapping contralateral
-swings. This script runs many random starts (one batch per condition) and counts, per run,
-the overlapping-swing episodes of each contralateral pair (L1/R1, L2/R2, L3/R3; episodes of
-at least 3 ticks after the first 5 s, :func:`leg_controller.model.metrics.overlap_counts_batch`).
+swings. :func:`run_section52` runs many random starts (one batch per condition) and counts,
+per run, the overlapping-swing episodes of each contralateral pair (L1/R1, L2/R2, L3/R3;
+episodes of at least :data:`MIN_TICKS` ticks after the first :data:`AFTER_S` s,
+:func:`leg_controller.model.metrics.overlap_counts_batch`).
 
 Conditions: left 0 %, 5 % and 10 % faster (``retraction_scale`` = (s, s, s, 1, 1, 1)), each
 with the contralateral strengths front-strongest (1.0, 0.5, 0.25) and rear-strongest
-(0.25, 0.5, 1.0); other parameters are the defaults (``vr/vp = 0.5``).
-
-Usage: ``python bench/bench_section52.py [--quick] [--smoke] [--out FILE]``. JSON on stdout
-(``make bench`` captures it) and in ``--out``; the table on stderr.
+(0.25, 0.5, 1.0); the other parameters are those given (the defaults: ``vr/vp = 0.5``).
+Starts are uniform random positions in ``[pep_mm, aep_mm]``, all legs in stance, from
+``simulate(..., seed=seed)``: the same starts for every condition. Deterministic for equal
+arguments. ``hexapod experiment section52`` runs it.
 """
 
-import argparse
+import json
 from pathlib import Path
-import sys
-from typing import Any, Dict, List, Optional, Sequence, Tuple
+from typing import Any, Callable, Dict, List, Mapping, Optional, Tuple, Union
 
 import numpy as np
 
 from leg_controller.model import Params, simulate
 from leg_controller.model.metrics import overlap_counts_batch
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from benchio import emit  # noqa: E402,I100 - the bench directory is not a package
-
 PAIRS: Tuple[Tuple[str, str], ...] = (('L1', 'R1'), ('L2', 'R2'), ('L3', 'R3'))
-SEGMENTS = ('front', 'middle', 'rear')
-STRENGTHS = {'front-strongest': (1.0, 0.5, 0.25), 'rear-strongest': (0.25, 0.5, 1.0)}
-LEFT_FASTER = (0.0, 0.05, 0.10)
+"""The contralateral pairs, front to rear."""
+SEGMENTS: Tuple[str, ...] = ('front', 'middle', 'rear')
+STRENGTHS: Dict[str, Tuple[float, float, float]] = {
+    'front-strongest': (1.0, 0.5, 0.25), 'rear-strongest': (0.25, 0.5, 1.0)}
+"""``m3_contra_strength`` of each condition, by name."""
+LEFT_FASTER: Tuple[float, ...] = (0.0, 0.05, 0.10)
+"""How much faster the left legs retract (fraction)."""
 AFTER_S = 5.0
+"""Episodes are counted after this time of each run."""
 MIN_TICKS = 3
+"""An episode is at least this many ticks with both legs of a pair in swing."""
+DEFAULT_SEED = 52
+SIZES: Dict[str, Dict[str, int]] = {
+    'default': {'runs': 400, 'steps': 12000},
+    'quick': {'runs': 100, 'steps': 6000},
+    'smoke': {'runs': 4, 'steps': 1200},
+}
+"""Random starts per condition and ticks per run, by size (``--quick``, ``--smoke``)."""
+
+Progress = Callable[[int, int, str], None]
 
 
 def measure(params: Params, runs: int, steps: int, seed: int) -> Dict[str, Any]:
     """Simulate ``runs`` random starts and count contralateral overlaps per segment."""
+    if steps * params.dt_s <= AFTER_S:
+        raise ValueError(f'steps {steps} of {params.dt_s} s end before the counting starts '
+                         f'({AFTER_S:g} s)')
     traj = simulate(params, steps=steps, batch=runs, seed=seed)
     minutes = (steps * params.dt_s - AFTER_S) / 60.0
     per_segment: Dict[str, Any] = {}
@@ -79,10 +94,15 @@ def measure(params: Params, runs: int, steps: int, seed: int) -> Dict[str, Any]:
     }
 
 
-def run(runs: int, steps: int, seed: int) -> Dict[str, Any]:
-    """Measure every condition; return the JSON-able result."""
-    base = Params()
+def run_section52(base: Optional[Params] = None, *, runs: int, steps: int,
+                  seed: int = DEFAULT_SEED,
+                  progress: Optional[Progress] = None) -> Dict[str, Any]:
+    """Measure every condition on top of ``base`` (the defaults); return the JSON-able result."""
+    if runs < 1 or steps < 1:
+        raise ValueError(f'runs and steps must be >= 1 (got {runs}, {steps})')
+    base = Params() if base is None else base
     conditions: List[Dict[str, Any]] = []
+    total = len(LEFT_FASTER) * len(STRENGTHS)
     for faster in LEFT_FASTER:
         scale = 1.0 + faster
         for name, strengths in STRENGTHS.items():
@@ -92,6 +112,8 @@ def run(runs: int, steps: int, seed: int) -> Dict[str, Any]:
             row['left_faster'] = faster
             row['strengths_name'] = name
             conditions.append(row)
+            if progress is not None:
+                progress(len(conditions), total, f'left {faster * 100:.0f} % faster, {name}')
     return {
         'benchmark': 'section_5_2',
         'what': 'overlapping contralateral swings per segment with unequal left/right '
@@ -103,7 +125,11 @@ def run(runs: int, steps: int, seed: int) -> Dict[str, Any]:
     }
 
 
-def table(result: Dict[str, Any]) -> str:
+def _strengths_cell(c: Mapping[str, Any]) -> str:
+    return f'{c["strengths_name"]} {tuple(c["m3_contra_strength"])}'
+
+
+def format_table(result: Mapping[str, Any]) -> str:
     """Format the result as a plain-text table."""
     lines = [f'section 5.2: contralateral overlap episodes per run ({result["runs_per_condition"]}'
              f' random starts, {result["steps"] * result["dt_s"]:.0f} s, counted after '
@@ -113,31 +139,40 @@ def table(result: Dict[str, Any]) -> str:
     for c in result['conditions']:
         seg = c['segments']
         lines.append(f'{c["left_faster"] * 100:>10.0f}% '
-                     f'{c["strengths_name"] + " " + str(tuple(c["m3_contra_strength"])):<26}'
+                     f'{_strengths_cell(c):<26}'
                      f'{seg["front"]["mean_per_run"]:>8.2f}{seg["middle"]["mean_per_run"]:>8.2f}'
                      f'{seg["rear"]["mean_per_run"]:>8.2f}  {c["least_overlaps"]:<9} '
                      f'{"yes" if c["strongest_overlaps_least"] else "no"}')
     return '\n'.join(lines)
 
 
-def main(argv: Optional[Sequence[str]] = None) -> int:
-    """Parse the arguments, run, print the table (stderr) and the JSON (stdout)."""
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument('--quick', action='store_true', help='fewer runs, shorter runs')
-    parser.add_argument('--smoke', action='store_true', help='tiny sizes (output check only)')
-    parser.add_argument('--seed', type=int, default=52, help='seed of the random starts')
-    parser.add_argument('--out', type=Path, default=None, help='also write the JSON here')
-    args = parser.parse_args(argv)
-    if args.smoke:
-        runs, steps = 4, 1200
-    elif args.quick:
-        runs, steps = 100, 6000
-    else:
-        runs, steps = 400, 12000
-    result = run(runs, steps, args.seed)
-    emit(result, table(result), args.out)
-    return 0
+def format_markdown(result: Mapping[str, Any]) -> str:
+    """Format the result as a Markdown table (mean overlap episodes per run)."""
+    lines = ['| left faster | strengths | front | middle | rear | least | strongest least |',
+             '| ---: | --- | ---: | ---: | ---: | --- | --- |']
+    for c in result['conditions']:
+        seg = c['segments']
+        lines.append(f'| {c["left_faster"] * 100:.0f} % | {_strengths_cell(c)} | '
+                     f'{seg["front"]["mean_per_run"]:.2f} | {seg["middle"]["mean_per_run"]:.2f}'
+                     f' | {seg["rear"]["mean_per_run"]:.2f} | {c["least_overlaps"]} | '
+                     f'{"yes" if c["strongest_overlaps_least"] else "no"} |')
+    return '\n'.join(lines)
 
 
-if __name__ == '__main__':
-    sys.exit(main())
+def write_json(result: Mapping[str, Any], path: Union[str, Path]) -> Path:
+    """Write the result as JSON to ``path``."""
+    out = Path(path)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    with open(out, 'w', encoding='utf-8') as handle:
+        json.dump(result, handle, indent=2)
+        handle.write('\n')
+    return out
+
+
+def write_markdown(result: Mapping[str, Any], path: Union[str, Path]) -> Path:
+    """Write :func:`format_markdown` of the result to ``path``."""
+    out = Path(path)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    with open(out, 'w', encoding='utf-8') as handle:
+        handle.write(format_markdown(result) + '\n')
+    return out

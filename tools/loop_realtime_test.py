@@ -18,22 +18,22 @@ A realtime test that passes once says little on a shared 2-core machine; this ru
 ``--runs`` times, one pytest process after the other (each with its own ``--basetemp``,
 kept next to its output: the process logs and bags of every run), and reports for each
 run the UTC start time, the 1-minute load average before it, the result, the duration and
-the first failing assertion line. Not part of ``make bench`` (its name does not start with
-``bench_``): it takes minutes.
+the first failing assertion line. A tool, not a benchmark (it was
+``bench/loop_realtime_test.py``): it takes minutes. The JSON summary goes to stdout (and to
+``--out``), one line per run to stderr.
 
-    .venv/bin/python bench/loop_realtime_test.py --runs 20 --test test/test_graph_realtime.py
+    .venv/bin/python tools/loop_realtime_test.py --runs 20 --test test/test_graph_realtime.py
 """
 
 import argparse
 import datetime
+import json
 import os
 from pathlib import Path
 import subprocess
 import sys
 import time
 from typing import Any, Dict, List, Optional
-
-from benchio import emit
 
 REPO = Path(__file__).resolve().parent.parent
 
@@ -90,7 +90,12 @@ def main(argv: Optional[List[str]] = None) -> int:
     passed = sum(r['passed'] for r in runs)
     result = {'test': args.test, 'keyword': args.keyword, 'runs': len(runs), 'passed': passed,
               'failed': len(runs) - passed, 'all': runs}
-    emit(result, f'{passed} of {len(runs)} runs passed ({args.test})', args.out)
+    print(f'{passed} of {len(runs)} runs passed ({args.test})', file=sys.stderr)
+    text = json.dumps(result, indent=2)
+    if args.out is not None:
+        args.out.parent.mkdir(parents=True, exist_ok=True)
+        args.out.write_text(text + '\n', encoding='utf-8')
+    print(text)
     return 0
 
 
