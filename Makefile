@@ -49,11 +49,16 @@ demo: bootstrap
 	@mkdir -p $(HOME) $(ROS_LOG_DIR)
 	cd $(REPO) && $(DEMO_CMD)
 
+# bench/bench_graph.py is the deprecated wrapper of bench_{pingpong,lockstep,realtime,micro}.py
+# (removed after 0.2.0); make bench runs those four, not the wrapper.
+BENCH_SKIP := bench/bench_graph.py
+
 bench: bootstrap
 	@mkdir -p $(HOME) $(ROS_LOG_DIR) $(BUILD)/bench
 	@cd $(REPO) && shopt -s nullglob && files=(bench/bench_*.py) && \
 	if [ $${#files[@]} -eq 0 ]; then echo 'bench: no bench/bench_*.py yet'; exit 0; fi && \
 	status=0 && for f in "$${files[@]}"; do \
+	  if [ "$$f" = $(BENCH_SKIP) ]; then continue; fi; \
 	  name=$$(basename $$f .py); out=$(BUILD)/bench/$$name.json; \
 	  echo "== $$f -> $$out"; \
 	  if $(PY) $$f > $$out.tmp; then mv $$out.tmp $$out; cat $$out; echo; \
