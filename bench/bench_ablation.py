@@ -12,16 +12,18 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""The ablation table's numbers and what a run of the experiment costs on this machine.
+"""What a run of the ablation experiment costs on this machine (a timing benchmark).
 
-Runs :func:`leg_controller.experiments.ablation.run_ablation` (every condition, the three speeds)
-at a reduced size and reports, per condition and speed, the summary numbers of the table
-(speed ratio, slip, falls, margins, unstable fractions, overlaps, drift) plus the CPU
-time (of the process: the walk is single-threaded) and wall time of one walk. The
-baseline of the timing is the fixed tripod condition of the same run (same walks through
-the same physics, no model): ``ratio_to_tripod`` is the CPU time of a condition's walks
-over the tripod's, i.e. what the model adds. The full experiment (5 starts, 10 s walks)
-is ``hexapod experiment ablation``.
+The experiment itself (the science: what each mechanism buys the body) is
+``hexapod experiment ablation`` (:mod:`leg_controller.experiments.ablation`; 5 starts,
+10 s walks); this bench times it. It runs
+:func:`~leg_controller.experiments.ablation.run_ablation` (every condition, the three
+speeds) at a reduced size, one condition at a time, and reports the CPU time (of the
+process: the walk is single-threaded) and wall time of one walk, with the summary rows of
+the walks it timed (speed ratio, slip, falls, margins, unstable fractions, overlaps,
+drift). The baseline of the timing is the fixed tripod condition of the same run (same
+walks through the same physics, no model): ``ratio_to_tripod`` is the CPU time of a
+condition's walks over the tripod's, i.e. what the model adds.
 
 Usage: ``python bench/bench_ablation.py [--quick] [--smoke] [--out build/bench/ablation.json]``
 (default: 2 starts, 6 s walks measured after 2 s; ``--quick``: 1 start, 4 s after 1 s;
