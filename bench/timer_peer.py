@@ -17,7 +17,7 @@
 One ``std_msgs/msg/UInt64`` (its tick count) on ``/bench/timer`` per timer callback, reliable
 depth 10, spun like ``leg_node`` spins (SingleThreadedExecutor, ``spin_once`` loop), with
 ``leg_node``'s transport (``leg_controller.nodes.transport``): the least any timer-driven
-rclpy node of this machine costs per tick. ``bench_graph.py`` runs it next to the realtime
+rclpy node of this machine costs per tick. ``bench_realtime.py`` runs it next to the realtime
 legs, in the same window, and reports the legs' CPU as a ratio to it. With ``--events`` it
 spins rclpy's C++ EventsExecutor instead (the same ``spin_once`` loop): what the executor
 alone saves.

@@ -64,7 +64,7 @@ for 20-150 ms about once a second, and the model itself answers a 100-200 ms shi
 leg against the others with overlapping swings (bench/bench_stall.py). Realtime legs
 therefore pace themselves (model.scheduling.realtime_steps): nominal ticks, never more than
 a few ahead of a present neighbour, catching up after a stall. Run counts (and the machine
-load they were measured at) are in README "Known limits"; bench/loop_realtime_test.py
+load they were measured at) are in README "Known limits"; tools/loop_realtime_test.py
 repeats this test.
 """
 
