@@ -110,7 +110,7 @@ def test_node_keys_and_read_only_come_from_the_table():
     assert 'm1_shift_mm' not in fixed and 'min_speed_ratio' not in fixed
 
 
-def test_every_documented_parameter_loads_through_params_from_file_and_the_nodes(tmp_path, context):
+def test_every_documented_parameter_loads_through_params_from_file_and_nodes(tmp_path, context):
     f = tmp_path / 'all.yaml'
     values = write_params_file(f, tmp_path / 'bag')
     assert params_from_file(f) == Params()
