@@ -119,10 +119,11 @@ def main() -> int:
     result: Dict[str, Any] = {'throughput': thr, 'memory': memory}
     if not args.no_fit:
         sys.path.insert(0, str(REPO))
-        from leg_controller.analysis import fit
+        from leg_controller.analysis import fit, objective
+        from leg_controller.analysis.footfalls import read_footfall_csv
         from leg_controller.model import gaitstats, Params
-        recs = gaitstats.read_footfall_csv(REPO / 'data' / 'aretaon_footfalls.csv', 'flat')
-        target = gaitstats.target_from_statistics(gaitstats.gait_statistics(recs))
+        recs = read_footfall_csv(REPO / 'data' / 'aretaon_footfalls.csv', 'flat')
+        target = objective.target_from_statistics(gaitstats.gait_statistics(recs))
         settings = fit.FitSettings(duration_s=20.0 if not args.smoke else 4.0,
                                    settle_s=4.0 if not args.smoke else 1.0)
         w0 = time.perf_counter()

@@ -21,8 +21,8 @@ import numpy as np
 import pytest
 
 from leg_controller import cli
-from leg_controller.analysis import fit
-from leg_controller.model import gaitstats, ParameterError, Params, simulate
+from leg_controller.analysis import fit, objective
+from leg_controller.model import events, gaitstats, ParameterError, Params, simulate
 
 DATA = Path(__file__).resolve().parents[1] / 'data'
 
@@ -38,14 +38,14 @@ def jittered_footfalls(params, runs, seconds, seed):
 
     def jitter(a):
         return a + rng.integers(-1, 2, a.size)
-    return [gaitstats.Footfalls(tuple(jitter(a) for a in ff.lift_off),
-                                tuple(jitter(a) for a in ff.touch_down), ff.dt_s, ff.label)
+    return [events.Footfalls(tuple(jitter(a) for a in ff.lift_off),
+                             tuple(jitter(a) for a in ff.touch_down), ff.dt_s, ff.label)
             for ff in batch.footfalls()]
 
 
 def test_parameter_recovery():
     recs = jittered_footfalls(TRUE, runs=4, seconds=20.0, seed=11)
-    target = gaitstats.target_from_statistics(gaitstats.gait_statistics(recs, after_s=4.0))
+    target = objective.target_from_statistics(gaitstats.gait_statistics(recs, after_s=4.0))
     free = fit.parse_free(['protraction_velocity_mm_s', 'retraction_ratio', 'm1_shift_mm'])
     result = fit.fit(target, Params(), free, settings=fit.FitSettings(12.0, 4.0, 2, 1),
                      generations=12, popsize=5)
@@ -102,7 +102,7 @@ def test_starts_at_spread_speeds():
 
 
 def test_budget_stops_and_progress_reports_the_best_so_far():
-    target = gaitstats.read_target_yaml(DATA / 'aretaon_flat.yaml')
+    target = objective.read_target_yaml(DATA / 'aretaon_flat.yaml')
     seen = []
     result = fit.fit(target, Params(), fit.parse_free(['protraction_velocity_mm_s']),
                      settings=fit.FitSettings(4.0, 1.0, 1, 0), generations=50, popsize=3,

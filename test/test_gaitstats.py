@@ -22,8 +22,9 @@ import numpy as np
 import pytest
 
 from leg_controller import cli
-from leg_controller.analysis import summary
-from leg_controller.model import gaitstats, metrics, Params
+from leg_controller.analysis import objective, summary
+from leg_controller.analysis.footfalls import read_footfall_csv, write_footfall_csv
+from leg_controller.model import events, gaitstats, metrics, Params
 from leg_controller.model.topology import LEGS
 
 DATA = Path(__file__).resolve().parents[1] / 'data' / 'aretaon_footfalls.csv'
@@ -71,7 +72,7 @@ def test_hand_made_table(tmp_path):
     lifts, text = hand_table()
     path = tmp_path / 'hand.csv'
     path.write_text(text, encoding='utf-8')
-    recs = gaitstats.read_footfall_csv(path, resolution_s=0.01)
+    recs = read_footfall_csv(path, resolution_s=0.01)
     st = gaitstats.gait_statistics(recs)
     dt = 0.01
     periods, stances, duties = [], [], []
@@ -128,21 +129,21 @@ def test_circular_wrap_around():
     r1 = lo[1:-1] + np.where(np.arange(1, lo.size - 1) % 2 == 0, 5, -5)
     lifts = [lo, lo, lo, r1, lo, lo]
     downs = [x + 30 for x in lifts]
-    st = gaitstats.gait_statistics(gaitstats.Footfalls(tuple(lifts), tuple(downs), 0.01))
+    st = gaitstats.gait_statistics(events.Footfalls(tuple(lifts), tuple(downs), 0.01))
     assert st.per_pair['R1/L1']['mean'] == pytest.approx(0.0, abs=1e-9) or \
         st.per_pair['R1/L1']['mean'] == pytest.approx(1.0, abs=1e-9)
     # angular SD of +-0.05 cycles: sqrt(-2 ln cos(0.1 pi)) / (2 pi)
     expected = math.sqrt(-2 * math.log(math.cos(0.1 * math.pi))) / (2 * math.pi)
     assert st.per_pair['R1/L1']['sd'] == pytest.approx(expected, abs=1e-12)
-    assert float(gaitstats.circular_difference(0.02, 0.97)) == pytest.approx(0.05)
+    assert float(objective.circular_difference(0.02, 0.97)) == pytest.approx(0.05)
 
 
 def test_trajectory_footfalls_and_bag_agree_exactly(tmp_path):
     traj = summary.simulate_run(Params(retraction_ratio=0.4), steps=1200, seed=4)
     direct = gaitstats.gait_statistics(gaitstats.footfalls_from_trajectory(traj), after_s=1.0)
     csv_path = tmp_path / 'ff.csv'
-    gaitstats.write_footfall_csv(csv_path, gaitstats.footfalls_from_trajectory(traj))
-    from_csv = gaitstats.gait_statistics(gaitstats.read_footfall_csv(csv_path), after_s=1.0)
+    write_footfall_csv(csv_path, gaitstats.footfalls_from_trajectory(traj))
+    from_csv = gaitstats.gait_statistics(read_footfall_csv(csv_path), after_s=1.0)
     a, b = direct.to_dict(), from_csv.to_dict()
     a['summary'].pop('speed_mm_s')  # a footfall table does not know the speed
     b['summary'].pop('speed_mm_s')
@@ -171,13 +172,13 @@ def test_trajectory_footfalls_and_bag_agree_exactly(tmp_path):
 
 def test_aretaon_flat_trials():
     # data/README.md: 3 flat trials, 119 cycles; period 0.75 +- 0.10 s
-    recs = gaitstats.read_footfall_csv(DATA, trials='flat')
+    recs = read_footfall_csv(DATA, trials='flat')
     assert len(recs) == 3
     st = gaitstats.gait_statistics(recs)
     assert st.summary['period_s'][2] == 119
     assert st.summary['period_s'][0] == pytest.approx(0.75, abs=0.01)
-    assert len(gaitstats.read_footfall_csv(DATA, trials='stairs')) == 4
-    assert len(gaitstats.read_footfall_csv(DATA, trials='*_00_0[14]')) == 2
+    assert len(read_footfall_csv(DATA, trials='stairs')) == 4
+    assert len(read_footfall_csv(DATA, trials='*_00_0[14]')) == 2
 
 
 def test_stats_cli_json_and_yaml_roundtrip(tmp_path, capsys):
@@ -187,7 +188,7 @@ def test_stats_cli_json_and_yaml_roundtrip(tmp_path, capsys):
     import yaml
     path = tmp_path / 't.yaml'
     path.write_text(yaml.safe_dump(target), encoding='utf-8')
-    loaded = gaitstats.read_target_yaml(path)
+    loaded = objective.read_target_yaml(path)
     assert loaded.values['ipsi_phase'][0] == doc['summary']['ipsi_phase']['mean']
     assert cli.main(['stats', str(path)]) == 0
     assert 'ipsi_phase' in capsys.readouterr().out
@@ -206,8 +207,8 @@ def test_stats_cli_json_and_yaml_roundtrip(tmp_path, capsys):
 def test_bad_footfall_tables(tmp_path, capsys, text, message):
     path = tmp_path / 'bad.csv'
     path.write_text(text, encoding='utf-8')
-    with pytest.raises(gaitstats.FootfallError, match='^.*' + _re(message)):
-        gaitstats.read_footfall_csv(path)
+    with pytest.raises(events.FootfallError, match='^.*' + _re(message)):
+        read_footfall_csv(path)
     assert cli.main(['stats', str(path)]) == 2
     assert message in capsys.readouterr().err
 
@@ -226,14 +227,14 @@ def _re(s):
 def test_bad_statistics_yaml(tmp_path, text, message):
     path = tmp_path / 'bad.yaml'
     path.write_text(text, encoding='utf-8')
-    with pytest.raises(gaitstats.FootfallError, match=_re(message)):
-        gaitstats.read_target_yaml(path)
+    with pytest.raises(events.FootfallError, match=_re(message)):
+        objective.read_target_yaml(path)
 
 
 def test_distance_is_zero_at_the_target_and_wraps_phases():
-    t = gaitstats.target_from_mapping({'ipsi_phase': {'mean': 0.98, 'sd': 0.1},
+    t = objective.target_from_mapping({'ipsi_phase': {'mean': 0.98, 'sd': 0.1},
                                        'duty': {'mean': 0.6}})
-    assert gaitstats.distance(t, {'ipsi_phase': 0.98, 'duty': 0.6}) == 0.0
+    assert objective.distance(t, {'ipsi_phase': 0.98, 'duty': 0.6}) == 0.0
     # 0.02 is 0.04 cycles from 0.98 on the circle: (0.04 / 0.1)**2 / 2 terms
-    assert gaitstats.distance(t, {'ipsi_phase': 0.02, 'duty': 0.6}) == pytest.approx(0.08)
-    assert gaitstats.distance(t, {'ipsi_phase': float('nan'), 'duty': 0.6}) == math.inf
+    assert objective.distance(t, {'ipsi_phase': 0.02, 'duty': 0.6}) == pytest.approx(0.08)
+    assert objective.distance(t, {'ipsi_phase': float('nan'), 'duty': 0.6}) == math.inf

@@ -17,11 +17,11 @@
 A candidate is a value for each free parameter (a scalar name such as ``m1_shift_mm`` or
 one element of a list, ``m3_contra_strength[1]``) within its search range
 (:data:`SEARCH_RANGES`, always inside the parameter's :data:`SPECS` range). Its score is
-:func:`gaitstats.distance` between the target and the statistics of ``starts`` runs from
-random starts (the same starts, relative to each candidate's [PEP, AEP], for every
-candidate), pooled after a settling time. A whole generation is one call of the batch
-simulator in summary mode (one :class:`Params` per run). The optimiser is SciPy's
-differential evolution with vectorised evaluation.
+:func:`leg_controller.analysis.objective.distance` between the target and the statistics
+of ``starts`` runs from random starts (the same starts, relative to each candidate's [PEP,
+AEP], for every candidate), pooled after a settling time. A whole generation is one call
+of the batch simulator in summary mode (one :class:`Params` per run). The optimiser is
+SciPy's differential evolution with vectorised evaluation.
 """
 
 from dataclasses import dataclass, field
@@ -33,6 +33,7 @@ from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
 import numpy as np
 import numpy.typing as npt
 
+from leg_controller.analysis.objective import distance, Target
 from leg_controller.model import gaitstats
 from leg_controller.model.params import ParameterError, Params, SPECS
 from leg_controller.model.simulator import simulate
@@ -245,7 +246,7 @@ def evaluate(candidates: Sequence[Optional[Params]], settings: FitSettings,
 
 def statistic_values(stats: Optional[gaitstats.GaitStatistics], keys: Sequence[str],
                      ) -> Dict[str, Any]:
-    """Return ``{key: mean}`` (NaN for a missing candidate) for :func:`gaitstats.distance`."""
+    """Return ``{key: mean}`` (NaN for a missing candidate) for :func:`distance`."""
     out: Dict[str, Any] = {}
     for k in keys:
         if stats is None:
@@ -279,7 +280,7 @@ class FitResult:
     history: List[float] = field(default_factory=list)
 
 
-def fit(target: gaitstats.Target, base: Params, free: Sequence[FreeParameter], *,
+def fit(target: Target, base: Params, free: Sequence[FreeParameter], *,
         settings: Optional[FitSettings] = None, generations: int = 30,
         budget_s: Optional[float] = None, popsize: int = 8,
         speed_from_target: bool = False,
@@ -310,7 +311,7 @@ def fit(target: gaitstats.Target, base: Params, free: Sequence[FreeParameter], *
                                  '(it is set from the target speed)')
         speed = float(target.values['speed_mm_s'][0])
     score_keys = [k for k in keys if not (speed is not None and k == 'speed_mm_s')]
-    score_target = gaitstats.Target({k: target.values[k] for k in score_keys}, target.source)
+    score_target = Target({k: target.values[k] for k in score_keys}, target.source)
     free = list(free)
     bounds = [(f.low, f.high) for f in free]
     evaluations = 0
@@ -322,7 +323,7 @@ def fit(target: gaitstats.Target, base: Params, free: Sequence[FreeParameter], *
             return None
 
     def score(stats: List[Optional[gaitstats.GaitStatistics]]) -> npt.NDArray[np.float64]:
-        d = np.array([float(gaitstats.distance(score_target, statistic_values(s, score_keys)))
+        d = np.array([float(distance(score_target, statistic_values(s, score_keys)))
                       for s in stats])
         return np.where(np.isfinite(d), d, FAILED_DISTANCE)
 
@@ -385,7 +386,7 @@ def fit(target: gaitstats.Target, base: Params, free: Sequence[FreeParameter], *
                      time.perf_counter() - t0, pop_sd, sensitivity, identifiable, history)
 
 
-def comparison(target: gaitstats.Target, stats: Dict[str, Optional[gaitstats.GaitStatistics]],
+def comparison(target: Target, stats: Dict[str, Optional[gaitstats.GaitStatistics]],
                ) -> Dict[str, Dict[str, Any]]:
     """Return per target key the target mean and sd and each named model's value."""
     out: Dict[str, Dict[str, Any]] = {}

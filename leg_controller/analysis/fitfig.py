@@ -21,6 +21,7 @@ import numpy as np
 
 from leg_controller.analysis import style
 from leg_controller.model import gaitstats
+from leg_controller.model.events import Footfalls
 from leg_controller.model.topology import LEGS
 
 WIDTH_IN = 12.0
@@ -29,7 +30,7 @@ SERIES_COLOURS = {'target': '#333333', 'default': '#1f77b4', 'fitted': '#d62728'
 """Colour of each compared source."""
 
 
-def _podogram(ax: object, ff: gaitstats.Footfalls, window_s: float, title: str,
+def _podogram(ax: object, ff: Footfalls, window_s: float, title: str,
               start_s: Optional[float] = None) -> None:
     t0 = (min(int(lo[0]) for lo in ff.lift_off if lo.size) * ff.dt_s if start_s is None
           else start_s)
@@ -52,7 +53,7 @@ def _podogram(ax: object, ff: gaitstats.Footfalls, window_s: float, title: str,
 
 
 def plot_fit(path: Union[str, Path], stats: Dict[str, Optional[gaitstats.GaitStatistics]],
-             footfalls: Dict[str, Sequence[gaitstats.Footfalls]], *,
+             footfalls: Dict[str, Sequence[Footfalls]], *,
              window_s: float = 5.0, title: str = '', model_start_s: float = 0.0) -> Path:
     """Save the fit figure: phase histograms, legs in swing, three step patterns.
 

@@ -88,25 +88,24 @@ def _fit(args: argparse.Namespace) -> int:
     from leg_controller.analysis.summary import InputError
     from leg_controller.cli.common import load_params
     from leg_controller.cli.stats import load_statistics_source
-    from leg_controller.analysis import fit
-    from leg_controller.model import gaitstats
+    from leg_controller.analysis import fit, objective
     target_stats, target, recs = load_statistics_source(args.target, trials=args.trials)
     if args.speed is not None:
         mean_s, _, sd_s = str(args.speed).partition(':')
         try:
-            speed = (float(mean_s), float(sd_s) if sd_s else gaitstats.DEFAULT_SD['speed_mm_s'])
+            speed = (float(mean_s), float(sd_s) if sd_s else objective.DEFAULT_SD['speed_mm_s'])
         except ValueError:
             raise InputError(f'--speed {args.speed!r} must be MM_S or MM_S:SD') from None
         values = dict(target.values)
         values['speed_mm_s'] = speed
-        target = gaitstats.Target(values, target.source)
+        target = objective.Target(values, target.source)
     if args.ignore:
         drop = [k.strip() for k in args.ignore.split(',') if k.strip()]
         unknown = [k for k in drop if k not in target.values]
         if unknown:
             raise InputError(f'--ignore {",".join(unknown)}: not in the target (it has '
                              f'{", ".join(target.keys())})')
-        target = gaitstats.Target({k: v for k, v in target.values.items() if k not in drop},
+        target = objective.Target({k: v for k, v in target.values.items() if k not in drop},
                                   target.source)
     base = load_params(args.params)
     free = fit.parse_free(args.free.split(',') if args.free else list(fit.DEFAULT_FREE))
@@ -171,7 +170,7 @@ def _fit(args: argparse.Namespace) -> int:
         'retraction_ratio': {'default': result.default.retraction_ratio,
                              'fitted': result.fitted.retraction_ratio},
         'distance': {'default': result.default_distance, 'fitted': result.fitted_distance},
-        'terms': {name: {k: float(v) for k, v in gaitstats.distance_terms(
+        'terms': {name: {k: float(v) for k, v in objective.distance_terms(
             target, fit.statistic_values(st, target.keys())).items()}
             for name, st in (('default', result.default_stats),
                              ('fitted', result.fitted_stats))},

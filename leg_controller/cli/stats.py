@@ -128,8 +128,7 @@ def _model_comparison(args: argparse.Namespace, target: Any) -> Any:
     """Return the statistics, distance terms and distance of a model run against target."""
     from leg_controller.analysis.summary import InputError
     from leg_controller.cli.common import load_params
-    from leg_controller.analysis import fit
-    from leg_controller.model import gaitstats
+    from leg_controller.analysis import fit, objective
     from leg_controller.model.metrics import jsonable
     params_path = str(args.model)
     if args.starts < 1 or not args.duration > args.settle >= 0.0:
@@ -142,31 +141,34 @@ def _model_comparison(args: argparse.Namespace, target: Any) -> Any:
     drop = {k.strip() for k in args.ignore.split(',') if k.strip()}
     keys = [k for k in target.keys() if k != 'speed_mm_s' and k not in drop]
     values = fit.statistic_values(st, keys)
-    sub = gaitstats.Target({k: target.values[k] for k in keys}, target.source)
-    terms = gaitstats.distance_terms(sub, values)
+    sub = objective.Target({k: target.values[k] for k in keys}, target.source)
+    terms = objective.distance_terms(sub, values)
     sds = {k: (st.summary[k][1] if st is not None else float('nan'))
            for k in ('period_s', 'swing_s', 'stance_s', 'ipsi_phase', 'contra_phase')}
     return jsonable({'params': params_path, 'statistics': values, 'sd': sds,
                      'terms': {k: float(v) for k, v in terms.items()},
-                     'distance': float(gaitstats.distance(sub, values))})
+                     'distance': float(objective.distance(sub, values))})
 
 
 def load_statistics_source(path: Union[str, Path], *, trials: Optional[str] = None,
                            after_s: float = 0.0, resolution_s: float = 0.005,
                            namespace: Optional[str] = None) -> Tuple[Any, Any, List[Any]]:
     """Return (statistics or None, target, footfalls) of a CSV, statistics YAML or bag."""
+    from leg_controller.analysis import objective
+    from leg_controller.analysis.footfalls import read_footfall_csv
     from leg_controller.model import gaitstats
+    from leg_controller.model.events import FootfallError
     p = Path(path)
     suffix = p.suffix.lower()
     if suffix in ('.yaml', '.yml'):
         if not p.is_file():
-            raise gaitstats.FootfallError(f'statistics file {str(p)!r} does not exist')
-        return None, gaitstats.read_target_yaml(p), []
+            raise FootfallError(f'statistics file {str(p)!r} does not exist')
+        return None, objective.read_target_yaml(p), []
     if suffix == '.csv':
-        recs = gaitstats.read_footfall_csv(p, trials, resolution_s)
+        recs = read_footfall_csv(p, trials, resolution_s)
     else:
         from leg_controller.analysis.summary import load_bag
         traj, _ = load_bag(p, namespace=namespace)
         recs = gaitstats.footfalls_from_trajectory(traj, str(p))
     stats = gaitstats.gait_statistics(recs, after_s)
-    return stats, gaitstats.target_from_statistics(stats, str(p)), recs
+    return stats, objective.target_from_statistics(stats, str(p)), recs

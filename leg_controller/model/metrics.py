@@ -16,32 +16,27 @@
 
 Every function here takes an *unbatched* trajectory (arrays of shape (T, 6)) unless its
 docstring says otherwise; :func:`map_runs` applies one to every run of a batched
-trajectory. Events are tick indices: a *swing onset* of a leg is a tick ``k >= 1`` with
-``phase[k-1] == 0`` and ``phase[k] == 1``; a *touch-down* is a tick with ``phase[k-1] == 1``
-and ``phase[k] == 0``. Times are ``tick * dt`` in s.
+trajectory. Events are tick indices: a *swing onset* (lift-off) of a leg is a tick
+``k >= 1`` with ``phase[k-1] == 0`` and ``phase[k] == 1``; a *touch-down* is a tick with
+``phase[k-1] == 1`` and ``phase[k] == 0``. Times are ``tick * dt`` in s.
 
-Definitions (MODEL.md, "What the model must reproduce"):
+Period, swing, stance, duty factor, phases and the ipsilateral lag are measured on these
+events by :mod:`leg_controller.model.events`, the one implementation that the pooled
+statistics (:mod:`leg_controller.model.gaitstats`), bags and footfall tables use too; its
+docstring has their definitions. Defined here, on the ticks of the trajectory:
 
-- step period: time between consecutive swing onsets of one leg;
-- swing duration: from a swing onset to the next touch-down; stance duration: from a
-  touch-down to the next swing onset; duty factor: fraction of ticks in stance between the
-  first and the last counted swing onset of the leg (whole cycles only);
-- phase of leg B relative to leg A: ``(tB - tA) / (tA' - tA)`` for each swing onset ``tB``
-  of B, where ``tA`` is A's last swing onset at or before ``tB`` and ``tA'`` A's next one,
-  so the phase is in [0, 1); summarised by the circular mean (the angle of the mean unit
-  vector ``exp(2 pi i phase)``, as a fraction of a cycle in [0, 1)), the circular spread
-  ``1 - R`` (``R`` the mean resultant length: 0 when all phases agree, 1 when uniform) and
-  the angular standard deviation ``sqrt(-2 ln R) / (2 pi)`` in cycles;
 - adjacent pairs: ipsilateral pairs report the rostral leg relative to the caudal one
   (``L2/L3``, ``L1/L2``, ``R2/R3``, ``R1/R2``: small positive phases mean a metachronal
   wave running rear to front), contralateral pairs the right leg relative to the left
-  (``R1/L1``, ``R2/L2``, ``R3/L3``); pair keys are ``'B/A'``, "B relative to A";
+  (``R1/L1``, ``R2/L2``, ``R3/L3``); pair keys are ``'B/A'``, "B relative to A"; a set of
+  phases is summarised by the circular mean, the circular spread ``1 - R`` (``R`` the mean
+  resultant length: 0 when all phases agree, 1 when uniform) and the angular standard
+  deviation ``sqrt(-2 ln R) / (2 pi)`` in cycles;
 - overlapping-swing episode of two legs: a maximal run of ticks in which both legs swing,
   counted when it lasts at least ``min_ticks`` ticks (default 3);
-- ipsilateral lag: the numerator of the ipsilateral phase in s, ``tB - tA``, set against
-  the caudal leg's period at that step; the slope of a least-squares line
-  ``lag = intercept + slope * period`` over all steps is 0 for a constant lag and equals
-  the phase for a constant phase.
+- the slope of a least-squares line ``lag = intercept + slope * period`` over all steps is
+  0 for a constant lag and equals the phase for a constant phase;
+- legs in swing, gait labels and windows (:func:`classify_swing_counts`).
 
 ``after_s`` (where offered) ignores the transient: only events at time ``>= after_s`` are
 counted (for a phase, B's onset), and only ticks at time ``>= after_s`` enter tick counts.
@@ -54,16 +49,14 @@ from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple, TypeVar
 import numpy as np
 import numpy.typing as npt
 
+from leg_controller.model import events
+# The pairs, pair_key, circular_stats and fit_lag are the event engine's; offered here too
+# because every user of the metrics names them.
+from leg_controller.model.events import (  # noqa: F401
+    ADJACENT_PAIRS, circular_stats, CONTRA_PAIRS, fit_lag, IPSI_PAIRS, LagFit, pair_key)
 from leg_controller.model.topology import LEGS
 from leg_controller.model.trajectory import Trajectory
 
-IPSI_PAIRS: Tuple[Tuple[str, str], ...] = (
-    ('L3', 'L2'), ('L2', 'L1'), ('R3', 'R2'), ('R2', 'R1'))
-"""Adjacent ipsilateral pairs as (A, B) = (caudal, rostral): phase of B relative to A."""
-CONTRA_PAIRS: Tuple[Tuple[str, str], ...] = (('L1', 'R1'), ('L2', 'R2'), ('L3', 'R3'))
-"""Contralateral pairs as (A, B) = (left, right): phase of B relative to A."""
-ADJACENT_PAIRS: Tuple[Tuple[str, str], ...] = IPSI_PAIRS + CONTRA_PAIRS
-"""All seven adjacent pairs (A, B)."""
 TRIPOD_GROUPS: Tuple[Tuple[str, str, str], ...] = (('L1', 'R2', 'L3'), ('R1', 'L2', 'R3'))
 """The two alternating tripods."""
 GAIT_LABELS: Tuple[str, ...] = ('tripod', 'tetrapod', 'wave', 'irregular')
@@ -79,11 +72,6 @@ TETRAPOD_MAX_MEAN_SWING = 2.5
 """Tetrapod: from WAVE_MAX_MEAN_SWING up to (excluding) this many legs in swing on average."""
 
 T = TypeVar('T')
-
-
-def pair_key(a: str, b: str) -> str:
-    """Return the key ``'B/A'`` of the phase of leg ``b`` relative to leg ``a``."""
-    return f'{b}/{a}'
 
 
 def overlap_key(a: str, b: str) -> str:
@@ -106,58 +94,34 @@ def map_runs(fn: Callable[[Trajectory], T], traj: Trajectory) -> List[T]:
 
 
 def _first_tick(traj: Trajectory, after_s: float) -> int:
-    if after_s < 0.0 or not math.isfinite(after_s):
-        raise ValueError(f'after_s must be a finite time >= 0 s, got {after_s}')
-    return int(math.ceil(after_s / traj.dt - 1e-9))
+    return events.first_tick(traj.dt, after_s)
 
 
-def _transitions(phase: npt.NDArray[np.uint8], rising: bool) -> List[npt.NDArray[np.intp]]:
-    p = phase.astype(np.int8)
-    d = np.diff(p, axis=0)
-    target = 1 if rising else -1
-    return [np.flatnonzero(d[:, j] == target).astype(np.intp) + 1 for j in range(p.shape[1])]
+def _footfalls(traj: Trajectory, what: str) -> events.Footfalls:
+    """Return the lift-offs and touch-downs of an unbatched trajectory (no speed)."""
+    _require_unbatched(traj, what)
+    return events.from_phase(traj.phase, traj.dt)
 
 
-def swing_onsets(traj: Trajectory, after_s: float = 0.0) -> List[npt.NDArray[np.intp]]:
+def swing_onsets(traj: Trajectory, after_s: float = 0.0) -> List[npt.NDArray[np.int64]]:
     """Return per leg (in LEGS order) the ticks of the 0 -> 1 transitions at ``>= after_s``."""
-    _require_unbatched(traj, 'swing_onsets()')
-    k0 = _first_tick(traj, after_s)
-    return [ev[ev >= k0] for ev in _transitions(traj.phase, rising=True)]
+    return events.lift_offs(_footfalls(traj, 'swing_onsets()'), after_s)
 
 
-def touch_downs(traj: Trajectory, after_s: float = 0.0) -> List[npt.NDArray[np.intp]]:
+def touch_downs(traj: Trajectory, after_s: float = 0.0) -> List[npt.NDArray[np.int64]]:
     """Return per leg (in LEGS order) the ticks of the 1 -> 0 transitions at ``>= after_s``."""
-    _require_unbatched(traj, 'touch_downs()')
-    k0 = _first_tick(traj, after_s)
-    return [ev[ev >= k0] for ev in _transitions(traj.phase, rising=False)]
+    return events.touch_downs(_footfalls(traj, 'touch_downs()'), after_s)
 
 
 def step_periods_s(traj: Trajectory, after_s: float = 0.0) -> List[npt.NDArray[np.float64]]:
-    """Return per leg the step periods in s (differences of consecutive swing onsets)."""
-    return [np.diff(on).astype(np.float64) * traj.dt for on in swing_onsets(traj, after_s)]
-
-
-def _next_after(events: npt.NDArray[np.intp],
-                starts: npt.NDArray[np.intp]) -> npt.NDArray[np.intp]:
-    """For each start, the first event strictly after it, or -1."""
-    idx = np.searchsorted(events, starts, side='right')
-    out = np.full(starts.shape, -1, dtype=np.intp)
-    ok = idx < events.size
-    out[ok] = events[idx[ok]]
-    return out
+    """Return per leg the step periods in s (:func:`events.periods_s`)."""
+    return events.periods_s(_footfalls(traj, 'step_periods_s()'), after_s)
 
 
 def swing_durations_s(traj: Trajectory,
                       after_s: float = 0.0) -> List[npt.NDArray[np.float64]]:
     """Return per leg the durations in s of the completed swings starting at ``>= after_s``."""
-    onsets = swing_onsets(traj, after_s)
-    downs = touch_downs(traj)
-    out = []
-    for on, td in zip(onsets, downs):
-        nxt = _next_after(td, on)
-        ok = nxt >= 0
-        out.append((nxt[ok] - on[ok]).astype(np.float64) * traj.dt)
-    return out
+    return events.swing_durations_s(_footfalls(traj, 'swing_durations_s()'), after_s)
 
 
 def stance_durations_s(traj: Trajectory,
@@ -166,105 +130,29 @@ def stance_durations_s(traj: Trajectory,
 
     A stance starts at a touch-down; the stance a run starts in is not counted.
     """
-    downs = touch_downs(traj, after_s)
-    onsets = swing_onsets(traj)
-    out = []
-    for td, on in zip(downs, onsets):
-        nxt = _next_after(on, td)
-        ok = nxt >= 0
-        out.append((nxt[ok] - td[ok]).astype(np.float64) * traj.dt)
-    return out
+    return events.stance_durations_s(_footfalls(traj, 'stance_durations_s()'), after_s)
 
 
 def duty_factors(traj: Trajectory, after_s: float = 0.0) -> npt.NDArray[np.float64]:
     """Return per leg (6,) the stance fraction of ticks over whole cycles (NaN: < 2 onsets).
 
     Whole cycles are the ticks from the first to (excluding) the last swing onset at
-    ``>= after_s``.
+    ``>= after_s`` (:func:`events.duty_factors`).
     """
-    onsets = swing_onsets(traj, after_s)
-    out = np.full(len(LEGS), np.nan)
-    for j, on in enumerate(onsets):
-        if on.size >= 2:
-            seg = traj.phase[on[0]:on[-1], j]
-            out[j] = float(np.count_nonzero(seg == 0)) / float(seg.size)
-    return out
-
-
-def relative_phase_events(onsets_a: npt.NDArray[np.intp], onsets_b: npt.NDArray[np.intp],
-                          ) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.float64],
-                                     npt.NDArray[np.intp]]:
-    """Return (phase, A's period in ticks, B's onset tick) for each B onset inside A's cycles.
-
-    ``phase = (tB - tA) / (tA' - tA)`` with ``tA <= tB < tA'`` consecutive onsets of A; B
-    onsets before A's first or after A's last onset are dropped. Inputs are sorted ticks.
-    """
-    a = np.asarray(onsets_a, dtype=np.intp)
-    b = np.asarray(onsets_b, dtype=np.intp)
-    k = np.searchsorted(a, b, side='right') - 1
-    ok = (k >= 0) & (k + 1 < a.size)
-    k = k[ok]
-    b = b[ok]
-    lag = (b - a[k]).astype(np.float64)
-    period = (a[k + 1] - a[k]).astype(np.float64)
-    return lag / period, period, b
-
-
-@dataclass(frozen=True)
-class PhaseStats:
-    """Circular statistics of a set of phases (fractions of a cycle).
-
-    Attributes:
-        mean: circular mean in [0, 1) (NaN without samples).
-        spread: circular spread ``1 - R`` in [0, 1] (NaN without samples).
-        angular_std: ``sqrt(-2 ln R) / (2 pi)`` in cycles (inf when ``R == 0``).
-        resultant: mean resultant length ``R``.
-        n: number of samples.
-
-    """
-
-    mean: float
-    spread: float
-    angular_std: float
-    resultant: float
-    n: int
-
-
-def circular_stats(phases: npt.ArrayLike) -> PhaseStats:
-    """Return the circular mean, spread and angular std of ``phases`` (cycles)."""
-    p = np.asarray(phases, dtype=np.float64).ravel()
-    if p.size == 0:
-        nan = float('nan')
-        return PhaseStats(nan, nan, nan, nan, 0)
-    z = np.mean(np.exp(2j * np.pi * p))
-    r = float(min(abs(z), 1.0))
-    mean = float(np.angle(z) / (2.0 * np.pi)) % 1.0
-    if mean >= 1.0:  # -tiny % 1.0 can round to exactly 1.0
-        mean = 0.0
-    std = math.sqrt(-2.0 * math.log(r)) / (2.0 * math.pi) if r > 0.0 else math.inf
-    return PhaseStats(mean, 1.0 - r, std, r, int(p.size))
+    return events.duty_factors(_footfalls(traj, 'duty_factors()'), after_s)
 
 
 def relative_phases(traj: Trajectory, a: str, b: str,
                     after_s: float = 0.0) -> npt.NDArray[np.float64]:
     """Return the phases of leg ``b`` relative to leg ``a`` (B's onsets at ``>= after_s``)."""
-    on_all = swing_onsets(traj)
-    on_b = swing_onsets(traj, after_s)
-    phase, _, _ = relative_phase_events(on_all[LEGS.index(a)], on_b[LEGS.index(b)])
-    return phase
+    return events.pair_phase_events(_footfalls(traj, 'relative_phases()'), a, b, after_s)[0]
 
 
 def pair_phases(traj: Trajectory, after_s: float = 0.0,
                 pairs: Sequence[Tuple[str, str]] = ADJACENT_PAIRS,
                 ) -> Dict[str, npt.NDArray[np.float64]]:
     """Return ``{'B/A': phases}`` for each (A, B) of ``pairs`` (default: all adjacent)."""
-    on_all = swing_onsets(traj)
-    on_after = swing_onsets(traj, after_s)
-    out = {}
-    for a, b in pairs:
-        phase, _, _ = relative_phase_events(on_all[LEGS.index(a)], on_after[LEGS.index(b)])
-        out[pair_key(a, b)] = phase
-    return out
+    return events.pair_phases(_footfalls(traj, 'pair_phases()'), after_s, pairs)
 
 
 def legs_in_swing(traj: Trajectory) -> npt.NDArray[np.int64]:
@@ -483,53 +371,17 @@ def live_gait_window(origin: int, times: Sequence[npt.NDArray[np.int64]],
     return start * dt_s, stop * dt_s, classify_swing_counts(np.stack(columns, axis=1))
 
 
-@dataclass(frozen=True)
-class LagFit:
-    """Ipsilateral lag against the caudal leg's period, with a least-squares line.
-
-    Attributes:
-        lag_s: lags in s, one per rostral swing onset, pooled over the ipsilateral pairs.
-        period_s: the caudal leg's period in s at that step.
-        slope: d lag / d period (NaN when fewer than 2 distinct periods).
-        intercept_s: lag at zero period in s (NaN likewise).
-
-    """
-
-    lag_s: npt.NDArray[np.float64]
-    period_s: npt.NDArray[np.float64]
-    slope: float
-    intercept_s: float
-
-
-def fit_lag(lag_s: npt.ArrayLike, period_s: npt.ArrayLike) -> LagFit:
-    """Fit ``lag = intercept + slope * period`` by least squares over the steps."""
-    lag = np.asarray(lag_s, dtype=np.float64).ravel()
-    per = np.asarray(period_s, dtype=np.float64).ravel()
-    if lag.shape != per.shape:
-        raise ValueError(f'lag_s and period_s differ in length: {lag.size} vs {per.size}')
-    if lag.size < 2 or float(np.ptp(per)) <= 0.0:
-        return LagFit(lag, per, float('nan'), float('nan'))
-    design = np.stack([np.ones_like(per), per], axis=1)
-    coef, *_ = np.linalg.lstsq(design, lag, rcond=None)
-    return LagFit(lag, per, float(coef[1]), float(coef[0]))
+def _lag_fits(ff: events.Footfalls, after_s: float) -> Tuple[LagFit, Dict[str, LagFit]]:
+    lags = events.ipsilateral_lags(ff, after_s)
+    per_pair = {key: fit_lag(lag, per) for key, (lag, per) in lags.items()}
+    pooled = fit_lag(np.concatenate([lag for lag, _ in lags.values()]),
+                     np.concatenate([per for _, per in lags.values()]))
+    return pooled, per_pair
 
 
 def ipsilateral_lag(traj: Trajectory, after_s: float = 0.0) -> Tuple[LagFit, Dict[str, LagFit]]:
     """Return the pooled lag fit and the fit per ipsilateral pair ``'B/A'``."""
-    on_all = swing_onsets(traj)
-    on_after = swing_onsets(traj, after_s)
-    per_pair = {}
-    lags = []
-    periods = []
-    for a, b in IPSI_PAIRS:
-        phase, period, _ = relative_phase_events(on_all[LEGS.index(a)],
-                                                 on_after[LEGS.index(b)])
-        lag = phase * period * traj.dt
-        per = period * traj.dt
-        per_pair[pair_key(a, b)] = fit_lag(lag, per)
-        lags.append(lag)
-        periods.append(per)
-    return fit_lag(np.concatenate(lags), np.concatenate(periods)), per_pair
+    return _lag_fits(_footfalls(traj, 'ipsilateral_lag()'), after_s)
 
 
 def _mean(x: npt.NDArray[np.float64]) -> float:
@@ -615,21 +467,21 @@ def compute_gait_metrics(traj: Trajectory, *, after_s: float = 0.0, min_ticks: i
             to add the static stability summary; None to skip it.
 
     """
-    _require_unbatched(traj, 'compute_gait_metrics()')
-    onsets = swing_onsets(traj, after_s)
-    downs = touch_downs(traj, after_s)
-    periods = step_periods_s(traj, after_s)
-    swings = swing_durations_s(traj, after_s)
-    stances = stance_durations_s(traj, after_s)
-    duty = duty_factors(traj, after_s)
-    phases = pair_phases(traj, after_s)
+    ff = _footfalls(traj, 'compute_gait_metrics()')
+    onsets = events.lift_offs(ff, after_s)
+    downs = events.touch_downs(ff, after_s)
+    periods = events.periods_s(ff, after_s)
+    swings = events.swing_durations_s(ff, after_s)
+    stances = events.stance_durations_s(ff, after_s)
+    duty = events.duty_factors(ff, after_s)
+    phases = events.pair_phases(ff, after_s)
     stats = {k: circular_stats(v) for k, v in phases.items()}
     overlaps = overlap_counts(traj, min_ticks, after_s)
     k0 = _first_tick(traj, after_s)
     n_swing = legs_in_swing(traj)[k0:]
     hist = np.bincount(n_swing, minlength=len(LEGS) + 1).astype(np.float64)
     frac = (hist / hist.sum()).tolist() if n_swing.size else [float('nan')] * (len(LEGS) + 1)
-    pooled, per_pair = ipsilateral_lag(traj, after_s)
+    pooled, per_pair = _lag_fits(ff, after_s)
     stability = None
     if geometry is not None:
         from leg_controller.model import stability as stab
