@@ -15,9 +15,12 @@
 """Six leg nodes and the recorder, for ROS 2 installations with the launch tools.
 
 ``ros2 launch leg_controller hexapod.launch.py [params_file:=...] [mode:=realtime]``.
-Kept minimal on purpose: the launch tools are not available as PyPI wheels, so this file is
-not run by the project's tests; ``hexapod run`` is the tested bring-up that does the same
-(and also waits for every leg, shows progress and stops the recorder last).
+Kept minimal on purpose: the launch tools are not available as PyPI wheels, so the tests
+only check this file's declarations against stand-ins for them
+(test/test_launch_files.py); ``hexapod run`` is the tested bring-up that does the same
+(and also waits for every leg, shows progress and stops the recorder last). The legs and
+the defaults (``mode`` lockstep, as ``hexapod run`` and a bare leg node) come from the
+package's topology and parameter tables.
 """
 
 import os
@@ -28,7 +31,8 @@ from launch.actions import DeclareLaunchArgument
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 
-LEGS = ('L1', 'L2', 'L3', 'R1', 'R2', 'R3')
+from leg_controller.model.topology import LEGS
+from leg_controller.tables import LEG_NODE_SPECS
 
 
 def generate_launch_description() -> LaunchDescription:
@@ -41,8 +45,8 @@ def generate_launch_description() -> LaunchDescription:
     actions = [
         DeclareLaunchArgument('params_file', default_value=default_params,
                               description='ROS 2 params file of the model'),
-        DeclareLaunchArgument('mode', default_value='realtime',
-                              description='lockstep or realtime'),
+        DeclareLaunchArgument('mode', default_value=LEG_NODE_SPECS['mode'].default,
+                              description=' or '.join(LEG_NODE_SPECS['mode'].choices)),
         DeclareLaunchArgument('namespace', default_value='',
                               description='namespace of the whole graph (topics are '
                                           'relative: <namespace>/legs/<ID>/state ...)'),

@@ -19,7 +19,10 @@
 (its hardware interface, ``ros2_control_node`` with ``config/ros2_controllers.yaml`` or
 an equivalent, and the spawners of ``joint_state_broadcaster`` and ONE of the two command
 controllers) runs beside it. Example only: the launch tools are not available as wheels
-here, so this file is not run by the project's tests.
+here, so the tests only check this file's declarations against stand-ins for them
+(test/test_launch_files.py). A robot is driven in realtime (a lockstep bridge commands as
+fast as the legs compute); the legs and the default ``rate_hz`` come from the package's
+topology and parameter tables.
 """
 
 import os
@@ -31,7 +34,15 @@ from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 from launch_ros.parameter_descriptions import ParameterValue
 
-LEGS = ('L1', 'L2', 'L3', 'R1', 'R2', 'R3')
+from leg_controller.model.topology import LEGS
+from leg_controller.runtime.modes import REALTIME
+from leg_controller.schema import Spec
+from leg_controller.tables import BRIDGE_SPECS, LEG_NODE_SPECS
+
+
+def _bool(spec: Spec) -> str:
+    """Return a bool parameter's default as a launch argument string."""
+    return 'true' if spec.default else 'false'
 
 
 def generate_launch_description() -> LaunchDescription:
@@ -49,23 +60,25 @@ def generate_launch_description() -> LaunchDescription:
         DeclareLaunchArgument('description_file',
                               default_value=os.path.join(share, 'config', 'hexapod.yaml'),
                               description='robot description (legs, joints, limits)'),
-        DeclareLaunchArgument('rate_hz', default_value='200.0',
+        DeclareLaunchArgument('rate_hz', default_value=str(LEG_NODE_SPECS['rate_hz'].default),
                               description='leg tick and command rate (Hz)'),
-        DeclareLaunchArgument('group_commands', default_value='true',
+        DeclareLaunchArgument('group_commands',
+                              default_value=_bool(BRIDGE_SPECS['publish_group_commands']),
                               description='publish the Float64MultiArray group command'),
-        DeclareLaunchArgument('trajectory', default_value='false',
+        DeclareLaunchArgument('trajectory',
+                              default_value=_bool(BRIDGE_SPECS['publish_trajectory']),
                               description='publish the one-point JointTrajectory'),
     ]
     rate = ParameterValue(rate_hz, value_type=float)
     for leg in LEGS:
         actions.append(Node(package='leg_controller', executable='leg_node',
                             name=f'leg_{leg}', output='screen',
-                            parameters=[params_file, {'leg': leg, 'mode': 'realtime',
+                            parameters=[params_file, {'leg': leg, 'mode': REALTIME,
                                                       'rate_hz': rate}]))
     actions.append(Node(
         package='leg_controller', executable='hexapod_bridge', name='hexapod_bridge',
         output='screen',
-        parameters=[{'mode': 'realtime', 'rate_hz': rate, 'description_file': description_file,
+        parameters=[{'mode': REALTIME, 'rate_hz': rate, 'description_file': description_file,
                      'publish_group_commands': ParameterValue(group_commands, value_type=bool),
                      'publish_trajectory': ParameterValue(trajectory, value_type=bool)}]))
     return LaunchDescription(actions)

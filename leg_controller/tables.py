@@ -33,20 +33,19 @@ from leg_controller.model.controller import MAX_TICK, POSITION_LIMIT_MM
 from leg_controller.model.params import (
     check_value, DEFAULT_INITIAL_POSITIONS_MM, ParameterError, Params, ParamValue, Spec, SPECS)
 from leg_controller.model.topology import LEGS
-from leg_controller.runtime.bridge import BRIDGE_MODES
+from leg_controller.runtime.modes import (
+    DEFAULT_MODE, DEFAULT_RATE_HZ, MAX_RATE_HZ, MIN_RATE_HZ, MODES)
 from leg_controller.sim.defaults import CONTACT_FORCE_THRESHOLD_N
 from leg_controller.topics import (
     CMD_VEL, DIAGNOSTICS, HEADING_HOLD_CMD_VEL, JOINT_GROUP_COMMANDS, JOINT_STATES,
     JOINT_TRAJECTORY, LEG_STATES, ODOM)
 
-MODES = ('lockstep', 'realtime')
-"""Values of the leg node's ``mode`` parameter."""
-
 LEG_NODE_OWN_SPECS: Dict[str, Spec] = {
     'leg': Spec('str', '', 'which leg this node controls', choices=LEGS, read_only=True),
-    'mode': Spec('str', 'lockstep', 'lockstep (deterministic, no clock) or realtime (timer at '
-                 'rate_hz)', choices=MODES, read_only=True),
-    'rate_hz': Spec('float', 200.0, 'realtime tick rate in Hz', 1.0, 5000.0, read_only=True),
+    'mode': Spec('str', DEFAULT_MODE, 'lockstep (deterministic, no clock) or realtime (timer '
+                 'at rate_hz)', choices=MODES, read_only=True),
+    'rate_hz': Spec('float', DEFAULT_RATE_HZ, 'realtime tick rate in Hz', MIN_RATE_HZ,
+                    MAX_RATE_HZ, read_only=True),
     'max_lead_ticks': Spec('int', 4, 'realtime: never more than this many ticks ahead of a '
                            'present neighbour (waits for slower ones)', 1, 100000,
                            read_only=True),
@@ -115,10 +114,10 @@ RECORDER_SPECS: Dict[str, Spec] = {
 BRIDGE_SPECS: Dict[str, Spec] = {
     'description_file': Spec('str', '', 'robot description YAML (config/hexapod.yaml format); '
                              "'' = the built-in default hexapod", read_only=True),
-    'mode': Spec('str', 'lockstep', 'lockstep (a command per complete tick of the six legs) '
-                 'or realtime (a timer at rate_hz)', choices=BRIDGE_MODES, read_only=True),
-    'rate_hz': Spec('float', 200.0, 'realtime command rate in Hz', 1.0, 5000.0,
-                    read_only=True),
+    'mode': Spec('str', DEFAULT_MODE, 'lockstep (a command per complete tick of the six legs) '
+                 'or realtime (a timer at rate_hz)', choices=MODES, read_only=True),
+    'rate_hz': Spec('float', DEFAULT_RATE_HZ, 'realtime command rate in Hz', MIN_RATE_HZ,
+                    MAX_RATE_HZ, read_only=True),
     'dt_s': Spec('float', 0.005, 'lockstep: control period (s) until two ticks give it from '
                  "their stamps (the legs' dt_s)", 0.0, 1.0, low_open=True, read_only=True),
     'leg_timeout_s': Spec('float', 0.25, 'a leg silent for longer is missing (s); realtime: '

@@ -57,6 +57,7 @@ from leg_controller.model.params import (
     Params, read_params_file, SPECS)
 from leg_controller.model.topology import LEGS
 from leg_controller.nodes.transport import TRANSPORTS
+from leg_controller.runtime.modes import MODES
 from leg_controller.runtime.multihost import (
     monitor_name, start_subscribers, waiting_description, watched_legs)
 from leg_controller.supervisor import exit_description, SigintLatch, stop_process, STOP_TIMEOUT_S
@@ -666,7 +667,7 @@ def complete_options(opts: RunOptions, params: Params) -> RunOptions:
     """
     from dataclasses import replace
 
-    if opts.mode not in ('lockstep', 'realtime'):
+    if opts.mode not in MODES:
         raise RunError(f'mode {opts.mode!r} is not lockstep or realtime')
     if opts.transport not in TRANSPORTS:
         raise RunError(f'transport {opts.transport!r} is not one of {", ".join(TRANSPORTS)}')

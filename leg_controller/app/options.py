@@ -26,6 +26,7 @@ from typing import Optional, Sequence, Tuple
 
 from leg_controller.model.params import DEFAULT_INITIAL_POSITIONS_MM
 from leg_controller.model.topology import LEGS
+from leg_controller.runtime.modes import DEFAULT_MODE, DEFAULT_RATE_HZ
 
 STARTUP_TIMEOUT_S = 60.0
 """Wall-clock limit for all nodes to discover each other."""
@@ -64,10 +65,10 @@ class RunOptions:
     """What :func:`run_graph` runs (see ``hexapod run --help``)."""
 
     params_file: Optional[Path] = None
-    mode: str = 'lockstep'
+    mode: str = DEFAULT_MODE
     ticks: Optional[int] = None
     duration_s: Optional[float] = None
-    rate_hz: float = 200.0
+    rate_hz: float = DEFAULT_RATE_HZ
     initial_positions_mm: Sequence[float] = DEFAULT_INITIAL_POSITIONS_MM
     initial_phases: Sequence[int] = (0, 0, 0, 0, 0, 0)
     out_dir: Optional[Path] = None

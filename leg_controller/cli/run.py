@@ -23,6 +23,7 @@ from typing import Any, List
 from leg_controller.app.options import CHECK_WAIT_S
 from leg_controller.model.params import DEFAULT_INITIAL_POSITIONS_MM, ParameterError, Params
 from leg_controller.model.topology import LEGS
+from leg_controller.runtime.modes import DEFAULT_MODE, DEFAULT_RATE_HZ, MODES
 from leg_controller.runtime.multihost import discovery_environment
 from leg_controller.tables import params_from_file
 
@@ -146,13 +147,13 @@ def register(subparsers: Any) -> None:
                     'does) before the run ends, so every bag opens in rosbags.')
     p.add_argument('--params', type=Path, help='ROS 2 params file (default: the model '
                    'defaults, as in config/stick_insect.yaml)')
-    p.add_argument('--mode', choices=('lockstep', 'realtime'), default='lockstep')
+    p.add_argument('--mode', choices=MODES, default=DEFAULT_MODE)
     g = p.add_mutually_exclusive_group()
     g.add_argument('--ticks', type=_positive_int, help='number of model ticks')
     g.add_argument('--duration', type=_positive_float, metavar='S',
                    help='walking time in s (lockstep: simulated, realtime: wall clock)')
-    p.add_argument('--rate-hz', type=_positive_float, default=200.0,
-                   help='realtime tick rate (default 200)')
+    p.add_argument('--rate-hz', type=_positive_float, default=DEFAULT_RATE_HZ,
+                   help=f'realtime tick rate (default {DEFAULT_RATE_HZ:g})')
     p.add_argument('--initial', type=_floats6, metavar='x1,..,x6',
                    default=list(DEFAULT_INITIAL_POSITIONS_MM),
                    help='initial positions in mm, L1,L2,L3,R1,R2,R3')

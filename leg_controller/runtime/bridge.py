@@ -40,10 +40,8 @@ from leg_controller.kinematics.description import RobotDescription
 from leg_controller.kinematics.joints import JointCommand, JointCommander
 from leg_controller.model.controller import LegSnapshot
 from leg_controller.model.topology import LEGS
+from leg_controller.runtime.modes import MODES
 from leg_controller.runtime.scheduling import NeighbourWatch, realtime_tick_s
-
-BRIDGE_MODES = ('lockstep', 'realtime')
-"""Values of the bridge's ``mode``."""
 
 
 @dataclass(frozen=True)
@@ -91,8 +89,8 @@ class BridgeCore:
     def __init__(self, description: RobotDescription, mode: str, period_s: float,
                  leg_timeout_s: float, max_tick_s: float = 0.05, max_buffered: int = 1000,
                  latency_window: int = 2000) -> None:
-        if mode not in BRIDGE_MODES:
-            raise ValueError(f'mode {mode!r} is not one of {", ".join(BRIDGE_MODES)}')
+        if mode not in MODES:
+            raise ValueError(f'mode {mode!r} is not one of {", ".join(MODES)}')
         if not (math.isfinite(period_s) and period_s > 0.0):
             raise ValueError(f'period_s = {period_s!r} must be a positive number of s')
         self._mode = mode
