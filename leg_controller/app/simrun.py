@@ -107,8 +107,11 @@ def check_options(opts: Any) -> None:
             raise RunError(f'--description {str(opts.description_file)!r}: {exc}') from None
 
 
-def leg_parameters(opts: Any) -> Dict[str, Any]:
-    """Return what a run with the simulator adds to each leg's parameters ({} without)."""
+def sim_leg_parameters(opts: Any) -> Dict[str, Any]:
+    """Return what a run with the simulator adds to each leg's parameters ({} without).
+
+    The whole parameter set of a leg is :func:`leg_controller.app.bringup.leg_parameters`.
+    """
     if not opts.sim:
         return {}
     out: Dict[str, Any] = {'description_file': description_file(opts)}
@@ -152,7 +155,7 @@ def with_sim_subscribers(opts: Any, leg_params: Dict[str, Any]) -> Dict[str, Any
         return leg_params
     out = dict(leg_params)
     out['start_subscribers'] = int(out.get('start_subscribers', 0)) + EXTRA_START_SUBSCRIBERS
-    out.update(leg_parameters(opts))
+    out.update(sim_leg_parameters(opts))
     return out
 
 
