@@ -259,21 +259,6 @@ def _foot_travel_mm(foot_position_m: npt.NDArray[np.float64], time_s: npt.NDArra
     return travel[both], speed[both]
 
 
-def stance_slip_mm_s(series: BodySeries,
-                     support: npt.NDArray[np.bool_]) -> npt.NDArray[np.float64]:
-    """Return the horizontal foot speeds (mm/s) of the supporting intervals, shape (K,).
-
-    An interval ``k`` (samples ``k - 1`` and ``k``) of a foot counts when the foot supports
-    (``support``, shape (T, 6)) at both samples; order: interval-major, legs within one.
-    """
-    if np.shape(support) != series.contact.shape:
-        raise ValueError(f'support must have shape {series.contact.shape}, got '
-                         f'{np.shape(support)}')
-    speed: npt.NDArray[np.float64] = _foot_travel_mm(series.foot_position_m, series.time_s,
-                                                     np.asarray(support, dtype=bool))[1]
-    return speed
-
-
 def fallen_mask(series: BodySeries, fall_height_fraction: float = FALL_HEIGHT_FRACTION,
                 fall_tilt_deg: float = FALL_TILT_DEG) -> npt.NDArray[np.bool_]:
     """Return the fallen samples (see the module docstring), shape (T,)."""

@@ -223,11 +223,6 @@ class BagWriter:
         """Return the number of chunks written so far."""
         return self._chunk_count
 
-    def set_custom_data(self, key: str, value: str) -> None:
-        """Set one ``custom_data`` entry of ``metadata.yaml``."""
-        self._check_open()
-        self._custom_data[str(key)] = str(value)
-
     # -- messages -------------------------------------------------------------------------
     def write(self, topic: str, data: bytes, log_time_ns: int,
               publish_time_ns: Optional[int] = None) -> None:
