@@ -45,9 +45,6 @@ from leg_controller.sim.mjcf import (
 
 BACKENDS = ('egl', 'osmesa')
 """Off-screen OpenGL backends, chosen by ``MUJOCO_GL`` (default ``egl``)."""
-OUTPUT_KINDS = ('png', 'gif', 'mp4', 'strip')
-"""What :func:`write_frames` writes: a directory of PNG frames, a GIF, an MP4, or one PNG
-with the frames side by side (a still strip)."""
 
 
 @dataclass(frozen=True)
