@@ -42,6 +42,10 @@ from leg_controller.topics import (
 MODES = ('lockstep', 'realtime')
 """Values of the leg node's ``mode`` parameter."""
 
+LEG_DEPRECATED_DESCRIPTION_FILE = 'description_file'
+"""The leg's old name of ``cmd_vel_description_file`` ('' meant model units there, while a
+bridge's or simulator's ``description_file`` '' is the built-in robot)."""
+
 LEG_NODE_OWN_SPECS: Dict[str, Spec] = {
     'leg': Spec('str', '', 'which leg this node controls', choices=LEGS, read_only=True),
     'mode': Spec('str', 'lockstep', 'lockstep (deterministic, no clock) or realtime (timer at '
@@ -82,10 +86,15 @@ LEG_NODE_OWN_SPECS: Dict[str, Spec] = {
                             0.001, 10.0),
     'max_speed_ratio': Spec('float', MAX_RATIO, 'cmd_vel: largest commanded vr / vp',
                             0.001, 10.0),
-    'description_file': Spec('str', '', 'cmd_vel: robot description YAML (config/hexapod.yaml '
-                             "format); '' = cmd_vel in model units (vr = 1000 * linear.x "
-                             "mm/s); a file = the robot's body velocity (vr = 1000 * linear.x "
-                             '/ stride_scale, turning from its neutral feet)', read_only=True),
+    'cmd_vel_description_file': Spec(
+        'str', '', 'cmd_vel: robot description YAML (config/hexapod.yaml format); '
+        "'' = cmd_vel in model units (vr = 1000 * linear.x mm/s); a file = the robot's body "
+        'velocity (vr = 1000 * linear.x / stride_scale, turning from its neutral feet)',
+        read_only=True),
+    LEG_DEPRECATED_DESCRIPTION_FILE: Spec(
+        'str', '', 'deprecated since 0.3.0 (removed in the release after): the old name of '
+        'cmd_vel_description_file, still used (with a warning) when that is not given',
+        read_only=True),
 }
 """The leg node's own parameters (those that are not the model's)."""
 

@@ -23,6 +23,9 @@ Pure Python, no rclpy: the bag reader and the analysis tools use these names too
 :func:`resolve` with the namespace a bag was recorded in.
 """
 
+import re
+from typing import Pattern
+
 from leg_controller.model.topology import leg_index
 
 CMD_VEL = 'cmd_vel'
@@ -96,3 +99,23 @@ def resolve(name: str, namespace: str = '') -> str:
         return name
     ns = normalise_namespace(namespace)
     return f'{ns}/{name}'
+
+
+def glob_to_regex(pattern: str) -> Pattern[str]:
+    """Return the regex of a topic glob: ``*`` within a segment, ``**`` any, ``?`` one char."""
+    out = []
+    i = 0
+    while i < len(pattern):
+        if pattern.startswith('**', i):
+            out.append('.*')
+            i += 2
+        elif pattern[i] == '*':
+            out.append('[^/]*')
+            i += 1
+        elif pattern[i] == '?':
+            out.append('[^/]')
+            i += 1
+        else:
+            out.append(re.escape(pattern[i]))
+            i += 1
+    return re.compile('^' + ''.join(out) + '$')

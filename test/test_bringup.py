@@ -350,19 +350,12 @@ def test_sigint_latch_turns_the_signal_into_one_interrupt_between_spins():
     """SIGINT during a run only sets the latch; the Graph raises it after the spin returns.
 
     ``signal.raise_signal`` runs the Python-level handler before it returns, so each
-    check below follows its signal directly (no waiting).
+    check below follows its signal directly (no waiting). The latch alone:
+    test/test_signals.py.
     """
-    from leg_controller.supervisor import SigintLatch
+    from leg_controller.runtime.signals import SignalLatch
 
-    before = signal.getsignal(signal.SIGINT)
-    with SigintLatch() as latch:
-        signal.raise_signal(signal.SIGINT)  # would raise KeyboardInterrupt here otherwise
-        assert latch.take() is True
-        assert latch.take() is False  # once
-        signal.raise_signal(signal.SIGINT)  # a second one while stopping: ignored
-        assert latch.take() is False
-    assert signal.getsignal(signal.SIGINT) is before
-    with SigintLatch() as latch:
+    with SignalLatch() as latch:
         with Graph(domain_id=int(os.environ['ROS_DOMAIN_ID']), interrupted=latch.take) as g:
             g.spin_once(0.01)  # nothing pending: returns
             signal.raise_signal(signal.SIGINT)

@@ -32,10 +32,11 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 
 from leg_controller import topics
-from leg_controller.app.bringup import spin_until
 from leg_controller.kinematics.description import DescriptionError
+from leg_controller.model.params import ParameterError
 from leg_controller.nodes.hexapod_bridge import HexapodBridgeNode
 from leg_controller.nodes.leg_node import LegControllerNode
+from leg_controller.nodes.main import spin_until
 from leg_controller.nodes.qos import COMMAND_QOS, SIM_STATE_QOS
 
 CONFIG = Path(__file__).resolve().parent.parent / 'config' / 'hexapod.yaml'
@@ -48,7 +49,7 @@ def _leg(context, leg, **overrides):
 
 def test_leg_with_a_description_takes_cmd_vel_as_the_body_velocity(context):
     legs = {leg: _leg(context, leg, mode='realtime', rate_hz=50.0,
-                      description_file=str(CONFIG)) for leg in ('L1', 'R1')}
+                      cmd_vel_description_file=str(CONFIG)) for leg in ('L1', 'R1')}
     plain = _leg(context, 'L2', mode='realtime', rate_hz=50.0)   # model units, as before
     peer = rclpy.create_node('cmd_peer', context=context)
     ex = SingleThreadedExecutor(context=context)
@@ -69,7 +70,7 @@ def test_leg_with_a_description_takes_cmd_vel_as_the_body_velocity(context):
                           == pytest.approx(1000 * (0.15 - 0.3 * 0.16) / 3.0))
         assert spin_until(ex, lambda: legs['R1'].controller.state.retraction_velocity_mm_s
                           == pytest.approx(1000 * (0.15 + 0.3 * 0.16) / 3.0))
-        assert legs['L1'].get_parameter('description_file').value == str(CONFIG)
+        assert legs['L1'].get_parameter('cmd_vel_description_file').value == str(CONFIG)
     finally:
         ex.shutdown()
         for n in (*legs.values(), plain, peer):
@@ -78,11 +79,29 @@ def test_leg_with_a_description_takes_cmd_vel_as_the_body_velocity(context):
 
 def test_leg_with_a_bad_description_file_refuses_to_start(context, tmp_path):
     with pytest.raises(DescriptionError, match='cannot read robot description'):
-        _leg(context, 'L1', description_file=str(tmp_path / 'missing.yaml'))
+        _leg(context, 'L1', cmd_vel_description_file=str(tmp_path / 'missing.yaml'))
     bad = tmp_path / 'bad.yaml'
     bad.write_text('stride_scale: -1\n', encoding='utf-8')
     with pytest.raises(DescriptionError, match='stride_scale'):
-        _leg(context, 'L1', description_file=str(bad))
+        _leg(context, 'L1', cmd_vel_description_file=str(bad))
+
+
+def test_the_old_name_description_file_still_works_with_a_warning(context, tmp_path, capfd):
+    """``description_file`` of a leg (deprecated, one release): used, and logged as such."""
+    old = _leg(context, 'L1', description_file=str(CONFIG))
+    try:
+        assert old._twist_geometry is not None  # what the old name set up
+    finally:
+        old.destroy_node()
+    err = capfd.readouterr().err
+    assert "parameter 'description_file' of a leg is deprecated" in err
+    assert "'cmd_vel_description_file'" in err
+    with pytest.raises(ParameterError, match='differ'):
+        _leg(context, 'L2', description_file=str(CONFIG),
+             cmd_vel_description_file=str(tmp_path / 'other.yaml'))
+    new = _leg(context, 'L3', cmd_vel_description_file=str(CONFIG))  # no warning
+    new.destroy_node()
+    assert 'deprecated' not in capfd.readouterr().err
 
 
 def _odom(yaw_rad: float, t_s: float) -> Odometry:

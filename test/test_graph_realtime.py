@@ -40,7 +40,7 @@ from typing import Any, Dict, List
 import numpy as np
 import pytest
 
-from leg_controller.app.bringup import Graph
+from leg_controller.app.graph import Graph
 from leg_controller.model import LEGS
 from leg_controller.model.params import Params
 from leg_controller.model.topology import neighbours

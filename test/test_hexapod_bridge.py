@@ -16,7 +16,6 @@
 
 import contextlib
 import math
-import time
 from typing import List
 
 import numpy as np
@@ -35,6 +34,7 @@ from leg_controller.model.params import DEFAULT_INITIAL_POSITIONS_MM, ParameterE
 from leg_controller.nodes.conversions import msg_to_snapshot, snapshot_to_msg, stamp_from_ns
 from leg_controller.nodes.hexapod_bridge import (
     group_command_msg, HexapodBridgeNode, trajectory_msg)
+from leg_controller.nodes.main import spin_until
 from leg_controller.runtime.bridge import BridgeCore
 
 DT = 0.005
@@ -153,13 +153,6 @@ def test_realtime_holds_a_missing_leg_and_reports_it() -> None:
 
 
 # ---------------------------------------------------------------- in-process graph
-def _spin_until(executor, condition, timeout_s: float = 10.0) -> bool:
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline and not condition():
-        executor.spin_once(timeout_sec=0.02)
-    return condition()
-
-
 def _make(context, **overrides) -> HexapodBridgeNode:
     return HexapodBridgeNode(parameter_overrides=[Parameter(k, value=v)
                                                   for k, v in overrides.items()],
@@ -200,9 +193,9 @@ def test_graph_every_tick_gives_18_finite_targets_within_limits(context) -> None
                                          groups.append, COMMAND_QOS),
                 peer.create_subscription(JointTrajectory, topics.JOINT_TRAJECTORY,
                                          trajs.append, COMMAND_QOS)]
-        assert _spin_until(ex, lambda: all(p.get_subscription_count() >= 1
-                                           for p in pubs.values())
-                           and all(s.get_publisher_count() >= 1 for s in subs))
+        assert spin_until(ex, lambda: all(p.get_subscription_count() >= 1
+                                          for p in pubs.values())
+                          and all(s.get_publisher_count() >= 1 for s in subs))
         bad = LegState()
         bad.leg = 'L1'
         bad.position = math.nan
@@ -211,8 +204,8 @@ def test_graph_every_tick_gives_18_finite_targets_within_limits(context) -> None
             for m in msgs:
                 pubs[m.leg].publish(m)
             # Keep the queues short: let the bridge take this tick before the next.
-            _spin_until(ex, lambda: bridge.core.ticks >= msgs[0].tick + 1, 5.0)
-        assert _spin_until(ex, lambda: len(groups) >= ticks and len(trajs) >= ticks)
+            spin_until(ex, lambda: bridge.core.ticks >= msgs[0].tick + 1, 5.0)
+        assert spin_until(ex, lambda: len(groups) >= ticks and len(trajs) >= ticks)
         assert len(groups) == ticks and len(trajs) == ticks
         desc = default_description()
         lo = np.array([j.min_rad for g in desc.legs for j in g.joints])
@@ -238,8 +231,8 @@ def test_realtime_diagnostics_report_a_missing_leg_and_latency(context) -> None:
         diags: List[DiagnosticArray] = []
         peer.create_subscription(DiagnosticArray, topics.DIAGNOSTICS, diags.append,
                                  DIAGNOSTICS_QOS)
-        assert _spin_until(ex, lambda: all(p.get_subscription_count() >= 1
-                                           for p in pubs.values()))
+        assert spin_until(ex, lambda: all(p.get_subscription_count() >= 1
+                                          for p in pubs.values()))
         recorded = _recorded(_run(10))
 
         def feed() -> None:
@@ -257,7 +250,7 @@ def test_realtime_diagnostics_report_a_missing_leg_and_latency(context) -> None:
                             and v.get('latency_p99_ms') not in (None, 'nan')):
                         return True
             return False
-        assert _spin_until(ex, reported, 10.0)
+        assert spin_until(ex, reported, 10.0)
         status = [s for arr in diags for s in arr.status
                   if s.name.endswith('hexapod_bridge')][-1]
         values = {kv.key: kv.value for kv in status.values}
@@ -320,7 +313,7 @@ def test_lockstep_legs_and_bridge_equal_the_offline_pipeline(context) -> None:
         got: List[Float64MultiArray] = []
         sub = peer.create_subscription(Float64MultiArray, topics.JOINT_GROUP_COMMANDS,
                                        got.append, COMMAND_QOS)
-        assert _spin_until(ex, lambda: sub.get_publisher_count() >= 1)
+        assert spin_until(ex, lambda: sub.get_publisher_count() >= 1)
         legs = [LegControllerNode(leg, context=context, parameter_overrides=[
             Parameter('initial_position', value=x), Parameter('max_ticks', value=ticks),
             Parameter('start_subscribers', value=1)])   # the bridge
@@ -328,7 +321,7 @@ def test_lockstep_legs_and_bridge_equal_the_offline_pipeline(context) -> None:
         try:
             for node in legs:
                 ex.add_node(node)
-            assert _spin_until(ex, lambda: len(got) >= ticks + 1, 120.0)
+            assert spin_until(ex, lambda: len(got) >= ticks + 1, 120.0)
         finally:
             for node in legs:
                 ex.remove_node(node)

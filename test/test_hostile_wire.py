@@ -67,6 +67,7 @@ from leg_controller import topics
 from leg_controller.model.controller import MAX_TICK, POSITION_LIMIT_MM
 from leg_controller.model.topology import LEGS, neighbours
 from leg_controller.nodes.leg_node import REJECTIONS
+from leg_controller.nodes.main import spin_until
 from leg_controller.nodes.qos import COMMAND_QOS, DIAGNOSTICS_QOS, LEG_STATE_QOS, SIM_STATE_QOS
 from leg_rig import leg_with_neighbour_peer  # noqa: I100,I201 - a helper of the tests
 
@@ -91,11 +92,9 @@ def fuzz_settings(examples):
                     suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
 
 
-def spin_until(ex, condition, timeout_s=WAIT_S):
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline and not condition():
-        ex.spin_once(timeout_sec=0.005)
-    return condition()
+def wait_for(ex, condition, timeout_s=WAIT_S):
+    """Spin ``ex`` until ``condition()`` (the one spin_until, with this file's limit)."""
+    return spin_until(ex, condition, timeout_s, 0.005)
 
 
 @st.composite
@@ -296,10 +295,10 @@ class Rig:
             Log, '/rosout', self.logs.append,
             QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
                        durability=DurabilityPolicy.TRANSIENT_LOCAL)))
-        assert spin_until(self.ex, lambda: all(p.get_subscription_count() > 0
-                                               for p in self.pubs.values())
-                          and self.cmd.get_subscription_count() > 0
-                          and self.contacts.get_subscription_count() > 0)
+        assert wait_for(self.ex, lambda: all(p.get_subscription_count() > 0
+                                             for p in self.pubs.values())
+                        and self.cmd.get_subscription_count() > 0
+                        and self.contacts.get_subscription_count() > 0)
         self.checked = 0
         self.expected = {kind: 0 for kind in REJECTIONS}
 
@@ -335,14 +334,14 @@ class Rig:
                 ticks = len(self.states)
                 self.pubs[role].publish(msg)
                 if kind is None:
-                    assert spin_until(self.ex, lambda: len(self.states) >= ticks + 2)
+                    assert wait_for(self.ex, lambda: len(self.states) >= ticks + 2)
                     break
                 # 3 ticks: 3 timer periods too (a paced leg that catches up publishes many
                 # states in one callback, before it takes the next message)
                 until = time.monotonic() + 3.0 / self.node.get_parameter('rate_hz').value
-                if spin_until(self.ex, lambda: self.node.bad_messages > sum(before.values())
-                              or (len(self.states) >= ticks + 3
-                                  and time.monotonic() >= until)):
+                if wait_for(self.ex, lambda: self.node.bad_messages > sum(before.values())
+                            or (len(self.states) >= ticks + 3
+                                and time.monotonic() >= until)):
                     if self.node.bad_messages > sum(before.values()):
                         break
             now = self.node.rejected
@@ -380,7 +379,7 @@ class Rig:
         def got():
             now = self.node.rejected
             return {kind: now[kind] - before[kind] for kind in REJECTIONS}
-        assert spin_until(self.ex, lambda: self.node.bad_messages >= target), (
+        assert wait_for(self.ex, lambda: self.node.bad_messages >= target), (
             f'the leg rejected {got()}, expected {expected}: a hostile message was '
             'accepted (or lost)')
         assert got() == expected
@@ -430,7 +429,7 @@ class Rig:
                     if values.get('bad_messages') == str(sum(self.expected.values())):
                         return values
             return None
-        assert spin_until(self.ex, lambda: reported() is not None, 5.0), \
+        assert wait_for(self.ex, lambda: reported() is not None, 5.0), \
             'no /diagnostics with the final count'
         values = reported()
         for kind in REJECTIONS:
@@ -440,7 +439,7 @@ class Rig:
             return [m for m in self.logs if m.name == f'leg_{LEG}'
                     and f'rejected a message ({kind})' in m.msg]
         seen = [k for k in REJECTIONS if self.expected[k]]
-        assert spin_until(self.ex, lambda: all(warnings(k) for k in seen), 5.0)
+        assert wait_for(self.ex, lambda: all(warnings(k) for k in seen), 5.0)
         for kind in REJECTIONS:
             assert len(warnings(kind)) == (1 if self.expected[kind] else 0), kind
 
@@ -462,13 +461,13 @@ def realtime_rig(context):
 def test_lockstep_leg_rejects_hostile_states_and_commands_without_changing(lockstep_rig):
     rig = lockstep_rig
     node = rig.node
-    assert spin_until(rig.ex, lambda: len(rig.states) == 1), 'the leg did not publish tick 0'
+    assert wait_for(rig.ex, lambda: len(rig.states) == 1), 'the leg did not publish tick 0'
     for tick in (0, 1):  # ticks 1 and 2 first, so that a stale tick (< 1) exists
         for role, leg in ROLES.items():
             rig.pubs[role].publish(LegState(leg=leg, tick=tick, position=1.0,
                                             retraction_velocity=50.0,
                                             protraction_velocity=100.0))
-        assert spin_until(rig.ex, lambda: len(rig.states) == tick + 2), \
+        assert wait_for(rig.ex, lambda: len(rig.states) == tick + 2), \
             f'the leg did not compute tick {tick + 1}'
     examples = []
     failures = []
@@ -502,7 +501,7 @@ def test_lockstep_leg_rejects_hostile_states_and_commands_without_changing(locks
             rig.cmd.publish(t)
         for role in order[1:]:
             rig.pubs[role].publish(honest[role])
-        assert spin_until(rig.ex, lambda: len(rig.states) == k + 2), \
+        assert wait_for(rig.ex, lambda: len(rig.states) == k + 2), \
             f'the leg did not compute tick {k + 1}'
         rig.check_published()
         examples.append(len(hostile) + len(twists))
@@ -545,7 +544,7 @@ def test_realtime_leg_rejects_hostile_states_and_stays_within_limits(realtime_ri
         rig.send_one_by_one(batch)
         start = len(rig.states)
         rig.send_and_sync([], twists, ['cmd_vel_invalid'] * len(twists))
-        assert spin_until(rig.ex, lambda: len(rig.states) >= start + 2)  # still publishing
+        assert wait_for(rig.ex, lambda: len(rig.states) >= start + 2)  # still publishing
         rig.check_published()
         examples.append(sum(1 for _r, _m, kind in batch if kind) + len(twists))
 
@@ -563,7 +562,7 @@ def test_realtime_leg_rejects_hostile_states_and_stays_within_limits(realtime_ri
 def test_leg_rejects_hostile_foot_contacts_and_takes_honest_ones(lockstep_rig):
     rig = lockstep_rig
     node = rig.node
-    assert spin_until(rig.ex, lambda: len(rig.states) == 1), 'the leg did not publish tick 0'
+    assert wait_for(rig.ex, lambda: len(rig.states) == 1), 'the leg did not publish tick 0'
     start = node.controller.state
     examples = []
     failures = []
@@ -578,7 +577,7 @@ def test_leg_rejects_hostile_foot_contacts_and_takes_honest_ones(lockstep_rig):
         for msg in hostile:
             rig.contacts.publish(msg)
         target = before['foot_contacts_invalid'] + len(hostile)
-        assert spin_until(rig.ex, lambda: node.rejected['foot_contacts_invalid'] >= target), \
+        assert wait_for(rig.ex, lambda: node.rejected['foot_contacts_invalid'] >= target), \
             'a hostile FootContacts was accepted (or lost)'
         now = node.rejected
         assert {k: now[k] - before[k] for k in REJECTIONS if now[k] != before[k]} == {
@@ -586,7 +585,7 @@ def test_leg_rejects_hostile_foot_contacts_and_takes_honest_ones(lockstep_rig):
         assert node.contacts.reports == reports  # none of them was taken
         for msg in honest:
             rig.contacts.publish(msg)
-        assert spin_until(rig.ex, lambda: node.contacts.reports == reports + len(honest)), \
+        assert wait_for(rig.ex, lambda: node.contacts.reports == reports + len(honest)), \
             'an honest FootContacts was rejected (or lost)'
         assert node.rejected == now
         last = honest[-1]

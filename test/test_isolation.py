@@ -25,7 +25,6 @@ test/test_graph_isolation.py.
 """
 
 import json
-import time
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 import pytest
@@ -41,19 +40,13 @@ from leg_controller.bag.qos_yaml import default_offer
 from leg_controller.bag.reader import duplicate_ticks
 from leg_controller.bag.writer import BagWriter
 from leg_controller.model.topology import LEGS
+from leg_controller.nodes.main import spin_until
 from leg_controller.nodes.qos import DIAGNOSTICS_QOS, LEG_STATE_QOS
 from leg_rig import leg_with_neighbour_peer  # noqa: I100,I201 - a helper of the tests
 
 LEG = 'L1'
 ROLES = {'caudal': 'L2', 'contra': 'R1'}
 """The neighbours of L1 (docs/MODEL.md, the topology)."""
-
-
-def spin_until(ex, condition, timeout_s=10.0):
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline and not condition():
-        ex.spin_once(timeout_sec=0.02)
-    return condition()
 
 
 class Rig:

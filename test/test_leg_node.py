@@ -23,9 +23,9 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 
 from coordinator_msgs.msg import LegState
-from leg_controller.app.bringup import spin_for, spin_until
 from leg_controller.model import ParameterError
 from leg_controller.nodes.leg_node import leg_from_arguments, LegControllerNode
+from leg_controller.nodes.main import spin_for, spin_until
 from leg_controller.topics import CLOCK, CMD_VEL, state_topic
 
 

@@ -29,11 +29,11 @@ from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
 from coordinator_msgs.msg import FootContacts, LegState
-from leg_controller.app.bringup import spin_until
 from leg_controller.model import LegController, LegSnapshot, Params
 from leg_controller.model.topology import LEGS
 from leg_controller.nodes.conversions import msg_to_snapshot, snapshot_to_msg, stamp_from_ns
 from leg_controller.nodes.leg_node import LegControllerNode
+from leg_controller.nodes.main import spin_until
 from leg_controller.nodes.qos import LEG_STATE_QOS, SIM_STATE_QOS
 from leg_controller.topics import FOOT_CONTACTS, state_topic
 

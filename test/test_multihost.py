@@ -160,11 +160,11 @@ def test_started_lockstep_leg_logs_the_neighbour_it_waits_for(context, capfd):
     import rclpy
 
     from coordinator_msgs.msg import LegState
-    from leg_controller.app.bringup import spin_until
     from leg_controller.model import Params
     from leg_controller.model.controller import LegController
     from leg_controller.nodes.conversions import snapshot_to_msg, stamp_from_ns
     from leg_controller.nodes.leg_node import LegControllerNode, WAIT_LOG_PERIOD_S
+    from leg_controller.nodes.main import spin_until
     from leg_controller.nodes.qos import LEG_STATE_QOS
     from leg_controller.topics import state_topic
     from rclpy.executors import SingleThreadedExecutor
@@ -210,7 +210,7 @@ def test_monitor_counts_only_the_recorders_subscriptions_to_a_leg_state(context)
     from rclpy.executors import SingleThreadedExecutor
 
     from coordinator_msgs.msg import LegState
-    from leg_controller.app.bringup import spin_until
+    from leg_controller.nodes.main import spin_until
     from leg_controller.nodes.monitor import Monitor
     from leg_controller.nodes.qos import LEG_STATE_QOS
     from leg_controller.topics import state_topic

@@ -28,9 +28,8 @@ from rosgraph_msgs.msg import Clock
 from std_msgs.msg import UInt64
 
 from coordinator_msgs.msg import LegState
-from leg_controller.app.bringup import spin_for, spin_until
 from leg_controller.nodes.leg_node import LegControllerNode
-from leg_controller.nodes.leg_node import make_executor
+from leg_controller.nodes.main import make_executor, spin_for, spin_until
 from leg_controller.nodes.polling import PolledCallbackGroup, PollingNode, take_pending
 from leg_controller.nodes.qos import LEG_STATE_QOS
 from leg_controller.topics import CLOCK, state_topic

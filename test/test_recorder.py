@@ -34,7 +34,7 @@ from std_msgs.msg import String
 import yaml
 
 from coordinator_msgs.msg import LegState
-from leg_controller.app.bringup import Graph
+from leg_controller.app.graph import Graph
 from leg_controller.nodes.qos import DIAGNOSTICS_QOS, LEG_STATE_QOS
 from leg_controller.nodes.recorder import glob_to_regex, parse_custom_data
 from leg_controller.runtime.progress import decode_samples, MAX_CHANGES, STATUS_KEY_PREFIX

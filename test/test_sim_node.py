@@ -15,7 +15,6 @@
 """In-process tests of the hexapod_sim node: commands in, joint states/odometry/contacts out."""
 
 import math
-import time
 
 from diagnostic_msgs.msg import DiagnosticArray
 from nav_msgs.msg import Odometry
@@ -34,6 +33,7 @@ from leg_controller.kinematics.description import default_description
 from leg_controller.model.params import ParameterError
 from leg_controller.model.topology import LEGS
 from leg_controller.nodes.hexapod_sim import HexapodSimNode
+from leg_controller.nodes.main import spin_until
 from leg_controller.nodes.qos import CLOCK_QOS, COMMAND_QOS, DIAGNOSTICS_QOS, SIM_STATE_QOS
 from leg_controller.sim.mjcf import start_height_m
 from leg_controller.tables import HEXAPOD_SIM_SPECS
@@ -63,10 +63,7 @@ class Probe:
         executor.add_node(n)
 
     def spin_until(self, condition, timeout_s=10.0):
-        end = time.monotonic() + timeout_s
-        while time.monotonic() < end and not condition():
-            self.executor.spin_once(timeout_sec=0.02)
-        return condition()
+        return spin_until(self.executor, condition, timeout_s)
 
 
 @pytest.fixture

@@ -57,7 +57,9 @@ def test_lockstep_sim_steps_once_per_command_and_the_legs_wait_for_bridge_and_ga
 def test_the_default_description_file_is_the_built_in_robot():
     opts = RunOptions(mode='lockstep', ticks=100, sim=True)
     path = simrun.description_file(opts)
-    for params in (leg_parameters('R2', opts), simrun.bridge_parameters(opts, Params()),
+    # the leg's parameter of that name is cmd_vel_description_file (its '' is model units)
+    assert leg_parameters('R2', opts)['cmd_vel_description_file'] == path
+    for params in (simrun.bridge_parameters(opts, Params()),
                    simrun.sim_parameters(opts, Params())):
         assert params['description_file'] == path
     assert Path(path).name == 'hexapod.yaml'

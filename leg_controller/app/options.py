@@ -26,6 +26,7 @@ from typing import Optional, Sequence, Tuple
 
 from leg_controller.model.params import DEFAULT_INITIAL_POSITIONS_MM
 from leg_controller.model.topology import LEGS
+from leg_controller.supervisor import DEFAULT_RESPAWN_MAX_RETRIES
 
 STARTUP_TIMEOUT_S = 60.0
 """Wall-clock limit for all nodes to discover each other."""
@@ -84,6 +85,9 @@ class RunOptions:
     namespace: str = ''
     respawn: bool = False
     respawn_delay_s: float = 1.0
+    respawn_max_retries: int = DEFAULT_RESPAWN_MAX_RETRIES
+    """Most respawns of one leg (or recorder) in a run; then it is lost for good (-1:
+    forever, launch's default; why 10: the supervisor's ``DEFAULT_RESPAWN_MAX_RETRIES``)."""
     check_wait_s: float = CHECK_WAIT_S
     legs: Sequence[str] = LEGS
     """The legs that run here (a graph spread over several hosts runs the others there)."""

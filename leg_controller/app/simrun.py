@@ -111,7 +111,7 @@ def leg_parameters(opts: Any) -> Dict[str, Any]:
     """Return what a run with the simulator adds to each leg's parameters ({} without)."""
     if not opts.sim:
         return {}
-    out: Dict[str, Any] = {'description_file': description_file(opts)}
+    out: Dict[str, Any] = {'cmd_vel_description_file': description_file(opts)}
     if opts.sim_time:
         out['use_sim_time'] = True
     return out

@@ -21,9 +21,10 @@ Each subcommand lives in its own module of this package and exposes
 
 import argparse
 import importlib
-import signal
 import sys
 from typing import List, Optional
+
+from leg_controller.runtime.signals import interrupt_on_sigint
 
 SUBCOMMAND_MODULES = ('run', 'analyze', 'plot', 'figure', 'sweep', 'recover', 'stats', 'fit',
                       'render', 'experiment')
@@ -52,10 +53,9 @@ def main(argv: Optional[List[str]] = None) -> int:
     """Parse ``argv`` and run the chosen subcommand; return its exit code."""
     parser = build_parser()
     args = parser.parse_args(argv)
-    # SIGINT stops a run cleanly (Ctrl-C, and what supervisors and tests send), also when
-    # this process was started with SIGINT ignored, as a non-interactive shell starts its
-    # background jobs: Python then keeps ignoring it, and a run would go on until killed.
-    signal.signal(signal.SIGINT, signal.default_int_handler)
+    # SIGINT stops every subcommand (Ctrl-C, and what supervisors and tests send), also when
+    # this process was started with SIGINT ignored; the policy: leg_controller.runtime.signals
+    interrupt_on_sigint()
     try:
         return int(args.func(args))
     except KeyboardInterrupt:

@@ -20,7 +20,7 @@ from pathlib import Path
 import sys
 from typing import Any, List
 
-from leg_controller.app.options import CHECK_WAIT_S
+from leg_controller.app.options import CHECK_WAIT_S, DEFAULT_RESPAWN_MAX_RETRIES
 from leg_controller.model.params import DEFAULT_INITIAL_POSITIONS_MM, ParameterError, Params
 from leg_controller.model.topology import LEGS
 from leg_controller.runtime.multihost import discovery_environment
@@ -96,6 +96,16 @@ def _non_negative_float(text: str) -> float:
     if not v >= 0.0 or v == float('inf'):
         raise argparse.ArgumentTypeError(f'{text!r}: expected a number of seconds >= 0')
     return v
+
+
+def _retries(text: str) -> int:
+    try:
+        n = int(text)
+    except ValueError:
+        n = -2
+    if n < -1:
+        raise argparse.ArgumentTypeError(f'{text!r}: expected a whole number >= 0 (-1: forever)')
+    return n
 
 
 def _namespace(text: str) -> str:
@@ -199,6 +209,11 @@ def register(subparsers: Any) -> None:
                    help='realtime: restart a leg process that dies (as ROS launch respawn)')
     p.add_argument('--respawn-delay', type=_non_negative_float, default=1.0, metavar='S',
                    help='wait S seconds before restarting a dead leg or recorder (default 1)')
+    p.add_argument('--respawn-max-retries', type=_retries, default=DEFAULT_RESPAWN_MAX_RETRIES,
+                   metavar='N',
+                   help='restart a dead leg or recorder at most N times in the run, then go on '
+                        f'without it (default {DEFAULT_RESPAWN_MAX_RETRIES}: a process that '
+                        'dies in a loop is not restarted forever; -1: forever)')
     p.add_argument('--check-wait', type=_non_negative_float, default=CHECK_WAIT_S, metavar='S',
                    help='before starting, look S seconds for another graph on this domain '
                         'and namespace (legs, recorder, or a hexapod run starting) and refuse '
@@ -284,6 +299,7 @@ def run(args: argparse.Namespace) -> int:
                       executor=args.executor, transport=args.transport,
                       namespace=args.namespace,
                       respawn=args.respawn, respawn_delay_s=args.respawn_delay,
+                      respawn_max_retries=args.respawn_max_retries,
                       check_wait_s=args.check_wait,
                       sim=args.sim, sim_time=args.sim_time,
                       cmd_vel=tuple(args.cmd_vel) if args.cmd_vel else None,

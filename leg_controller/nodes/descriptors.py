@@ -21,14 +21,11 @@ Spec and returns them. rclpy then refuses a run-time change of a read-only param
 itself (``describe_parameters`` reports it as such), and enforces the ranges.
 """
 
-import sys
-from typing import Any, Callable, Dict, Iterable, List, Mapping, Optional, Tuple
+from typing import Any, Dict, Iterable, Mapping, Optional
 
 from rcl_interfaces.msg import (
     FloatingPointRange, IntegerRange, ParameterDescriptor, ParameterType, SetParametersResult)
-import rclpy
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
@@ -121,29 +118,3 @@ def check_changes(specs: Mapping[str, Spec], params: Iterable[Parameter]) -> Set
         except ParameterError as exc:
             return SetParametersResult(successful=False, reason=str(exc))
     return SetParametersResult(successful=True)
-
-
-def run_node(make_node: Callable[[], Any], prog: str, errors: Tuple[type, ...],
-             args: Optional[List[str]] = None) -> int:
-    """Spin the node ``make_node()`` builds until Ctrl-C; return the exit status.
-
-    A bad parameter (any of ``errors``) ends it with one line ``prog: reason`` and status
-    1, never a traceback; Ctrl-C or an external shutdown give 0.
-    """
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = make_node()
-        executor = SingleThreadedExecutor()
-        executor.add_node(node)
-        executor.spin()
-    except errors as exc:
-        print(f'{prog}: {exc}', file=sys.stderr)
-        return 1
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return 0

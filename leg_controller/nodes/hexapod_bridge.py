@@ -66,7 +66,8 @@ from leg_controller.kinematics.heading import HeadingHold, HeadingHoldOutput
 from leg_controller.model.params import ParameterError
 from leg_controller.model.topology import LEGS
 from leg_controller.nodes.conversions import diagnostic_array, msg_to_snapshot, stamp_to_s
-from leg_controller.nodes.descriptors import check_changes, declare_table, run_node
+from leg_controller.nodes.descriptors import check_changes, declare_table
+from leg_controller.nodes.main import run_node
 from leg_controller.nodes.qos import (
     COMMAND_QOS, DIAGNOSTICS_QOS, LEG_STATE_QOS, LOCKSTEP_BRIDGE_STATE_QOS, LOCKSTEP_COMMAND_QOS,
     ODOMETRY_INPUT_QOS)
@@ -358,8 +359,8 @@ class HexapodBridgeNode(Node):
 
 
 def main(args: Optional[List[str]] = None) -> int:
-    """Run the bridge until Ctrl-C; exit 1 with a message on an invalid parameter."""
-    return run_node(HexapodBridgeNode, NODE_NAME, (ParameterError, DescriptionError), args)
+    """Run the bridge until SIGINT/SIGTERM; exit 1 with a message on an invalid parameter."""
+    return run_node(NODE_NAME, HexapodBridgeNode, args, errors=(ParameterError, DescriptionError))
 
 
 if __name__ == '__main__':

@@ -68,7 +68,8 @@ from leg_controller.kinematics.description import (
     default_description, load_description, RobotDescription)
 from leg_controller.model.params import ParameterError
 from leg_controller.nodes.conversions import diagnostic_array, stamp_from_ns
-from leg_controller.nodes.descriptors import check_changes, declare_table, run_node
+from leg_controller.nodes.descriptors import check_changes, declare_table
+from leg_controller.nodes.main import run_node
 from leg_controller.nodes.qos import (
     CLOCK_QOS, COMMAND_QOS, DIAGNOSTICS_QOS, LOCKSTEP_COMMAND_QOS, LOCKSTEP_SIM_STATE_QOS,
     SIM_STATE_QOS)
@@ -353,8 +354,8 @@ class HexapodSimNode(Node):
 
 
 def main(args: Optional[List[str]] = None) -> int:
-    """Run the simulator node until Ctrl-C; exit 1 with a message on an invalid parameter."""
-    return run_node(HexapodSimNode, 'hexapod_sim', (ParameterError,), args)
+    """Run the simulator node until SIGINT/SIGTERM; exit 1 naming an invalid parameter."""
+    return run_node('hexapod_sim', HexapodSimNode, args)
 
 
 if __name__ == '__main__':

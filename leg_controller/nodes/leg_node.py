@@ -17,67 +17,50 @@
 The node ``leg_<ID>`` publishes its state on ``legs/<ID>/state``
 (``coordinator_msgs/msg/LegState``, with the threshold shifts each mechanism contributed in
 the tick that made it), and subscribes only to the state topics of its (at most three)
-neighbours. Topic names are relative
-(:mod:`leg_controller.topics`): a leg started in namespace ``/robot1`` talks on
-``/robot1/legs/<ID>/state`` and hears only the legs of that namespace. All computing is done by
-:class:`leg_controller.model.LegController`; the callbacks here convert, call, publish.
+neighbours. Topic names are relative (:mod:`leg_controller.topics`): a leg started in
+namespace ``/robot1`` hears only the legs of that namespace. This module is wiring only:
+the model is :class:`leg_controller.model.LegController`, the two drivers (parameter
+``mode``) are pure classes, and :func:`main` goes through
+:func:`leg_controller.nodes.main.run_node`.
 
-Modes (parameter ``mode``):
-
-- ``lockstep``: no clock. Tick k is computed as soon as the neighbours' states of tick k-1
-  are in; a graph of six lockstep nodes equals :func:`leg_controller.model.simulate`
-  (``synchronous`` order) bit for bit. Header stamps are simulated time ``tick * dt_s``.
-- ``realtime``: a timer at ``rate_hz`` on the node's clock (``use_sim_time`` works); each
-  tick (``dt_s = 1 / rate_hz``) uses the latest neighbour states, taken at the tick. A leg
-  computes the ticks due by the clock but stays at most ``max_lead_ticks`` ahead of every
-  present neighbour (:func:`leg_controller.runtime.scheduling.realtime_steps`). A neighbour
-  not heard from for ``neighbour_timeout_s`` is absent (neutral) and reported on
-  ``/diagnostics`` (absolute, as ROS tools expect; the status's ``hardware_id`` is the
-  node's full name). Header stamps: the node clock's time when the tick was taken (ticks
-  caught up in one timer callback share it). At start (and so after a restart) the leg
-  publishes its initial state at once but steps only once it is coupled both ways: it
-  hears every neighbour and every neighbour's node ``leg_<ID>`` subscribes to its state, or
-  after ``start_wait_s`` (:class:`~leg_controller.runtime.scheduling.StartGate`).
+- ``lockstep`` (:class:`~leg_controller.runtime.lockstep.LockstepDriver`): no clock; tick k
+  is computed as soon as the neighbours' states of tick k-1 are in; six lockstep nodes
+  equal :func:`leg_controller.model.simulate` (``synchronous`` order) bit for bit. Header
+  stamps are simulated time ``tick * dt_s``.
+- ``realtime`` (:class:`~leg_controller.runtime.realtime.RealtimeDriver`): a timer at
+  ``rate_hz`` on the node's clock (``use_sim_time`` works); ticks are ``1 / rate_hz`` long
+  (a params file whose ``dt_s`` differs is refused), use the latest neighbour states and
+  stay at most ``max_lead_ticks`` ahead of every present neighbour; a neighbour silent for
+  ``neighbour_timeout_s`` is absent (neutral) and reported on ``/diagnostics`` at once. At
+  start (and so after a restart) the leg publishes its initial state at once but steps only
+  once it is coupled both ways, or after ``start_wait_s``. Header stamps: the node clock's
+  time when the tick was taken.
 
 One publisher per neighbour topic: a second one (another graph on the same domain and
-namespace) is reported on ``/diagnostics`` (level WARN, ``<role>_publishers``) and logged when
-it appears and when it goes, in both modes. In lockstep a second copy of a neighbour's tick
-(:class:`~leg_controller.runtime.scheduling.TickConflict`) stops the leg: it logs an error
-naming the neighbour, the tick and what differed, reports it on ``/diagnostics`` (level
-ERROR) and the process exits with :data:`EXIT_TICK_CONFLICT`. In realtime the newest state
-is used and repeated ticks are normal (a waiting neighbour repeats its tick, a restarted one
+namespace) is reported on ``/diagnostics`` (level WARN, ``<role>_publishers``) and logged.
+In lockstep a second copy of a neighbour's tick stops the leg: it logs an error naming the
+neighbour, the tick and what differed, reports it (level ERROR) and the process exits with
+:data:`EXIT_TICK_CONFLICT`. In realtime repeated ticks are normal (a restarted neighbour
 counts from 0 again), so there only the publisher count tells.
 
-Walking speed: ``geometry_msgs/Twist`` on ``cmd_vel`` (see
-:mod:`leg_controller.model.command` for the mapping and limits): in model units, or with
-``description_file`` the robot's body velocity
-(:func:`leg_controller.kinematics.body_twist.twist_geometry`).
-
-Foot contact: with ``touchdown_from_contact`` (fixed at start) the leg subscribes to
-``coordinator_msgs/FootContacts`` on ``hexapod/foot_contacts`` and uses its own entry
-(:mod:`leg_controller.model.contact`): a swinging leg in contact touches down once
-``min_swing_progress`` of its swing is done; a
-report older than ``contact_timeout_s`` is stale and the leg falls back to the AEP
-threshold. A stance leg whose foot loses contact is counted and logged once per episode.
+Walking speed: ``geometry_msgs/Twist`` on ``cmd_vel`` (:mod:`leg_controller.model.command`):
+in model units, or with ``cmd_vel_description_file`` the robot's body velocity
+(:func:`leg_controller.kinematics.body_twist.twist_geometry`). Foot contact: with
+``touchdown_from_contact`` the leg uses its own entry of ``hexapod/foot_contacts``
+(:mod:`leg_controller.model.contact`); a report older than ``contact_timeout_s`` is stale
+and the leg falls back to the AEP threshold; a stance contact loss is counted and logged.
 """
 
 import argparse
-import math
-import re
-import signal
 import sys
-from typing import Any, Dict, List, Optional, Sequence, Tuple
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
 
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import Twist
 from rcl_interfaces.msg import SetParametersResult
-import rclpy
 from rclpy.duration import Duration
 from rclpy.exceptions import ParameterUninitializedException
-from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
-from rclpy.node import Node
 from rclpy.parameter import Parameter
-from rclpy.signals import SignalHandlerOptions
 from rclpy.utilities import remove_ros_args
 
 from coordinator_msgs.msg import FootContacts, LegState
@@ -90,17 +73,26 @@ from leg_controller.model.params import check_value, ParameterError, Params, SPE
 from leg_controller.model.topology import LEGS, neighbours
 from leg_controller.nodes.conversions import diagnostic_array, snapshot_from_cdr, snapshot_to_cdr
 from leg_controller.nodes.descriptors import declare_table
+from leg_controller.nodes.main import (
+    check_params_file, EXECUTORS, make_executor, parameter_argument, params_files,
+    resolve_executor, run_node)
 from leg_controller.nodes.polling import PolledCallbackGroup, PollingNode, take_pending
 from leg_controller.nodes.qos import (
     COMMAND_QOS, DIAGNOSTICS_QOS, FOOT_CONTACTS_INPUT_QOS, LEG_STATE_QOS, lockstep_publisher_qos,
     REALTIME_NEIGHBOUR_QOS, realtime_publisher_qos)
 from leg_controller.nodes.transport import TRANSPORTS, use_transport
+from leg_controller.runtime.lockstep import LockstepDriver
 from leg_controller.runtime.multihost import lockstep_waiting_message
-from leg_controller.runtime.scheduling import (
-    LockstepInbox, NeighbourWatch, PublisherWatch, realtime_steps, StartGate, TickClock,
-    TickConflict)
-from leg_controller.tables import leg_node_defaults, LEG_NODE_SPECS, read_only_names
+from leg_controller.runtime.realtime import realtime_dt_s, RealtimeDriver
+from leg_controller.runtime.scheduling import PublisherWatch
+from leg_controller.tables import (
+    LEG_DEPRECATED_DESCRIPTION_FILE, leg_node_defaults, LEG_NODE_OWN_SPECS, LEG_NODE_SPECS,
+    read_only_names)
 from leg_controller.topics import CMD_VEL, DIAGNOSTICS, FOOT_CONTACTS, state_topic
+
+__all__ = ['EXECUTORS', 'LegControllerNode', 'main', 'make_executor']
+"""``EXECUTORS`` and ``make_executor`` live in :mod:`leg_controller.nodes.main` (kept here
+for callers of 0.2.0)."""
 
 EXIT_TICK_CONFLICT = 3
 """Exit status of a lockstep leg stopped by a second copy of a neighbour's tick."""
@@ -118,15 +110,13 @@ REJECTIONS = ('state_invalid', 'state_wrong_leg', 'state_stale_tick', 'state_tic
 a ``LegState`` that fails validation (a non-finite field, a phase other than STANCE or
 SWING, an unknown leg, a speed <= 0, a negative retracted distance, a position beyond
 :data:`~leg_controller.model.controller.POSITION_LIMIT_MM`, a tick beyond
-:data:`~leg_controller.model.controller.MAX_TICK`), one of another leg than the
-topic's, in lockstep one of a tick passed before the last one used, one more than one tick
-ahead (a lockstep neighbour cannot be further ahead); a ``Twist`` whose
-``linear.x`` or ``angular.z`` is not finite; a ``FootContacts`` whose arrays differ in length,
-that names an unknown leg or one twice, carries a non-finite or negative force, or has no
-entry for this leg. In realtime, old, repeated and far-ahead ticks
-are not refused (a restarted neighbour counts from 0 again). A second copy of a held or
-just used tick is not a rejection: it stops a lockstep leg (see the module docstring)."""
-_TICK_REFUSALS = {'stale': 'state_stale_tick', 'ahead': 'state_tick_jump'}
+:data:`~leg_controller.model.controller.MAX_TICK`), one of another leg than the topic's,
+in lockstep one of a tick passed before the last one used, one more than one tick ahead; a
+``Twist`` whose ``linear.x`` or ``angular.z`` is not finite; a ``FootContacts`` whose arrays
+differ in length, that names an unknown leg or one twice, carries a non-finite or negative
+force, or has no entry for this leg. In realtime, old, repeated and far-ahead ticks are not
+refused. A second copy of a held or just used tick is not a rejection: it stops a lockstep
+leg (see the module docstring)."""
 
 
 def _node_name(leg: str) -> str:
@@ -146,107 +136,104 @@ class LegControllerNode(PollingNode):
     """
 
     def __init__(self, leg: Optional[str] = None, **kwargs: Any) -> None:
-        name = _node_name(leg) if leg else 'leg_node'
-        super().__init__(name, **kwargs)
-        self._declare_and_read(leg)
+        super().__init__(_node_name(leg) if leg else 'leg_node', **kwargs)
+        values = self._declare_and_read(leg)
         leg = self._leg
         self._roles = {r: n for r, n in neighbours(leg).items() if n is not None}
-        self._controller = LegController(leg, self._params, self._initial_position,
-                                         self._initial_phase == 1)
+        self._controller = LegController(leg, self._params, float(values['initial_position']),
+                                         int(values['initial_phase']) == 1)
         self._rejected = {kind: 0 for kind in REJECTIONS}
         self._speed_clamped = False
-        self._started = False
         self._stopped = False
-        self._joins = 0
-        self._last_publish_s = 0.0
-        self._ticks_skipped = 0
-        self._waiting_for: List[str] = []
         # why a lockstep leg stopped on a second copy of a neighbour's tick (None: it did not)
         self.failure: Optional[str] = None
         self._publisher_watch = PublisherWatch(list(self._roles))
-
         self._published = {'states': 0, 'steps': 0}
-
+        realtime = self._mode == 'realtime'
+        self._lockstep = None if realtime else LockstepDriver(
+            self._controller, self._roles, int(values['max_ticks']), self._step)
+        self._realtime = RealtimeDriver(
+            self._controller, self._roles, rate_hz=self._rate_hz,
+            max_lead=int(values['max_lead_ticks']), max_steps=int(values['max_steps_per_tick']),
+            join_after_s=float(values['join_after_s']),
+            neighbour_timeout_s=float(values['neighbour_timeout_s']),
+            start_wait_s=float(values['start_wait_s']), step=self._step) if realtime else None
+        self._start_subscribers = int(values['start_subscribers'])
         # lockstep: the writer keeps a whole run for a recorder that lags; realtime: the
         # last seconds for a recorder that discovers this leg late (see qos.py)
-        pub_qos = (realtime_publisher_qos(self._rate_hz) if self._mode == 'realtime'
-                   else lockstep_publisher_qos(self._max_ticks))
+        pub_qos = (realtime_publisher_qos(self._rate_hz) if realtime
+                   else lockstep_publisher_qos(int(values['max_ticks'])))
         self._state_pub = self.create_publisher(LegState, state_topic(leg), pub_qos)
         self._diag_pub = self.create_publisher(DiagnosticArray, DIAGNOSTICS, DIAGNOSTICS_QOS)
         # Realtime ticks take the neighbours' states themselves (see nodes/polling.py);
         # lockstep ticks are driven by their arrival.
-        realtime = self._mode == 'realtime'
         group = PolledCallbackGroup() if realtime else None
-        neighbour_qos = REALTIME_NEIGHBOUR_QOS if realtime else LEG_STATE_QOS
         self._subs = {
             role: self.create_subscription(LegState, state_topic(n),
                                            lambda data, role=role: self._on_neighbour(role, data),
-                                           neighbour_qos, callback_group=group, raw=True)
+                                           REALTIME_NEIGHBOUR_QOS if realtime else LEG_STATE_QOS,
+                                           callback_group=group, raw=True)
             for role, n in self._roles.items()}
         self._cmd_sub = self.create_subscription(Twist, CMD_VEL, self._on_cmd_vel, COMMAND_QOS)
-        self._contacts = ContactWatch(self._contact_timeout_s)
+        self._contacts = ContactWatch(float(values['contact_timeout_s']))
         self._contacts_fresh = False
         # Only a leg that uses them hears the contacts (the flag is fixed at start).
         self._contact_sub = (self.create_subscription(
             FootContacts, FOOT_CONTACTS, self._on_foot_contacts, FOOT_CONTACTS_INPUT_QOS)
             if self._params.touchdown_from_contact else None)
-        self._inbox = LockstepInbox(self._roles, max_ahead=1)
-        # realtime pacing: a neighbour more than join_after_s of ticks behind is joining (not
-        # waited for); at most that many ticks are caught up after a pause
-        self._join_after = max(1, int(math.ceil(self._join_after_s * self._rate_hz)))
-        self._tick_clock = TickClock(1.0 / self._rate_hz, self._join_after)
-        self._heartbeat_s = self._neighbour_timeout_s / 5.0
-        self._watch = NeighbourWatch(self._roles, self._neighbour_timeout_s)
-        self._gate = StartGate(list(self._roles), self._start_wait_s)
-        self._wait_log_timer = None
-        self._wait_log_tick = -1
-        if self._mode == 'lockstep':
-            self._tick_timer = None
-            self._start_timer = self.create_timer(0.02, self._try_start)
-            self._wait_log_timer = self.create_timer(WAIT_LOG_PERIOD_S, self._log_waiting)
+        self._timers = [self.create_timer(1.0, self._publish_diagnostics)]
+        if realtime:
+            self._timers.append(self.create_timer(1.0 / self._rate_hz, self._on_tick))
         else:
-            self._start_timer = None
-            self._tick_timer = self.create_timer(1.0 / self._rate_hz, self._on_tick)
-        self._diag_timer = self.create_timer(1.0, self._publish_diagnostics)
+            self._start_timer = self.create_timer(0.02, self._try_start)
+            self._timers += [self._start_timer,
+                             self.create_timer(WAIT_LOG_PERIOD_S, self._log_waiting)]
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self.add_post_set_parameters_callback(self._on_parameters_set)
         self.get_logger().info(
             f'leg {leg} ({self._mode}), neighbours '
             f'{", ".join(f"{r}={n}" for r, n in self._roles.items())}, start at '
-            f'{self._initial_position:.3f} mm {"swing" if self._initial_phase else "stance"}')
+            f'{float(values["initial_position"]):.3f} mm '
+            f'{"swing" if int(values["initial_phase"]) else "stance"}')
 
     # ------------------------------------------------------------------ parameters
-    def _declare_and_read(self, leg: Optional[str]) -> None:
+    def _declare_and_read(self, leg: Optional[str]) -> Dict[str, Any]:
+        """Declare the table; set the leg, mode, rate, model and cmd_vel limits; return it."""
         leg_value = declare_table(self, {'leg': LEG_NODE_SPECS['leg']}, {'leg': leg or ''})['leg']
         if leg and leg_value != leg:
             raise ParameterError(f"parameter 'leg' = {leg_value!r} contradicts the node "
                                  f'created for {leg}')
         self._leg = str(leg_value)
-        rest = {k: v for k, v in LEG_NODE_SPECS.items() if k != 'leg'}
-        values = declare_table(self, rest, leg_node_defaults(self._leg))
+        defaults = leg_node_defaults(self._leg)
+        values = declare_table(self, {k: v for k, v in LEG_NODE_OWN_SPECS.items() if k != 'leg'},
+                               defaults)
         self._mode = str(values['mode'])
         self._rate_hz = float(values['rate_hz'])
-        self._max_lead = int(values['max_lead_ticks'])
-        self._max_steps = int(values['max_steps_per_tick'])
-        self._join_after_s = float(values['join_after_s'])
-        self._neighbour_timeout_s = float(values['neighbour_timeout_s'])
-        self._start_wait_s = float(values['start_wait_s'])
-        self._contact_timeout_s = float(values['contact_timeout_s'])
-        self._initial_position = float(values['initial_position'])
-        self._initial_phase = int(values['initial_phase'])
-        self._max_ticks = int(values['max_ticks'])
-        self._start_subscribers = int(values['start_subscribers'])
+        if self._mode == 'realtime':  # the default is the tick: another value was given
+            defaults['dt_s'] = realtime_dt_s(self._rate_hz)
+        values.update(declare_table(self, SPECS, defaults))
+        if self._mode == 'realtime':
+            values['dt_s'] = realtime_dt_s(self._rate_hz, values['dt_s'])
         self._min_ratio, self._max_ratio = self._speed_ratios(values)
-        path = str(values['description_file'])
+        path = str(values['cmd_vel_description_file'])
+        old = str(values[LEG_DEPRECATED_DESCRIPTION_FILE])
+        if old:
+            self.get_logger().warning(
+                f"parameter '{LEG_DEPRECATED_DESCRIPTION_FILE}' of a leg is deprecated (removed "
+                "in the release after 0.3.0): call it 'cmd_vel_description_file' (for the "
+                "bridge and the simulator 'description_file' is the robot, '' the built-in one)")
+            if path and path != old:
+                raise ParameterError(f"parameters 'cmd_vel_description_file' = {path!r} and "
+                                     f"'{LEG_DEPRECATED_DESCRIPTION_FILE}' = {old!r} differ; "
+                                     "give only 'cmd_vel_description_file'")
+            path = old
         self._twist_geometry = (twist_geometry(load_description(path), self._leg) if path
                                 else None)
-        model = {k: values[k] for k in SPECS}
-        if self._mode == 'realtime':
-            model['dt_s'] = 1.0 / self._rate_hz
-        self._params = Params.from_mapping(model)
+        self._params = Params.from_mapping({k: values[k] for k in SPECS})
+        return values
 
     @staticmethod
-    def _speed_ratios(values: Dict[str, Any]) -> Tuple[float, float]:
+    def _speed_ratios(values: Mapping[str, Any]) -> Tuple[float, float]:
         low, high = float(values['min_speed_ratio']), float(values['max_speed_ratio'])
         if low > high:
             raise ParameterError(f"parameter 'min_speed_ratio' = {low!r} must not exceed "
@@ -299,10 +286,10 @@ class LegControllerNode(PollingNode):
     def stop(self) -> None:
         """Stop ticking and publishing (the node stays valid until it is destroyed)."""
         self._stopped = True
-        for timer in (self._tick_timer, self._start_timer, self._diag_timer,
-                      self._wait_log_timer):
-            if timer is not None:
-                timer.cancel()
+        if self._lockstep is not None:
+            self._lockstep.stop()
+        for timer in self._timers:
+            timer.cancel()
 
     def flush(self, timeout_s: float = FLUSH_TIMEOUT_S) -> bool:
         """Wait until every reliable subscriber acknowledged what this leg published.
@@ -360,16 +347,14 @@ class LegControllerNode(PollingNode):
 
     def _publish(self, snapshot: LegSnapshot, result: Optional[StepResult],
                  now_ns: Optional[int] = None) -> None:
-        """Publish a state (with the shifts of the step that made it), serialized here.
+        """Publish a state (with the shifts of the step that made it) as CDR bytes.
 
         Stamps: in lockstep the simulated time ``tick * dt_s``; in realtime ``now_ns``, the
-        time the tick was taken (every tick computed in one timer callback has it), or the
-        clock's now. The messages go out as CDR bytes
-        (:func:`~leg_controller.nodes.conversions.snapshot_to_cdr`): no message object is
-        filled in for rclpy to convert (about a tenth of a realtime leg's main thread in a
-        profile).
+        time the tick was taken. No message object is filled in for rclpy to convert
+        (:func:`~leg_controller.nodes.conversions.snapshot_to_cdr`: about a tenth of a
+        realtime leg's main thread in a profile).
         """
-        if self._mode == 'lockstep':
+        if self._lockstep is not None:
             stamp_ns = int(round(snapshot.tick * self._params.dt_s * 1e9))
         else:
             stamp_ns = self.get_clock().now().nanoseconds if now_ns is None else now_ns
@@ -377,6 +362,10 @@ class LegControllerNode(PollingNode):
         self._published['states'] += 1
         if result is not None:
             self._published['steps'] += 1
+
+    def _publish_steps(self, steps: Sequence[StepResult], now_ns: Optional[int] = None) -> None:
+        for result in steps:
+            self._publish(result.state, result, now_ns)
 
     def _on_neighbour(self, role: str, data: bytes, now_s: Optional[float] = None) -> None:
         """Take a neighbour's serialized state (realtime: ``now_s`` is the tick's time).
@@ -395,134 +384,93 @@ class LegControllerNode(PollingNode):
             self._reject('state_wrong_leg', f'a LegState of {snap.leg} on the state topic of '
                          f'{expected}')
             return
-        if self._mode == 'realtime':
-            self._watch.heard(role, snap, self._now_s() if now_s is None else now_s,
-                              stamp_s)
+        if self._realtime is not None:
+            self._realtime.heard(role, snap, self._now_s() if now_s is None else now_s,
+                                 stamp_s)
             return
-        if self.failure is not None:
-            return
-        needed = self._controller.state.tick
-        refusal = self._inbox.refusal(role, snap, needed)
-        if refusal in _TICK_REFUSALS:
-            self._reject(_TICK_REFUSALS[refusal], f'{expected} sent tick {snap.tick} while '
-                         f'tick {needed} is needed ({refusal})')
-            return
-        try:
-            self._inbox.offer(role, snap, needed)
-        except TickConflict as exc:
-            self._stop_on_conflict(exc)
-            return
-        except OverflowError as exc:
-            self._reject('state_tick_jump', str(exc))
-            return
-        self._advance()
-
-    def _stop_on_conflict(self, exc: TickConflict) -> None:
-        """Lockstep: stop for good on a second copy of a neighbour's tick, saying why."""
-        self.failure = (f'{exc}; stopped at tick {self._controller.state.tick} (choose another '
-                        'ROS_DOMAIN_ID or namespace for one of the graphs)')
-        self.get_logger().error(self.failure)
-        self._publish_diagnostics()
-        self.stop()
+        assert self._lockstep is not None
+        offered = self._lockstep.offer(role, snap)
+        if offered.rejected is not None:
+            self._reject(*offered.rejected)
+        if offered.conflict is not None:  # stop for good, saying why
+            self.failure = (f'{offered.conflict}; stopped at tick '
+                            f'{self._controller.state.tick} (choose another ROS_DOMAIN_ID or '
+                            'namespace for one of the graphs)')
+            self.get_logger().error(self.failure)
+            self._publish_diagnostics()
+            self.stop()
+        self._publish_steps(offered.steps)
 
     def _try_start(self) -> None:
         """Lockstep: publish tick 0 once every neighbour (and extra subscriber) is matched."""
-        if self._started:
+        assert self._lockstep is not None
+        if self._lockstep.started:
             return
         wanted = len(self._roles) + self._start_subscribers
         if self._state_pub.get_subscription_count() < wanted:
             return
         if any(s.get_publisher_count() < 1 for s in self._subs.values()):
             return
-        self._started = True
         self._start_timer.cancel()
         self._publish(self._controller.state, None)
-        self._advance()
+        self._publish_steps(self._lockstep.start())
 
     def _log_waiting(self) -> None:
         """Lockstep: log what this leg waits for, when it made no progress for a period."""
-        tick = self._controller.state.tick
-        if self._stopped or (self._max_ticks and tick >= self._max_ticks):
+        assert self._lockstep is not None
+        missing = self._lockstep.stalled()
+        if missing is None:
             return
-        if self._started and tick != self._wait_log_tick:
-            self._wait_log_tick = tick  # it advanced during the last period
-            return
-        missing = set(self._inbox.missing(tick)) if self._started else set()
+        started = self._lockstep.started
         neighbours = [(self._roles[role], sub.topic_name, sub.get_publisher_count(),
                        role not in missing) for role, sub in self._subs.items()]
         subscribers = [
             (self._state_pub.topic_name, self._state_pub.get_subscription_count(),
              len(self._roles) + self._start_subscribers, 'neighbours, monitor(s), recorder')]
-        message = lockstep_waiting_message(self._started, tick, neighbours, subscribers)
+        message = lockstep_waiting_message(started, self._controller.state.tick, neighbours,
+                                           subscribers)
         if message:
             self.get_logger().warning(message)
-
-    def _advance(self) -> None:
-        """Lockstep: compute every tick whose neighbour states are all in."""
-        if not self._started or self._stopped:
-            return
-        while self._max_ticks == 0 or self._controller.state.tick < self._max_ticks:
-            states = self._inbox.take(self._controller.state.tick)
-            if states is None:
-                return
-            result = self._step(states)
-            self._publish(result.state, result)
 
     def _now_s(self) -> float:
         return self.get_clock().now().nanoseconds * 1e-9
 
     def _on_tick(self) -> None:
-        """Realtime: one model tick with the latest neighbour states."""
+        """Realtime: one timer callback of the driver with the latest neighbour states."""
+        assert self._realtime is not None
         now_ns = self.get_clock().now().nanoseconds  # the tick's time, read once
         now = now_ns * 1e-9
         for role, sub in self._subs.items():
             # the history holds the newest state only: one take, not a second empty one
             for data, _info in take_pending(sub, REALTIME_NEIGHBOUR_QOS.depth):
                 self._on_neighbour(role, data, now)
-        if not self._started:
-            self._started = True
+        tick = self._realtime.tick(now, self._hears_me)
+        if tick.first:
             self._publish(self._controller.state, None, now_ns)
-            self._last_publish_s = now
-        changes = self._watch.update(now)
-        for role, present in changes:
-            leg = self._roles[role]
+        watch = self._realtime.watch
+        for role, present in tick.changes:
             if present:
-                self.get_logger().info(f'{role} neighbour {leg} is back')
-            elif self._watch.age_s(role, now) is not None:
+                self.get_logger().info(f'{role} neighbour {self._roles[role]} is back')
+            elif watch.age_s(role, now) is not None:
                 self.get_logger().warning(
-                    f'{role} neighbour {leg} not heard from for more than '
-                    f'{self._watch.timeout_s:.3f} s: treated as absent (neutral)')
-        if not self._gate.is_open and not self._open_gate(now):
-            if now - self._last_publish_s >= self._heartbeat_s:
-                self._publish(self._controller.state, None, now_ns)
-                self._last_publish_s = now
-            if changes:
-                self._publish_diagnostics()
-            return
-        states = self._watch.states(now)
-        present = [(role, snap) for role, snap in states.items() if snap is not None]
-        own = self._controller.state.tick
-        pacing = realtime_steps(own, self._tick_clock.due(own, now),
-                                [snap.tick for _, snap in present], max_lead=self._max_lead,
-                                max_steps=self._max_steps, join_after=self._join_after)
-        if pacing.join_tick is not None:
-            self._joins += 1
-            self._ticks_skipped += pacing.join_tick - own
-            self.get_logger().info(f'joining the neighbours at tick {pacing.join_tick} '
-                                   f'(was at {own})')
-            self._controller.join_tick(pacing.join_tick)
-            self._tick_clock.start(pacing.join_tick, now)
-        self._waiting_for = [self._roles[present[i][0]] for i in pacing.waiting_for]
-        for _ in range(pacing.steps):
-            result = self._step(states)
-            self._publish(result.state, result, now_ns)
-            self._last_publish_s = now
-        if pacing.steps == 0 and now - self._last_publish_s >= self._heartbeat_s:
+                    f'{role} neighbour {self._roles[role]} not heard from for more than '
+                    f'{watch.timeout_s:.3f} s: treated as absent (neutral)')
+        if tick.opened is not None and tick.opened.missing:  # opened on the time limit
+            self.get_logger().warning(
+                f'stepping after waiting {tick.opened.waited_s:.3f} s (start_wait_s) without '
+                f'coupling to {tick.opened.describe(self._roles)}')
+        elif tick.opened is not None:
+            self.get_logger().info(
+                f'coupled to all neighbours after {tick.opened.waited_s:.3f} s: stepping')
+        if tick.joined is not None:
+            self.get_logger().info(f'joining the neighbours at tick {tick.joined[1]} '
+                                   f'(was at {tick.joined[0]})')
+        self._publish_steps(tick.steps, now_ns)
+        if tick.heartbeat:
             # waiting for a neighbour: say "still at this tick", so that this leg's own
             # neighbours do not take it for absent while it waits
             self._publish(self._controller.state, None, now_ns)
-            self._last_publish_s = now
-        if changes:
+        if tick.changes:
             self._publish_diagnostics()  # a change is reported at once, not within 1 s
 
     def _hears_me(self) -> Dict[str, bool]:
@@ -531,24 +479,6 @@ class LegControllerNode(PollingNode):
         nodes = {(i.node_namespace, i.node_name)
                  for i in self.get_subscriptions_info_by_topic(self._state_pub.topic_name)}
         return {role: (ns, _node_name(leg)) in nodes for role, leg in self._roles.items()}
-
-    def _open_gate(self, now: float) -> bool:
-        """Realtime: decide whether to step from now on (see :class:`StartGate`)."""
-        heard = {role: snap is not None for role, snap in self._watch.states().items()}
-        decision = self._gate.check(now, heard, self._hears_me)
-        if not decision.open:
-            self._waiting_for = [self._roles[r] for r in decision.missing]
-            return False
-        self._waiting_for = []
-        self._tick_clock.start(self._controller.state.tick, now)
-        if decision.missing:  # opened on the time limit
-            self.get_logger().warning(
-                f'stepping after waiting {decision.waited_s:.3f} s (start_wait_s) without '
-                f'coupling to {decision.describe(self._roles)}')
-        else:
-            self.get_logger().info(
-                f'coupled to all neighbours after {decision.waited_s:.3f} s: stepping')
-        return True
 
     def _on_foot_contacts(self, msg: FootContacts) -> None:
         try:
@@ -574,7 +504,7 @@ class LegControllerNode(PollingNode):
                     'touch-down at the AEP threshold alone until one arrives')
         return contact
 
-    def _step(self, states: Dict[str, Optional[LegSnapshot]]) -> StepResult:
+    def _step(self, states: Mapping[str, Optional[LegSnapshot]]) -> StepResult:
         """Compute one tick with this leg's foot contact; report a stance contact loss."""
         contact = self._contact()
         s = self._controller.state
@@ -622,8 +552,10 @@ class LegControllerNode(PollingNode):
 
     def _publish_diagnostics(self) -> None:
         now = self._now_s()
-        absent = self._watch.absent() if self._mode == 'realtime' else []
+        rt = self._realtime
+        absent = rt.watch.absent() if rt is not None else []
         crowded = self._check_publishers()
+        started = (rt or self._lockstep).started  # type: ignore[union-attr]
         if self.failure is not None:
             message = self.failure
         elif crowded:
@@ -633,9 +565,9 @@ class LegControllerNode(PollingNode):
             message = 'absent neighbour(s): ' + ', '.join(
                 f'{self._roles[r]} ({r})' for r in absent)
         else:
-            message = ('waiting to start' if not self._started
-                       else 'all neighbours present' if self._mode == 'lockstep'
-                       or self._gate.is_open else 'waiting to couple to every neighbour')
+            message = ('waiting to start' if not started
+                       else 'all neighbours present' if rt is None or rt.gate.is_open
+                       else 'waiting to couple to every neighbour')
         s = self._controller.state
         values = [('mode', self._mode), ('tick', str(s.tick)),
                   ('retraction_velocity_mm_s', f'{s.retraction_velocity_mm_s:.3f}'),
@@ -648,16 +580,14 @@ class LegControllerNode(PollingNode):
                   ('stance_contact_losses', str(self._contacts.losses))]
         values += [(f'{kind}_published', str(n)) for kind, n in self._published.items()]
         values += [(f'rejected_{kind}', str(n)) for kind, n in self._rejected.items()]
-        if self._mode == 'realtime':
-            values += [('waiting_for', ' '.join(self._waiting_for)),
-                       ('joins', str(self._joins)),
-                       ('ticks_skipped_by_joins', str(self._ticks_skipped))]
-        if self._mode == 'realtime':
-            p50, p99 = self._watch.age_percentiles_ms(50.0, 99.0)
-            values += [('neighbour_age_p50_ms', f'{p50:.3f}'),
+        if rt is not None:
+            p50, p99 = rt.watch.age_percentiles_ms(50.0, 99.0)
+            values += [('waiting_for', ' '.join(rt.waiting_for)), ('joins', str(rt.joins)),
+                       ('ticks_skipped_by_joins', str(rt.ticks_skipped)),
+                       ('neighbour_age_p50_ms', f'{p50:.3f}'),
                        ('neighbour_age_p99_ms', f'{p99:.3f}')]
         for role, leg in self._roles.items():
-            age = self._watch.age_s(role, now) if self._mode == 'realtime' else None
+            age = rt.watch.age_s(role, now) if rt is not None else None
             values.append((f'{role}', leg))
             values.append((f'{role}_present', str(role not in absent).lower()))
             values.append((f'{role}_publishers', str(self._publisher_watch.counts()[role])))
@@ -675,42 +605,7 @@ def leg_from_arguments(argv: Sequence[str]) -> Optional[str]:
     The node is named ``leg_<ID>`` from its creation on (so params-file sections and
     ``ros2 node list`` use that name); a ``-r __node:=...`` remap still wins.
     """
-    for i, arg in enumerate(argv):
-        value = None
-        if arg in ('-p', '--param') and i + 1 < len(argv):
-            value = argv[i + 1]
-        elif arg.startswith('-pleg:='):
-            value = arg[2:]
-        if value is not None and value.startswith('leg:='):
-            return value[len('leg:='):]
-    return None
-
-
-EXECUTORS = ('auto', 'events', 'single')
-"""``events``: rclpy's (experimental) C++ EventsExecutor; ``single``: the classic Python
-SingleThreadedExecutor; ``auto`` (default): ``events`` in both modes. The EventsExecutor
-costs a fraction of the SingleThreadedExecutor per wake-up, which a realtime leg pays at
-every tick, and gives the higher lockstep message rate. A realtime leg's neighbour
-subscriptions are polled (:class:`~leg_controller.nodes.polling.PollingNode`), so no
-executor takes part in hearing a neighbour, a restarted one included (measurements:
-bench/README.md)."""
-
-
-def resolve_executor(kind: str, mode: str) -> str:
-    """Return the concrete executor kind for ``kind`` (``auto``: ``events`` in any ``mode``)."""
-    if kind == 'auto':
-        return 'events'
-    return kind
-
-
-def make_executor(kind: str, context: Any = None) -> Executor:
-    """Return an executor of ``kind`` (``events`` or ``single``, see :data:`EXECUTORS`)."""
-    if kind == 'events':
-        from rclpy.experimental import EventsExecutor
-        return EventsExecutor(context=context)
-    if kind == 'single':
-        return SingleThreadedExecutor(context=context)
-    raise ValueError(f'executor {kind!r} is not one of {", ".join(EXECUTORS)}')
+    return parameter_argument(argv, 'leg')
 
 
 def parse_node_arguments(argv: Sequence[str]) -> argparse.Namespace:
@@ -726,99 +621,44 @@ def parse_node_arguments(argv: Sequence[str]) -> argparse.Namespace:
     return parser.parse_args(remove_ros_args(list(argv))[1:])
 
 
-def params_files(argv: Sequence[str]) -> List[str]:
-    """Return the paths given as ``--params-file PATH`` in the ROS arguments of ``argv``."""
-    return [argv[i + 1] for i, arg in enumerate(argv[:-1]) if arg == '--params-file']
+def _make_node(argv: Sequence[str]) -> LegControllerNode:
+    leg = leg_from_arguments(argv)
+    if leg is not None and leg not in LEGS:
+        raise ParameterError(f"parameter 'leg' = {leg!r} is invalid; allowed: one of "
+                             f'{", ".join(LEGS)}')
+    node = LegControllerNode(leg)
+    for path in params_files(argv):
+        check_params_file(path, node, 'a leg')
+    return node
 
 
-def check_params_file(path: str, node: Node) -> None:
-    """Raise ``ParameterError`` on a params file that does not fit ``node``.
-
-    That is: no section applies to ``node``, or one sets a parameter ``node`` does not have
-    (rclpy ignores both without a word). Sections apply as in rcl: a node name or pattern
-    (``*`` one name part, ``**`` any), relative names taken from the root.
-    """
-    import yaml  # rcl has parsed the file already, so it is valid YAML
-
-    from leg_controller.nodes.recorder import glob_to_regex
-    with open(path, encoding='utf-8') as stream:
-        doc = yaml.safe_load(stream)
-    if not isinstance(doc, dict):
-        doc = {}
-    name = node.get_fully_qualified_name()
-    applying = [key for key in doc if glob_to_regex(
-        str(key) if str(key).startswith('/') else '/' + str(key)).match(name)]
-    if not applying:
-        raise ParameterError(f'params file {path!r} has no section for {name} (sections: '
-                             f'{", ".join(map(str, doc))}; /** applies to every node)')
-    unknown = sorted({str(k) for key in applying
-                      for k in ((doc[key] or {}).get('ros__parameters') or {})
-                      if not node.has_parameter(str(k))})
-    if unknown:
-        raise ParameterError(f'params file {path!r} sets unknown parameter(s) '
-                             f'{", ".join(unknown)} for {name}; see `ros2 param list {name}` '
-                             'or the README for the parameters of a leg')
-
-
-def _ros_args_error(exc: Exception) -> str:
-    """Return rcl's message about bad ROS arguments without its source locations."""
-    return re.sub(r', at /\S+:\d+', '', str(exc)).strip()
+def _finish(node: LegControllerNode) -> None:
+    """Let reliable subscribers (the recorder) take the last messages before leaving."""
+    node.stop()
+    if not node.flush():
+        node.get_logger().warning(
+            f'not every reliable subscriber acknowledged within {FLUSH_TIMEOUT_S:g} s: '
+            'the last states may be missing there')
+    node.get_logger().info('{stopped} {tick}: published {states} states ({steps} steps), '
+                           'last tick {tick}'.format(stopped=STOPPED_AT,
+                                                     tick=node.controller.state.tick,
+                                                     **node.published))
 
 
 def main(args: Optional[List[str]] = None) -> int:
-    """Run one leg node until Ctrl-C; exit 1 with a message on an invalid parameter.
+    """Run one leg node until SIGINT/SIGTERM; exit 1 with a message on an invalid parameter.
 
     Exits :data:`EXIT_TICK_CONFLICT` when a lockstep neighbour's tick came twice.
     """
     argv = list(sys.argv if args is None else args)
-    # SIGINT and SIGTERM end the spin loop between callbacks (a KeyboardInterrupt raised
-    # inside a callback of the C++ EventsExecutor would be reported as a callback failure).
-    stop = []
-    try:
-        options = parse_node_arguments(argv)
-        use_transport(options.transport)
-        rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-    except RuntimeError as exc:  # rcl's RCLError, e.g. on a params file it cannot parse
-        print(f'leg_node: {_ros_args_error(exc)}', file=sys.stderr)
-        return 1
-    for sig in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(sig, lambda *_: stop.append(True))
-    node = None
-    try:
-        leg = leg_from_arguments(argv)
-        if leg is not None and leg not in LEGS:
-            raise ParameterError(f"parameter 'leg' = {leg!r} is invalid; allowed: one of "
-                                 f'{", ".join(LEGS)}')
-        node = LegControllerNode(leg)
-        for path in params_files(argv):
-            check_params_file(path, node)
-        executor = make_executor(resolve_executor(options.executor, node.mode))
-        executor.add_node(node)
-        # a shutdown of the context ends the loop too; told by a callback, as asking
-        # rclpy.ok() before every event (3-4 per lockstep tick) cost ~3 % of a leg's CPU
-        node.context.on_shutdown(lambda: stop.append(True))
-        while not stop and node.failure is None:
-            executor.spin_once(timeout_sec=0.1)
-        # Let reliable subscribers (the recorder) take the last messages before leaving.
-        node.stop()
-        if not node.flush():
-            node.get_logger().warning(
-                f'not every reliable subscriber acknowledged within {FLUSH_TIMEOUT_S:g} s: '
-                'the last states may be missing there')
-        node.get_logger().info('{stopped} {tick}: published {states} states ({steps} steps), '
-                               'last tick {tick}'.format(
-                                   stopped=STOPPED_AT, tick=node.controller.state.tick,
-                                   **node.published))
-    except (ParameterError, ParameterUninitializedException) as exc:
-        print(f'leg_node: {exc}', file=sys.stderr)
-        return 1
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return EXIT_TICK_CONFLICT if node is not None and node.failure is not None else 0
+    options = parse_node_arguments(argv)
+    use_transport(options.transport)
+    return run_node('leg_node', lambda: _make_node(argv), args,
+                    errors=(ParameterError, ParameterUninitializedException),
+                    executor=resolve_executor(options.executor),
+                    done=lambda node: node.failure is not None, finish=_finish,
+                    exit_status=lambda node: EXIT_TICK_CONFLICT
+                    if node is not None and node.failure is not None else 0)
 
 
 if __name__ == '__main__':

@@ -43,27 +43,24 @@ its progress from these, so that it need not subscribe to every state itself). T
 does not record its own status messages (``/diagnostics`` messages whose statuses all come
 from this node are skipped). Tools wait on these counts before stopping the recorder.
 
-Stopping: SIGINT and SIGTERM (rclpy's signal handlers shut the context down, ``spin``
-returns) both end in :meth:`Recorder.destroy_node`, which closes the bag (last chunk,
-summary, footer, final ``metadata.yaml``). After SIGKILL the bag holds every chunk closed
-until then (at most ``chunk_duration_s + flush_period_s`` of data is lost); repair it with
-``hexapod recover``. When the bag cannot be written (a full disk), the recorder closes it with
-its complete chunks (:meth:`~leg_controller.bag.writer.BagWriter.close_after_error`), reports
-that on ``/diagnostics`` and stderr and exits with code 1.
+Stopping: SIGINT and SIGTERM (they end the spin loop between spins, see
+:mod:`leg_controller.runtime.signals`) both end in :meth:`Recorder.destroy_node`, which
+closes the bag (last chunk, summary, footer, final ``metadata.yaml``). After SIGKILL the
+bag holds every chunk closed until then (at most ``chunk_duration_s + flush_period_s`` of
+data is lost); repair it with ``hexapod recover``. When the bag cannot be written (a full
+disk), the recorder closes it with its complete chunks
+(:meth:`~leg_controller.bag.writer.BagWriter.close_after_error`), reports that on
+``/diagnostics`` and stderr and exits with code 1.
 """
 
 from datetime import datetime
 import importlib
-import re
-import signal
 import sys
-from typing import Any, Dict, List, Optional, Pattern, Sequence, Set
+from typing import Any, Dict, List, Optional, Sequence, Set
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-import rclpy
 from rclpy.clock import Clock, ClockType
 from rclpy.exceptions import InvalidParameterValueException
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
@@ -72,11 +69,12 @@ from leg_controller.bag.qos_yaml import profile_to_dict
 from leg_controller.bag.writer import BagWriter
 from leg_controller.nodes.conversions import leg_state_progress
 from leg_controller.nodes.descriptors import declare_table
+from leg_controller.nodes.main import run_node
 from leg_controller.nodes.polling import PolledCallbackGroup, take_pending
 from leg_controller.nodes.qos import DIAGNOSTICS_QOS, RECORDER_QOS
 from leg_controller.runtime.progress import PhaseRecord, STATUS_KEY_PREFIX
 from leg_controller.tables import RECORDER_SPECS
-from leg_controller.topics import DIAGNOSTICS, resolve
+from leg_controller.topics import DIAGNOSTICS, glob_to_regex, resolve
 
 DEFAULT_TOPICS = list(RECORDER_SPECS['topics'].default)
 """Topics recorded by default (glob patterns; relative ones in the recorder's namespace)."""
@@ -96,26 +94,6 @@ LEG_STATE_TYPE = 'coordinator_msgs/msg/LegState'
 POLL_PERIOD_S = RECORDER_SPECS['poll_period_s'].default
 """Default period of taking the messages that arrived (s); at most ``RECORDER_QOS.depth``
 messages can wait per topic, so a topic may carry up to ``depth / period`` messages/s."""
-
-
-def glob_to_regex(pattern: str) -> Pattern[str]:
-    """Return the regex of a topic glob: ``*`` within a segment, ``**`` any, ``?`` one char."""
-    out = []
-    i = 0
-    while i < len(pattern):
-        if pattern.startswith('**', i):
-            out.append('.*')
-            i += 2
-        elif pattern[i] == '*':
-            out.append('[^/]*')
-            i += 1
-        elif pattern[i] == '?':
-            out.append('[^/]')
-            i += 1
-        else:
-            out.append(re.escape(pattern[i]))
-            i += 1
-    return re.compile('^' + ''.join(out) + '$')
 
 
 def parse_custom_data(entries: Sequence[str]) -> Dict[str, str]:
@@ -386,47 +364,37 @@ class Recorder(Node):
         super().destroy_node()
 
 
-def main(args: Optional[List[str]] = None) -> None:
+class RecorderStartError(ValueError):
+    """The bag directory cannot be created (its path and the system's reason)."""
+
+
+def _make_recorder() -> Recorder:
+    try:
+        return Recorder()
+    except OSError as exc:
+        raise RecorderStartError(f'cannot create the bag {exc.filename or ""}: '
+                                 f'{exc.strerror or exc}') from None
+
+
+def _exit_status(node: Optional[Recorder]) -> int:
+    if node is not None and node.failure is not None:
+        print(f'recorder: {node.failure}', file=sys.stderr)
+        return 1
+    return 0
+
+
+def main(args: Optional[List[str]] = None) -> int:
     """Run the recorder until SIGINT or SIGTERM, then close the bag.
 
     Exits 2 on bad parameters or a bag directory that cannot be created, 1 when the bag
     could not be written (it is closed with what was stored before, see
-    :meth:`Recorder.close_bag`).
+    :meth:`Recorder.close_bag`). Signals while the bag closes are ignored
+    (:func:`leg_controller.nodes.main.run_node`): they must not cut it short.
     """
-    rclpy.init(args=args)
-    node = None
-    try:
-        try:
-            node = Recorder()
-        except OSError as exc:  # the bag directory cannot be created
-            print(f'recorder: cannot create the bag {exc.filename or ""}: '
-                  f'{exc.strerror or exc}', file=sys.stderr)
-            sys.exit(2)
-        executor = SingleThreadedExecutor()  # what rclpy.spin uses; the node added once
-        executor.add_node(node)
-        while rclpy.ok() and node.failure is None:
-            executor.spin_once(timeout_sec=0.1)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except (ValueError, InvalidParameterValueException) as exc:  # bad parameters or output
-        print(f'recorder: {exc}', file=sys.stderr)
-        sys.exit(2)
-    except Exception:  # noqa: B902
-        # A signal that shuts the context down while the executor builds its wait set
-        # surfaces as an RCLError ("context is not valid"): that is a normal stop.
-        if node is None or node.context.ok():
-            raise
-    finally:
-        # A second SIGTERM/SIGINT while closing must not cut the bag short.
-        signal.signal(signal.SIGTERM, signal.SIG_IGN)
-        signal.signal(signal.SIGINT, signal.SIG_IGN)
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    if node is not None and node.failure is not None:
-        print(f'recorder: {node.failure}', file=sys.stderr)
-        sys.exit(1)
+    return run_node('recorder', _make_recorder, args,
+                    errors=(ValueError, InvalidParameterValueException), error_status=2,
+                    done=lambda node: node.failure is not None, exit_status=_exit_status)
 
 
 if __name__ == '__main__':
-    main()
+    sys.exit(main())
