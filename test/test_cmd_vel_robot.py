@@ -99,6 +99,7 @@ def test_the_old_name_description_file_still_works_with_a_warning(context, tmp_p
     with pytest.raises(ParameterError, match='differ'):
         _leg(context, 'L2', description_file=str(CONFIG),
              cmd_vel_description_file=str(tmp_path / 'other.yaml'))
+    capfd.readouterr()
     new = _leg(context, 'L3', cmd_vel_description_file=str(CONFIG))  # no warning
     new.destroy_node()
     assert 'deprecated' not in capfd.readouterr().err
