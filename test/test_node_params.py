@@ -54,7 +54,7 @@ def non_default(name: str):
     spec = {**HEXAPOD_SIM_SPECS, **BRIDGE_SPECS, **RECORDER_SPECS, **LEG_NODE_OWN_SPECS}[name]
     if spec.kind == 'bool':
         return not spec.default
-    if name == 'description_file':
+    if name in ('description_file', 'cmd_vel_description_file'):
         return str(REPO / 'config' / 'hexapod.yaml')
     if spec.kind == 'strs':
         return ['a=1'] if name == 'custom_data' else ['legs/*/state']
