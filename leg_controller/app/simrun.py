@@ -114,7 +114,7 @@ def sim_leg_parameters(opts: Any) -> Dict[str, Any]:
     """
     if not opts.sim:
         return {}
-    out: Dict[str, Any] = {'description_file': description_file(opts)}
+    out: Dict[str, Any] = {'cmd_vel_description_file': description_file(opts)}
     if opts.sim_time:
         out['use_sim_time'] = True
     return out
