@@ -51,7 +51,6 @@ in model units, or with ``cmd_vel_description_file`` the robot's body velocity
 and the leg falls back to the AEP threshold; a stance contact loss is counted and logged.
 """
 
-import argparse
 import sys
 from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
 
@@ -61,26 +60,28 @@ from rcl_interfaces.msg import SetParametersResult
 from rclpy.duration import Duration
 from rclpy.exceptions import ParameterUninitializedException
 from rclpy.parameter import Parameter
-from rclpy.utilities import remove_ros_args
 
 from coordinator_msgs.msg import FootContacts, LegState
 from leg_controller.kinematics.body_twist import twist_geometry
 from leg_controller.kinematics.description import load_description
 from leg_controller.model.command import retraction_from_twist
-from leg_controller.model.contact import ContactWatch, own_contact
+from leg_controller.model.contact import ContactWatch
 from leg_controller.model.controller import LegController, LegSnapshot, StepResult
-from leg_controller.model.params import check_value, ParameterError, Params, SPECS
+from leg_controller.model.params import ParameterError, Params, SPECS
 from leg_controller.model.topology import LEGS, neighbours
 from leg_controller.nodes.conversions import diagnostic_array, snapshot_from_cdr, snapshot_to_cdr
 from leg_controller.nodes.descriptors import declare_table
 from leg_controller.nodes.main import (
     check_params_file, EXECUTORS, make_executor, parameter_argument, params_files,
-    resolve_executor, run_node)
+    parse_node_options, resolve_executor, run_node)
 from leg_controller.nodes.polling import PolledCallbackGroup, PollingNode, take_pending
 from leg_controller.nodes.qos import (
     COMMAND_QOS, DIAGNOSTICS_QOS, FOOT_CONTACTS_INPUT_QOS, LEG_STATE_QOS, lockstep_publisher_qos,
     REALTIME_NEIGHBOUR_QOS, realtime_publisher_qos)
-from leg_controller.nodes.transport import TRANSPORTS, use_transport
+from leg_controller.nodes.transport import use_transport
+from leg_controller.runtime.leg import (
+    changed_parameters, cmd_vel_description, leg_report, LegContacts, LogLine, REJECTIONS,
+    speed_ratios, tick_log)
 from leg_controller.runtime.lockstep import LockstepDriver
 from leg_controller.runtime.multihost import lockstep_waiting_message
 from leg_controller.runtime.realtime import realtime_dt_s, RealtimeDriver
@@ -90,9 +91,9 @@ from leg_controller.tables import (
     read_only_names)
 from leg_controller.topics import CMD_VEL, DIAGNOSTICS, FOOT_CONTACTS, state_topic
 
-__all__ = ['EXECUTORS', 'LegControllerNode', 'main', 'make_executor']
-"""``EXECUTORS`` and ``make_executor`` live in :mod:`leg_controller.nodes.main` (kept here
-for callers of 0.2.0)."""
+__all__ = ['EXECUTORS', 'LegControllerNode', 'main', 'make_executor', 'REJECTIONS']
+"""``EXECUTORS`` and ``make_executor`` live in :mod:`leg_controller.nodes.main`,
+``REJECTIONS`` in :mod:`leg_controller.runtime.leg` (kept here for callers of 0.2.0)."""
 
 EXIT_TICK_CONFLICT = 3
 """Exit status of a lockstep leg stopped by a second copy of a neighbour's tick."""
@@ -104,19 +105,6 @@ STOPPED_AT = 'stopped at tick'
 """What the leg logs when it ends, followed by its last tick (tools read it from the log)."""
 READ_ONLY = read_only_names(LEG_NODE_SPECS)
 """Parameters fixed at start (their descriptors say ``read_only``)."""
-REJECTIONS = ('state_invalid', 'state_wrong_leg', 'state_stale_tick', 'state_tick_jump',
-              'cmd_vel_invalid', 'foot_contacts_invalid')
-"""Kinds of rejected messages, each counted on ``/diagnostics`` as ``rejected_<kind>``:
-a ``LegState`` that fails validation (a non-finite field, a phase other than STANCE or
-SWING, an unknown leg, a speed <= 0, a negative retracted distance, a position beyond
-:data:`~leg_controller.model.controller.POSITION_LIMIT_MM`, a tick beyond
-:data:`~leg_controller.model.controller.MAX_TICK`), one of another leg than the topic's,
-in lockstep one of a tick passed before the last one used, one more than one tick ahead; a
-``Twist`` whose ``linear.x`` or ``angular.z`` is not finite; a ``FootContacts`` whose arrays
-differ in length, that names an unknown leg or one twice, carries a non-finite or negative
-force, or has no entry for this leg. In realtime, old, repeated and far-ahead ticks are not
-refused. A second copy of a held or just used tick is not a rejection: it stops a lockstep
-leg (see the module docstring)."""
 
 
 def _node_name(leg: str) -> str:
@@ -175,8 +163,7 @@ class LegControllerNode(PollingNode):
                                            callback_group=group, raw=True)
             for role, n in self._roles.items()}
         self._cmd_sub = self.create_subscription(Twist, CMD_VEL, self._on_cmd_vel, COMMAND_QOS)
-        self._contacts = ContactWatch(float(values['contact_timeout_s']))
-        self._contacts_fresh = False
+        self._contacts = LegContacts(leg, float(values['contact_timeout_s']))
         # Only a leg that uses them hears the contacts (the flag is fixed at start).
         self._contact_sub = (self.create_subscription(
             FootContacts, FOOT_CONTACTS, self._on_foot_contacts, FOOT_CONTACTS_INPUT_QOS)
@@ -214,53 +201,20 @@ class LegControllerNode(PollingNode):
         values.update(declare_table(self, SPECS, defaults))
         if self._mode == 'realtime':
             values['dt_s'] = realtime_dt_s(self._rate_hz, values['dt_s'])
-        self._min_ratio, self._max_ratio = self._speed_ratios(values)
-        path = str(values['cmd_vel_description_file'])
-        old = str(values[LEG_DEPRECATED_DESCRIPTION_FILE])
-        if old:
-            self.get_logger().warning(
-                f"parameter '{LEG_DEPRECATED_DESCRIPTION_FILE}' of a leg is deprecated (removed "
-                "in the release after 0.3.0): call it 'cmd_vel_description_file' (for the "
-                "bridge and the simulator 'description_file' is the robot, '' the built-in one)")
-            if path and path != old:
-                raise ParameterError(f"parameters 'cmd_vel_description_file' = {path!r} and "
-                                     f"'{LEG_DEPRECATED_DESCRIPTION_FILE}' = {old!r} differ; "
-                                     "give only 'cmd_vel_description_file'")
-            path = old
+        self._ratios = speed_ratios(values['min_speed_ratio'], values['max_speed_ratio'])
+        path, deprecated = cmd_vel_description(str(values['cmd_vel_description_file']),
+                                               str(values[LEG_DEPRECATED_DESCRIPTION_FILE]),
+                                               LEG_DEPRECATED_DESCRIPTION_FILE)
+        if deprecated:
+            self.get_logger().warning(deprecated)
         self._twist_geometry = (twist_geometry(load_description(path), self._leg) if path
                                 else None)
         self._params = Params.from_mapping({k: values[k] for k in SPECS})
         return values
 
-    @staticmethod
-    def _speed_ratios(values: Mapping[str, Any]) -> Tuple[float, float]:
-        low, high = float(values['min_speed_ratio']), float(values['max_speed_ratio'])
-        if low > high:
-            raise ParameterError(f"parameter 'min_speed_ratio' = {low!r} must not exceed "
-                                 f"'max_speed_ratio' = {high!r}")
-        return low, high
-
     def _after_change(self, params: List[Parameter]) -> Tuple[Params, Tuple[float, float]]:
-        """Return the model parameters and speed ratios that ``params`` would give.
-
-        Raises:
-            ParameterError: a value outside its range or a broken cross-parameter rule.
-
-        """
-        model: Dict[str, Any] = {}
-        ratios: Dict[str, Any] = {'min_speed_ratio': self._min_ratio,
-                                  'max_speed_ratio': self._max_ratio}
-        for p in params:
-            spec = LEG_NODE_SPECS.get(p.name)
-            if spec is None:  # a parameter of rclpy itself (use_sim_time)
-                continue
-            value = check_value(p.name, spec, p.value)
-            if p.name in SPECS:
-                model[p.name] = value
-            elif p.name in ratios:
-                ratios[p.name] = value
-        return (self._params.replace(**model) if model else self._params,
-                self._speed_ratios(ratios))
+        return changed_parameters(self._params, self._ratios,
+                                  [(p.name, p.value) for p in params], LEG_NODE_SPECS)
 
     def _on_set_parameters(self, params: List[Parameter]) -> SetParametersResult:
         """Validate a run-time change (rclpy has refused read-only ones already)."""
@@ -272,7 +226,7 @@ class LegControllerNode(PollingNode):
 
     def _on_parameters_set(self, params: List[Parameter]) -> None:
         """Apply a validated run-time change to the controller and the cmd_vel limits."""
-        candidate, (self._min_ratio, self._max_ratio) = self._after_change(params)
+        candidate, self._ratios = self._after_change(params)
         names = {p.name for p in params}
         if candidate is not self._params:
             self._params = candidate
@@ -321,7 +275,7 @@ class LegControllerNode(PollingNode):
     @property
     def contacts(self) -> ContactWatch:
         """Return this leg's foot-contact input (reports, staleness, contact losses)."""
-        return self._contacts
+        return self._contacts.watch
 
     @property
     def published(self) -> Dict[str, int]:
@@ -447,24 +401,7 @@ class LegControllerNode(PollingNode):
         tick = self._realtime.tick(now, self._hears_me)
         if tick.first:
             self._publish(self._controller.state, None, now_ns)
-        watch = self._realtime.watch
-        for role, present in tick.changes:
-            if present:
-                self.get_logger().info(f'{role} neighbour {self._roles[role]} is back')
-            elif watch.age_s(role, now) is not None:
-                self.get_logger().warning(
-                    f'{role} neighbour {self._roles[role]} not heard from for more than '
-                    f'{watch.timeout_s:.3f} s: treated as absent (neutral)')
-        if tick.opened is not None and tick.opened.missing:  # opened on the time limit
-            self.get_logger().warning(
-                f'stepping after waiting {tick.opened.waited_s:.3f} s (start_wait_s) without '
-                f'coupling to {tick.opened.describe(self._roles)}')
-        elif tick.opened is not None:
-            self.get_logger().info(
-                f'coupled to all neighbours after {tick.opened.waited_s:.3f} s: stepping')
-        if tick.joined is not None:
-            self.get_logger().info(f'joining the neighbours at tick {tick.joined[1]} '
-                                   f'(was at {tick.joined[0]})')
+        self._log(tick_log(tick, self._roles, self._realtime, now))
         self._publish_steps(tick.steps, now_ns)
         if tick.heartbeat:
             # waiting for a neighbour: say "still at this tick", so that this leg's own
@@ -480,44 +417,30 @@ class LegControllerNode(PollingNode):
                  for i in self.get_subscriptions_info_by_topic(self._state_pub.topic_name)}
         return {role: (ns, _node_name(leg)) in nodes for role, leg in self._roles.items()}
 
+    def _log(self, lines: Sequence[LogLine]) -> None:
+        # one call site per severity: rclpy refuses a second severity at the same call site
+        for level, text in lines:
+            if level == 'warning':
+                self.get_logger().warning(text)
+            else:
+                self.get_logger().info(text)
+
     def _on_foot_contacts(self, msg: FootContacts) -> None:
         try:
-            contact, _force = own_contact(self._leg, msg.legs, msg.contact, msg.normal_force_n)
+            self._contacts.heard(msg.legs, msg.contact, msg.normal_force_n, self._now_s())
         except ValueError as exc:
             self._reject('foot_contacts_invalid', str(exc))
-            return
-        self._contacts.heard(contact, self._now_s())
-
-    def _contact(self) -> Optional[bool]:
-        """Return this leg's foot contact for a tick (None: no report, or a stale one)."""
-        if self._contacts.reports == 0:
-            return None  # no contact source at all: nothing to check, nothing to say
-        contact = self._contacts.contact(self._now_s())
-        fresh = contact is not None
-        if fresh != self._contacts_fresh:
-            self._contacts_fresh = fresh
-            if fresh:
-                self.get_logger().info('foot contacts arriving')
-            else:
-                self.get_logger().warning(
-                    f'no foot contact report for more than {self._contacts.timeout_s:g} s: '
-                    'touch-down at the AEP threshold alone until one arrives')
-        return contact
 
     def _step(self, states: Mapping[str, Optional[LegSnapshot]]) -> StepResult:
-        """Compute one tick with this leg's foot contact; report a stance contact loss."""
-        contact = self._contact()
-        s = self._controller.state
-        if self._contacts.observe(s.swing, contact):
-            self.get_logger().warning(
-                f'{self._leg} lost ground contact in stance at tick {s.tick} (position '
-                f'{s.position_mm:.2f} mm); counted on /diagnostics as stance_contact_losses')
+        """Compute one tick with this leg's foot contact (logging freshness and losses)."""
+        contact, lines = self._contacts.for_tick(self._controller.state, self._now_s())
+        self._log(lines)
         return self._controller.step(states, contact=contact)
 
     def _on_cmd_vel(self, msg: Twist) -> None:
         try:
             cmd = retraction_from_twist(self._params, self._leg, float(msg.linear.x),
-                                        float(msg.angular.z), self._min_ratio, self._max_ratio,
+                                        float(msg.angular.z), *self._ratios,
                                         self._twist_geometry)
         except ParameterError as exc:
             self._reject('cmd_vel_invalid', str(exc))
@@ -526,7 +449,7 @@ class LegControllerNode(PollingNode):
             self.get_logger().warning(
                 f'cmd_vel asks {cmd.requested_mm_s:.1f} mm/s for {self._leg}; limited to '
                 f'{cmd.retraction_velocity_mm_s:.1f} mm/s (speed ratio '
-                f'{self._min_ratio}..{self._max_ratio})', throttle_duration_sec=5.0)
+                f'{self._ratios[0]}..{self._ratios[1]})', throttle_duration_sec=5.0)
         self._speed_clamped = cmd.clamped
         self._controller.set_retraction_velocity(cmd.retraction_velocity_mm_s)
 
@@ -551,52 +474,19 @@ class LegControllerNode(PollingNode):
         return self._publisher_watch.crowded()
 
     def _publish_diagnostics(self) -> None:
-        now = self._now_s()
-        rt = self._realtime
-        absent = rt.watch.absent() if rt is not None else []
         crowded = self._check_publishers()
-        started = (rt or self._lockstep).started  # type: ignore[union-attr]
-        if self.failure is not None:
-            message = self.failure
-        elif crowded:
-            message = 'more than one publisher on the state topic of ' + ', '.join(
-                f'{self._roles[r]} ({r})' for r in crowded)
-        elif absent:
-            message = 'absent neighbour(s): ' + ', '.join(
-                f'{self._roles[r]} ({r})' for r in absent)
-        else:
-            message = ('waiting to start' if not started
-                       else 'all neighbours present' if rt is None or rt.gate.is_open
-                       else 'waiting to couple to every neighbour')
-        s = self._controller.state
-        values = [('mode', self._mode), ('tick', str(s.tick)),
-                  ('retraction_velocity_mm_s', f'{s.retraction_velocity_mm_s:.3f}'),
-                  ('speed_limited', str(self._speed_clamped).lower()),
-                  ('bad_messages', str(self.bad_messages)),
-                  ('touchdown_from_contact', str(self._params.touchdown_from_contact).lower()),
-                  ('foot_contacts', 'none' if self._contacts.reports == 0 else
-                   'fresh' if self._contacts.fresh(now) else 'stale'),
-                  ('contact_touchdowns', str(self._controller.contact_touchdowns)),
-                  ('stance_contact_losses', str(self._contacts.losses))]
-        values += [(f'{kind}_published', str(n)) for kind, n in self._published.items()]
-        values += [(f'rejected_{kind}', str(n)) for kind, n in self._rejected.items()]
-        if rt is not None:
-            p50, p99 = rt.watch.age_percentiles_ms(50.0, 99.0)
-            values += [('waiting_for', ' '.join(rt.waiting_for)), ('joins', str(rt.joins)),
-                       ('ticks_skipped_by_joins', str(rt.ticks_skipped)),
-                       ('neighbour_age_p50_ms', f'{p50:.3f}'),
-                       ('neighbour_age_p99_ms', f'{p99:.3f}')]
-        for role, leg in self._roles.items():
-            age = rt.watch.age_s(role, now) if rt is not None else None
-            values.append((f'{role}', leg))
-            values.append((f'{role}_present', str(role not in absent).lower()))
-            values.append((f'{role}_publishers', str(self._publisher_watch.counts()[role])))
-            if age is not None:
-                values.append((f'{role}_age_ms', f'{age * 1e3:.1f}'))
+        report = leg_report(
+            mode=self._mode, state=self._controller.state, roles=self._roles,
+            started=(self._realtime or self._lockstep).started,  # type: ignore[union-attr]
+            realtime=self._realtime, failure=self.failure, crowded=crowded,
+            publishers=self._publisher_watch.counts(), speed_limited=self._speed_clamped,
+            touchdown_from_contact=self._params.touchdown_from_contact,
+            contacts=self._contacts, contact_touchdowns=self._controller.contact_touchdowns,
+            published=self._published, rejected=self._rejected, now_s=self._now_s())
         self._diag_pub.publish(diagnostic_array(
             self.get_clock().now().to_msg(), f'leg_controller: leg_{self._leg}',
-            self.get_fully_qualified_name(), bool(absent or crowded), message, values,
-            error=self.failure is not None))
+            self.get_fully_qualified_name(), report.warn, report.message, report.values,
+            error=report.error))
 
 
 def leg_from_arguments(argv: Sequence[str]) -> Optional[str]:
@@ -606,19 +496,6 @@ def leg_from_arguments(argv: Sequence[str]) -> Optional[str]:
     ``ros2 node list`` use that name); a ``-r __node:=...`` remap still wins.
     """
     return parameter_argument(argv, 'leg')
-
-
-def parse_node_arguments(argv: Sequence[str]) -> argparse.Namespace:
-    """Parse the non-ROS arguments of ``leg_node`` (``--executor``, ``--transport``)."""
-    parser = argparse.ArgumentParser(prog='leg_node', description='One leg of the hexapod.')
-    parser.add_argument('--executor', choices=EXECUTORS, default='auto',
-                        help='rclpy executor (default auto: events)')
-    parser.add_argument('--transport', choices=TRANSPORTS, default='udp',
-                        help='udp (default): Fast DDS over UDPv4 only, also on one host, so '
-                             'that a killed neighbour cannot block this leg; rmw: whatever '
-                             'rmw chooses (shared memory on one host). See '
-                             'leg_controller/nodes/transport.py')
-    return parser.parse_args(remove_ros_args(list(argv))[1:])
 
 
 def _make_node(argv: Sequence[str]) -> LegControllerNode:
@@ -651,7 +528,7 @@ def main(args: Optional[List[str]] = None) -> int:
     Exits :data:`EXIT_TICK_CONFLICT` when a lockstep neighbour's tick came twice.
     """
     argv = list(sys.argv if args is None else args)
-    options = parse_node_arguments(argv)
+    options = parse_node_options('leg_node', 'One leg of the hexapod.', argv)
     use_transport(options.transport)
     return run_node('leg_node', lambda: _make_node(argv), args,
                     errors=(ParameterError, ParameterUninitializedException),

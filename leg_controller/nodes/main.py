@@ -22,6 +22,7 @@ and a clean end: the node's last words (a flush), then ``destroy_node``. :func:`
 is the one wait-while-spinning of product and tests.
 """
 
+import argparse
 import re
 import sys
 import time
@@ -31,9 +32,11 @@ import rclpy
 from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
+from rclpy.utilities import remove_ros_args
 import yaml
 
 from leg_controller.model.params import ParameterError
+from leg_controller.nodes.transport import TRANSPORTS
 from leg_controller.runtime.signals import NODE_SIGNALS, SignalLatch
 from leg_controller.topics import glob_to_regex
 
@@ -127,6 +130,19 @@ def check_params_file(path: str, node: Node, what: str = 'the node') -> None:
         raise ParameterError(f'params file {path!r} sets unknown parameter(s) '
                              f'{", ".join(unknown)} for {name}; see `ros2 param list {name}` '
                              f'or docs/reference/parameters.md for the parameters of {what}')
+
+
+def parse_node_options(prog: str, description: str, argv: Sequence[str]) -> argparse.Namespace:
+    """Parse a node's own (non-ROS) arguments: ``--executor`` and ``--transport``."""
+    parser = argparse.ArgumentParser(prog=prog, description=description)
+    parser.add_argument('--executor', choices=EXECUTORS, default='auto',
+                        help='rclpy executor (default auto: events)')
+    parser.add_argument('--transport', choices=TRANSPORTS, default='udp',
+                        help='udp (default): Fast DDS over UDPv4 only, also on one host, so '
+                             'that a killed neighbour cannot block this node; rmw: whatever '
+                             'rmw chooses (shared memory on one host). See '
+                             'leg_controller/nodes/transport.py')
+    return parser.parse_args(remove_ros_args(list(argv))[1:])
 
 
 def ros_args_error(exc: Exception) -> str:
