@@ -25,6 +25,7 @@ import pytest
 from leg_controller import cli
 from leg_controller.analysis import steps, style, summary
 from leg_controller.model import metrics, Params
+from bag_rig import write_trajectory_bag  # noqa: I100,I201 - a helper of the tests
 
 
 def not_blank(path, size):
@@ -108,44 +109,6 @@ def test_cli_does_not_import_matplotlib():
     out = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
                          check=True, timeout=60)
     assert out.stdout.strip() == 'False'
-
-
-def write_trajectory_bag(directory, traj, ratio, namespaces=('',), others=()):
-    """Write ``traj`` as the six ``legs/<ID>/state`` topics of a lockstep bag.
-
-    One graph per namespace: ``traj`` in ``namespaces[0]``, then one trajectory of
-    ``others`` in each further namespace.
-    """
-    from coordinator_msgs.msg import LegState
-    from rclpy.serialization import serialize_message
-
-    from leg_controller.bag.qos_yaml import default_offer, dump_qos_string
-    from leg_controller.bag.writer import BagWriter
-    from leg_controller.model.topology import LEGS
-    from leg_controller.topics import resolve, state_topic
-    dt_ns = int(round(traj.dt * 1e9))
-    custom = {'mode': 'lockstep', 'dt_s': repr(traj.dt), 'retraction_ratio': repr(ratio)}
-    graphs = list(zip(namespaces, (traj,) + tuple(others)))
-    with BagWriter(directory, custom_data=custom) as writer:
-        for ns, _ in graphs:
-            for leg in LEGS:
-                writer.add_topic(resolve(state_topic(leg), ns), 'coordinator_msgs/msg/LegState',
-                                 dump_qos_string([default_offer(depth=1000)]))
-        for ns, run in graphs:
-            for tick in range(run.ticks):
-                for j, leg in enumerate(LEGS):
-                    msg = LegState()
-                    stamp = tick * dt_ns
-                    msg.header.stamp.sec = stamp // 1_000_000_000
-                    msg.header.stamp.nanosec = stamp % 1_000_000_000
-                    msg.leg = leg
-                    msg.tick = tick
-                    msg.phase = int(run.phase[tick, j])
-                    msg.position = float(run.position[tick, j])
-                    msg.pep_threshold = float(run.pep_threshold[tick, j])
-                    msg.aep_threshold = float(run.aep_threshold[tick, j])
-                    writer.write(resolve(state_topic(leg), ns), serialize_message(msg), stamp,
-                                 stamp)
 
 
 def test_analyze_and_plot_a_bag(tmp_path, capsys):

@@ -158,7 +158,7 @@ def test_trajectory_footfalls_and_bag_agree_exactly(tmp_path):
     assert direct.summary['lag_slope'][0] == lag.slope
     assert direct.summary['speed_mm_s'][0] == pytest.approx(40.0, rel=1e-9)
     import coordinator_msgs.msg  # noqa: F401  (built by the bootstrap: a failure is a bug)
-    from test_cli_analysis import write_trajectory_bag
+    from bag_rig import write_trajectory_bag
     bag = tmp_path / 'run'
     other = summary.simulate_run(Params(retraction_ratio=0.6), steps=1200, seed=5)
     write_trajectory_bag(bag, traj, 0.4, namespaces=('/a', '/b'), others=(other,))

@@ -31,32 +31,14 @@ import sys
 
 import numpy as np
 import pytest
-from rosbags.highlevel import AnyReader
 
 from leg_controller.bag.reader import read_bag, trajectory_from_bag
-from leg_controller.model import LEGS, Params, random_initial_positions, simulate
-from leg_controller.topics import resolve, state_topic
+from leg_controller.model import Params, random_initial_positions, simulate
+from bag_rig import assert_bag_equals_simulation  # noqa: I100,I201 - a helper of the tests
 
 TICKS = 2000
 NAMESPACED_TICKS = 500
 """Ticks of each of the two concurrent namespaced graphs (short: two graphs share 2 cores)."""
-
-
-def read_states_with_rosbags(bag: Path, namespace: str = '') -> dict:
-    """Return ``{leg: {tick: message}}`` of every ``<namespace>/legs/<ID>/state`` in the bag."""
-    out = {leg: {} for leg in LEGS}
-    with AnyReader([bag]) as reader:
-        topics = {c.topic for c in reader.connections}
-        legs_topics = {t for t in topics if '/legs/' in t}
-        assert legs_topics == {resolve(state_topic(leg), namespace) for leg in LEGS}, \
-            sorted(topics)
-        conns = [c for c in reader.connections if c.topic.endswith('/state')]
-        assert len(conns) == 6, [c.topic for c in reader.connections]
-        for conn, _t, raw in reader.messages(connections=conns):
-            msg = reader.deserialize(raw, conn.msgtype)
-            assert msg.tick not in out[msg.leg], f'duplicate tick {msg.tick} of {msg.leg}'
-            out[msg.leg][msg.tick] = msg
-    return out
 
 
 def run_command(out: Path, x0: np.ndarray, ticks: int, extra: tuple = ()) -> list:
@@ -72,40 +54,6 @@ def run_lockstep(tmp_path: Path, x0: np.ndarray, extra: tuple = ()) -> Path:
     assert proc.returncode == 0, proc.stdout + proc.stderr
     assert f'bag: {out}' in proc.stdout
     return out
-
-
-def assert_bag_equals_simulation(bag: Path, x0: np.ndarray, steps: int = TICKS,
-                                 namespace: str = '') -> None:
-    states = read_states_with_rosbags(bag, namespace)
-    ref = simulate(Params(), steps=steps, initial_positions=x0)
-    for i, leg in enumerate(LEGS):
-        ticks = sorted(states[leg])
-        assert ticks == list(range(steps + 1)), f'{leg}: ticks missing or extra'
-        msgs = [states[leg][k] for k in ticks]
-        pos = np.array([m.position for m in msgs])
-        phase = np.array([m.phase for m in msgs])
-        pep = np.array([m.pep_threshold for m in msgs])
-        aep = np.array([m.aep_threshold for m in msgs])
-        for name, got, want in (('position', pos, ref.position[:, i]),
-                                ('phase', phase, ref.phase[:, i]),
-                                ('pep_threshold', pep, ref.pep_threshold[:, i]),
-                                ('aep_threshold', aep, ref.aep_threshold[:, i])):
-            bad = np.flatnonzero(got != want)
-            assert bad.size == 0, f'{leg} {name} differs first at tick {bad[:1]}'
-        # the other fields follow the model too
-        assert all(m.header.frame_id == f'leg_{leg}' for m in msgs[:3])
-        assert msgs[5].protraction_velocity == Params().protraction_velocity_mm_s
-        assert msgs[5].velocity == (msgs[5].protraction_velocity if msgs[5].phase
-                                    else -msgs[5].retraction_velocity)
-        # every state but tick 0 was made by a tick and carries the shifts it applied: the
-        # PEP before the clamp is the intrinsic PEP plus the six shifts (MODEL.md)
-        assert [m.stepped for m in msgs] == [False] + [True] * steps
-        p = Params()
-        for m in msgs[1::97]:
-            total = (m.m1_caudal_mm + m.m2_caudal_mm + m.m3_rostral_mm + m.m1_contra_mm
-                     + m.m2_contra_mm + m.m4_contra_mm)
-            assert m.pep_unclamped_mm == pytest.approx(p.pep_mm + total, abs=1e-9), m.tick
-        assert any(m.m1_caudal_mm < 0.0 for m in msgs) or leg in ('L3', 'R3')
 
 
 def test_six_processes_equal_simulator_from_random_start(tmp_path):

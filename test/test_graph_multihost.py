@@ -40,7 +40,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent / 'bench'))
 
 from leg_controller.model import Params, random_initial_positions  # noqa: E402,I100
 from netns import ip, Network, why_no_namespaces  # noqa: E402,I100,I201
-from test_graph_lockstep import assert_bag_equals_simulation  # noqa: E402,I100
+from bag_rig import assert_bag_equals_simulation  # noqa: E402,I100
 
 TICKS = 1000
 

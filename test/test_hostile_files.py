@@ -344,7 +344,7 @@ def test_hexapod_run_on_a_full_disk_stops_and_keeps_the_walk_so_far(tmp_path):
 @pytest.fixture
 def good_bag(tmp_path):
     import coordinator_msgs.msg  # noqa: F401  (built by the bootstrap: a failure is a bug)
-    from test_cli_analysis import write_trajectory_bag  # the bag writer of the CLI tests
+    from bag_rig import write_trajectory_bag  # the bag writer of the CLI tests
 
     from leg_controller.analysis import summary
     traj = summary.simulate_run(Params(), steps=600, seed=3)
