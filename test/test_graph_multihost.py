@@ -42,6 +42,8 @@ from leg_controller.model import Params, random_initial_positions  # noqa: E402,
 from netns import ip, Network, why_no_namespaces  # noqa: E402,I100,I201
 from bag_rig import assert_bag_equals_simulation  # noqa: E402,I100
 
+pytestmark = pytest.mark.graph
+
 TICKS = 1000
 
 
@@ -157,7 +159,7 @@ def test_localhost_discovery_crosses_nothing_and_says_what_it_waits_for(network,
             # a leg: its contralateral neighbour is on another host, and so is the recorder
             '[leg_L1]: waiting to start (tick 0): no publisher on /legs/R1/state '
             '(0 publishers matched)',
-            '/legs/L1/influence has 0 of 1 subscribers (recorder)',
+            '/legs/L1/state has ', ' subscribers (neighbours, monitor(s), recorder)',
             # the bring-up
             'not discovered on any host: R1 R2 R3; no recorder subscribed yet',
         ], 120.0)
@@ -167,6 +169,8 @@ def test_localhost_discovery_crosses_nothing_and_says_what_it_waits_for(network,
         _stop(procs)
     assert 'waiting to start (tick 0): no publisher on /legs/R1/state' in left, left
     assert 'not discovered on any host: R1 R2 R3; no recorder subscribed yet' in left, left
+    assert 'subscribers (neighbours, monitor(s), recorder); a neighbour or the recorder on ' \
+        'another host needs the same ROS_DOMAIN_ID' in left, left
     assert 'discovery LOCALHOST' in left
     assert 'not discovered on any host: L1 L2 L3 R1 R2 R3' in recorder, recorder
     for name, proc in procs.items():  # Ctrl-C ends each run cleanly (exit 130)
