@@ -21,6 +21,8 @@ import pytest
 from leg_controller.analysis import figures, steps, style, synthetic
 from leg_controller.model import metrics, Params
 
+pytestmark = pytest.mark.unit
+
 
 def assert_picture(path, size):
     """Check that the PNG exists, has ``size`` pixels and is not blank (grey variance)."""

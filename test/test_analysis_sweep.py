@@ -23,6 +23,8 @@ from leg_controller.analysis import sweep
 from leg_controller.model import metrics, Params, simulate
 from leg_controller.model import stability
 
+pytestmark = pytest.mark.unit
+
 
 def test_parse_vary():
     v = sweep.parse_vary('retraction_ratio=0.2:1.0:5')

@@ -27,6 +27,8 @@ from typing import Dict, Iterable, List, Set
 import grimp
 import pytest
 
+pytestmark = pytest.mark.unit
+
 REPO = pathlib.Path(__file__).resolve().parent.parent
 LINT_IMPORTS = pathlib.Path(sys.executable).with_name('lint-imports')
 

@@ -33,6 +33,8 @@ from leg_controller.bag.writer import BagWriter
 from leg_controller.model.topology import LEGS
 from leg_controller.topics import legacy_influence_topic, resolve, state_topic
 
+pytestmark = pytest.mark.unit
+
 DT_NS = 5_000_000
 T0_NS = 1_000_000_000_000
 

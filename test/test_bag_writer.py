@@ -44,6 +44,8 @@ from leg_controller.bag.repair import recover
 from leg_controller.bag.writer import BagWriter
 from leg_controller.model.topology import LEGS
 
+pytestmark = pytest.mark.unit
+
 DT_NS = 5_000_000
 T0_NS = 1_700_000_000_000_000_000
 

@@ -19,7 +19,11 @@ import pathlib
 import subprocess
 import sys
 
+import pytest
+
 from leg_controller.experiments.ablation import CONDITION_NAMES
+
+pytestmark = pytest.mark.unit
 
 REPO = pathlib.Path(__file__).resolve().parent.parent
 

@@ -19,6 +19,10 @@ import pathlib
 import subprocess
 import sys
 
+import pytest
+
+pytestmark = pytest.mark.unit
+
 REPO = pathlib.Path(__file__).resolve().parent.parent
 
 

@@ -32,6 +32,8 @@ from bench_soak import (  # noqa: E402,I100
     check_counts, count_check, first_report_after, KINDS, parse_published_line, read_rss_kib,
     rss_growth)
 
+pytestmark = pytest.mark.unit
+
 
 def test_growth_is_measured_from_the_first_sample_after_the_baseline():
     # start-up growth (before 60 s) does not count; 100 -> 104 KiB after it is 4 %

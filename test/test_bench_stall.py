@@ -19,12 +19,16 @@ import pathlib
 import subprocess
 import sys
 
+import pytest
+
 REPO = pathlib.Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(REPO / 'bench'))
 
 from bench_stall import overlaps_after_freeze, overlaps_with_stale_neighbours  # noqa: E402,I100
 
 from leg_controller.model import Params  # noqa: E402,I100
+
+pytestmark = pytest.mark.unit
 
 
 def test_bench_stall_smoke_writes_the_expected_json(tmp_path):

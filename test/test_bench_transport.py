@@ -23,6 +23,10 @@ import json
 import subprocess
 import sys
 
+import pytest
+
+pytestmark = pytest.mark.graph
+
 
 def test_smoke_counts_one_kill_and_one_freeze(repo_root, tmp_path) -> None:  # noqa: ANN001
     proc = subprocess.run(

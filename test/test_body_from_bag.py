@@ -35,6 +35,8 @@ from leg_controller.model.params import DEFAULT_INITIAL_POSITIONS_MM
 from leg_controller.model.topology import LEGS
 from leg_controller.sim.physics import HexapodPhysics
 
+pytestmark = pytest.mark.unit
+
 TICKS = 400
 
 

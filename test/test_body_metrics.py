@@ -32,6 +32,8 @@ from leg_controller.model import Params, simulate, stability
 from leg_controller.model.params import DEFAULT_INITIAL_POSITIONS_MM
 from leg_controller.model.topology import LEGS
 
+pytestmark = pytest.mark.unit
+
 DT = 0.01
 
 

@@ -34,6 +34,8 @@ from leg_controller.model.command import (
 from leg_controller.model.params import ParameterError, Params
 from leg_controller.model.topology import LEGS, segment, side
 
+pytestmark = pytest.mark.unit
+
 
 def speeds(params, description, vx, wz, **kw):
     geo = twist_geometries(description)

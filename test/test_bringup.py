@@ -35,6 +35,8 @@ from leg_controller.model import LEGS, Params
 from leg_controller.supervisor import exit_description
 from leg_controller.tables import LEG_NODE_SPECS
 
+pytestmark = pytest.mark.graph
+
 ON_SIGINT = ('import signal, sys, time\n'
              'def stop(*_):\n'
              '    open(sys.argv[1], "a").write(sys.argv[2] + "\\n")\n'

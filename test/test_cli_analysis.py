@@ -27,6 +27,8 @@ from leg_controller.analysis import steps, style, summary
 from leg_controller.model import metrics, Params
 from bag_rig import write_trajectory_bag  # noqa: I100,I201 - a helper of the tests
 
+pytestmark = pytest.mark.unit
+
 
 def not_blank(path, size):
     with Image.open(path) as image:

@@ -39,6 +39,8 @@ from leg_controller.nodes.leg_node import LegControllerNode
 from leg_controller.nodes.main import spin_until
 from leg_controller.nodes.qos import COMMAND_QOS, SIM_STATE_QOS
 
+pytestmark = pytest.mark.node
+
 CONFIG = Path(__file__).resolve().parent.parent / 'config' / 'hexapod.yaml'
 
 

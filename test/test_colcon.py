@@ -37,6 +37,8 @@ from typing import Dict, Iterator
 
 import pytest
 
+pytestmark = pytest.mark.slow
+
 PYTHON_LIB = f'python{sys.version_info.major}.{sys.version_info.minor}'
 VENV = pathlib.Path(sys.prefix)
 

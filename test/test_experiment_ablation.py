@@ -32,6 +32,8 @@ from leg_controller.experiments import ablation
 from leg_controller.kinematics.description import default_description
 from leg_controller.model import metrics, Params
 
+pytestmark = pytest.mark.unit
+
 TINY = ['--speeds', '0.5', '--starts', '1', '--duration', '1.5', '--after', '0.5',
         '--seed', '7', '--quiet']
 

@@ -24,6 +24,8 @@ from leg_controller import cli
 from leg_controller.analysis import fit, objective
 from leg_controller.model import events, gaitstats, ParameterError, Params, simulate
 
+pytestmark = pytest.mark.unit
+
 DATA = Path(__file__).resolve().parents[1] / 'data'
 
 TRUE = Params(protraction_velocity_mm_s=70.0, retraction_ratio=0.7, m1_shift_mm=4.0)

@@ -27,6 +27,8 @@ from leg_controller.analysis.footfalls import read_footfall_csv, write_footfall_
 from leg_controller.model import events, gaitstats, metrics, Params
 from leg_controller.model.topology import LEGS
 
+pytestmark = pytest.mark.unit
+
 DATA = Path(__file__).resolve().parents[1] / 'data' / 'aretaon_footfalls.csv'
 
 # Cycle start ticks (dt = 0.01 s) of the hind legs; periods 100, 120, 80, 140, 100 ticks.

@@ -31,6 +31,7 @@ import subprocess
 import sys
 import time
 
+import pytest
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
 
@@ -38,6 +39,8 @@ from coordinator_msgs.msg import LegState
 from leg_controller.nodes.leg_node import EXIT_TICK_CONFLICT
 from leg_controller.nodes.qos import LEG_STATE_QOS
 from leg_controller.topics import state_topic
+
+pytestmark = pytest.mark.graph
 
 
 def hexapod_run(*args):

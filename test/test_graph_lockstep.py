@@ -36,6 +36,8 @@ from leg_controller.bag.reader import read_bag, trajectory_from_bag
 from leg_controller.model import Params, random_initial_positions, simulate
 from bag_rig import assert_bag_equals_simulation  # noqa: I100,I201 - a helper of the tests
 
+pytestmark = pytest.mark.graph
+
 TICKS = 2000
 NAMESPACED_TICKS = 500
 """Ticks of each of the two concurrent namespaced graphs (short: two graphs share 2 cores)."""

@@ -50,6 +50,8 @@ sys.path.insert(0, BENCH)
 from graph_observer import Collector, now_s  # noqa: E402,I100,I202
 from graph_probe import process_cpu_s, process_runqueue_wait_s  # noqa: E402
 
+pytestmark = pytest.mark.graph
+
 RATE_HZ = 200.0
 TIMEOUT_S = 0.25
 """``neighbour_timeout_s`` of the legs (the product's default)."""

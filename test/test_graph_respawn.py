@@ -26,12 +26,15 @@ import signal
 import threading
 
 import numpy as np
+import pytest
 from rosbags.rosbag2 import Reader
 
 from leg_controller.app.bringup import next_bag_dir, run_graph
 from leg_controller.app.options import RunOptions
 from leg_controller.bag.reader import leg_states_from_bag
 from leg_controller.model import LEGS
+
+pytestmark = pytest.mark.graph
 
 DURATION_S = 18.0
 KILL_LEG_AT_S = 2.0

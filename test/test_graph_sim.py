@@ -40,6 +40,8 @@ from leg_controller.model import Params, simulate
 from leg_controller.model.params import DEFAULT_INITIAL_POSITIONS_MM
 from leg_controller.topics import FOOT_CONTACTS, JOINT_GROUP_COMMANDS, JOINT_STATES, ODOM, resolve
 
+pytestmark = pytest.mark.graph
+
 TICKS = 600
 NAMESPACE = '/simwalk'
 

@@ -26,6 +26,8 @@ import pytest
 from leg_controller.kinematics.heading import (
     heading_correction_rad_s, HeadingHold, wrap_angle_rad)
 
+pytestmark = pytest.mark.unit
+
 
 def test_no_error_passes_the_command_through():
     hold = HeadingHold(8.0, 0.3)

@@ -37,6 +37,8 @@ from leg_controller.nodes.hexapod_bridge import (
 from leg_controller.nodes.main import spin_until
 from leg_controller.runtime.bridge import BridgeCore
 
+pytestmark = pytest.mark.node
+
 DT = 0.005
 # Fast joints: the speed limit never binds, so commands are the IK of the foot targets.
 FAST = description_from_mapping({'leg_defaults': {'joints': {
@@ -335,6 +337,7 @@ def test_lockstep_legs_and_bridge_equal_the_offline_pipeline(context) -> None:
     assert bridge.core.stale_states == 0 and bridge.core.bad_states == 0
 
 
+@pytest.mark.graph
 def test_bad_parameters_exit_1_naming_them(tmp_path) -> None:
     import subprocess
     import sys

@@ -36,6 +36,8 @@ from leg_controller import cli
 from leg_controller.model import ParameterError, Params
 from leg_controller.model.topology import LEGS
 
+pytestmark = pytest.mark.unit
+
 RUN = [sys.executable, '-m', 'leg_controller.cli']
 LEG_NODE = [sys.executable, '-m', 'leg_controller.nodes.leg_node']
 RECORDER = [sys.executable, '-m', 'leg_controller.nodes.recorder']
@@ -121,6 +123,7 @@ def test_hexapod_run_checks_the_legs_own_sections_before_starting(tmp_path, caps
     assert not out.exists()
 
 
+@pytest.mark.graph
 @pytest.mark.parametrize('name', sorted(PARAMS_CASES) + ['leg_section_unknown'])
 def test_leg_node_exits_1_with_one_line_on_a_bad_params_file(tmp_path, name):
     if name == 'leg_section_unknown':
@@ -137,6 +140,7 @@ def test_leg_node_exits_1_with_one_line_on_a_bad_params_file(tmp_path, name):
         assert expected in line
 
 
+@pytest.mark.graph
 def test_leg_node_accepts_the_shipped_params_file_and_a_leg_section(
         repo_root, tmp_path, context):
     """The checks above do not refuse what is right: the leg walks (realtime, alone)."""
@@ -202,6 +206,7 @@ def test_hexapod_run_out_that_exists_or_cannot_be_created(tmp_path, capsys):
     assert (full / 'x').read_text(encoding='utf-8') == 'x'  # nothing overwritten
 
 
+@pytest.mark.graph
 def test_hexapod_run_and_recorder_refuse_a_read_only_place(tmp_path, capsys):
     ro = tmp_path / 'ro'
     if os.geteuid() != 0:  # a read-only directory stops anyone but root
@@ -220,6 +225,7 @@ def test_hexapod_run_and_recorder_refuse_a_read_only_place(tmp_path, capsys):
         assert 'cannot create the bag' in one_error_line(proc.stderr, 'recorder:')
 
 
+@pytest.mark.graph
 def test_recorder_refuses_a_bag_directory_that_is_not_empty(tmp_path):
     out = tmp_path / 'bag'
     out.mkdir()
@@ -276,6 +282,7 @@ def test_writer_on_a_full_disk_keeps_its_complete_chunks_readable(tmp_path):
         assert read_bag(small / 'bag').message_count == kept
 
 
+@pytest.mark.graph
 def test_recorder_on_a_full_disk_closes_the_bag_with_what_it_has(context, tmp_path):
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
@@ -323,6 +330,7 @@ def test_recorder_on_a_full_disk_closes_the_bag_with_what_it_has(context, tmp_pa
         assert read_bag(tmp_path / 'copy').counts == {'/fill': kept}
 
 
+@pytest.mark.graph
 def test_hexapod_run_on_a_full_disk_stops_and_keeps_the_walk_so_far(tmp_path):
     with tmpfs(tmp_path / 'small', '600k') as small:
         out = small / 'bag'

@@ -71,6 +71,8 @@ from leg_controller.nodes.main import spin_until
 from leg_controller.nodes.qos import COMMAND_QOS, DIAGNOSTICS_QOS, LEG_STATE_QOS, SIM_STATE_QOS
 from leg_rig import leg_with_neighbour_peer  # noqa: I100,I201 - a helper of the tests
 
+pytestmark = pytest.mark.node
+
 LEG = 'L2'
 ROLES = {role: leg for role, leg in neighbours(LEG).items() if leg is not None}
 FLOAT_FIELDS = ('position', 'velocity', 'retraction_velocity', 'protraction_velocity',

@@ -44,6 +44,8 @@ from leg_controller.nodes.main import spin_until
 from leg_controller.nodes.qos import DIAGNOSTICS_QOS, LEG_STATE_QOS
 from leg_rig import leg_with_neighbour_peer  # noqa: I100,I201 - a helper of the tests
 
+pytestmark = pytest.mark.node
+
 LEG = 'L1'
 ROLES = {'caudal': 'L2', 'contra': 'R1'}
 """The neighbours of L1 (docs/MODEL.md, the topology)."""

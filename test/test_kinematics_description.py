@@ -25,6 +25,8 @@ from leg_controller.kinematics.description import (
 from leg_controller.model.params import Params
 from leg_controller.model.topology import LEGS
 
+pytestmark = pytest.mark.unit
+
 REPO = pathlib.Path(__file__).resolve().parent.parent
 CONFIG = REPO / 'config' / 'hexapod.yaml'
 

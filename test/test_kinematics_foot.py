@@ -29,6 +29,8 @@ from leg_controller.model import LEGS, Params, simulate, Trajectory
 from leg_controller.model.controller import LegSnapshot
 from leg_controller.model.params import DEFAULT_INITIAL_POSITIONS_MM
 
+pytestmark = pytest.mark.unit
+
 DESC = default_description()
 GROUND = -DESC.stance_height_m
 

@@ -26,6 +26,8 @@ from leg_controller.kinematics.leg import (
     forward_kinematics, joint_origins, limit_joint_step, solve_ik)
 from leg_controller.model.topology import LEGS
 
+pytestmark = pytest.mark.unit
+
 DESC = default_description()
 # A second robot: knee may bend both ways, longer coxa range, mounts splayed.
 WIDE = description_from_mapping({

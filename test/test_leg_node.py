@@ -28,6 +28,8 @@ from leg_controller.nodes.leg_node import leg_from_arguments, LegControllerNode
 from leg_controller.nodes.main import spin_for, spin_until
 from leg_controller.topics import CLOCK, CMD_VEL, state_topic
 
+pytestmark = pytest.mark.node
+
 
 def make_node(context, leg='L2', **overrides):
     params = [Parameter(k, value=v) for k, v in overrides.items()]
@@ -81,6 +83,7 @@ def test_invalid_value_at_start_names_the_parameter(context):
         make_node(context, mode='fast')
 
 
+@pytest.mark.graph
 def test_out_of_range_params_file_exits_nonzero_naming_it(tmp_path):
     f = tmp_path / 'bad.yaml'
     f.write_text('/**:\n  ros__parameters:\n    m2_shift_mm: -4.0\n')

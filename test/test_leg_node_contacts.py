@@ -37,6 +37,8 @@ from leg_controller.nodes.main import spin_until
 from leg_controller.nodes.qos import LEG_STATE_QOS, SIM_STATE_QOS
 from leg_controller.topics import FOOT_CONTACTS, state_topic
 
+pytestmark = pytest.mark.node
+
 LEG = 'L1'
 ROLES = {'caudal': 'L2', 'contra': 'R1'}
 START_MM = -10.0  # L1 starts swinging here: lift-off at -10, AEP 10, half-way at 0

@@ -38,6 +38,9 @@ import sys
 from typing import Iterator, List
 
 import pydocstyle
+import pytest
+
+pytestmark = pytest.mark.slow
 
 REPO = pathlib.Path(__file__).resolve().parent.parent
 EXCLUDED_DIRS = {'.venv', 'build', 'install', 'log', '__pycache__', '.git', '.mypy_cache'}

@@ -25,6 +25,7 @@ changes only, :mod:`leg_controller.runtime.progress`) does.
 from pathlib import Path
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+import pytest
 from rclpy.serialization import serialize_message
 
 from coordinator_msgs.msg import LegState
@@ -38,6 +39,8 @@ from leg_controller.model.params import DEFAULT_INITIAL_POSITIONS_MM
 from leg_controller.nodes.monitor import Monitor
 from leg_controller.runtime.progress import PhaseRecord, STATUS_KEY_PREFIX
 from leg_controller.topics import resolve, state_topic
+
+pytestmark = pytest.mark.node
 
 DT_S = 0.005
 T0_NS = 1_700_000_000_000_000_000

@@ -25,6 +25,8 @@ from leg_controller.model import LEGS, Params, simulate
 from leg_controller.model.metrics import (
     legs_in_swing, overlap_counts_batch, overlap_episodes, relative_phases)
 
+pytestmark = pytest.mark.unit
+
 IPSI_PAIRS = (('L1', 'L2'), ('L2', 'L3'), ('R1', 'R2'), ('R2', 'R3'))
 CONTRA_PAIRS = (('L1', 'R1'), ('L2', 'R2'), ('L3', 'R3'))
 

@@ -22,6 +22,8 @@ import pytest
 from leg_controller.model import mechanisms as mech
 from leg_controller.model import Params
 
+pytestmark = pytest.mark.unit
+
 P = Params()
 A = P.amplitude_mm
 

@@ -31,6 +31,8 @@ import pytest
 from leg_controller.model import mechanisms as mech
 from leg_controller.model import ops, Params
 
+pytestmark = pytest.mark.unit
+
 SPECIAL = [0.0, -0.0, 1.0, -1.0, 20.0, -20.0, 0.5, 2.5, -2.5, math.inf, -math.inf, math.nan]
 FLOATS = st.floats(allow_nan=True, allow_infinity=True, width=64)
 

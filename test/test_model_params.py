@@ -22,6 +22,8 @@ from leg_controller.model import ParameterError, Params, SPECS
 from leg_controller.model.params import EXTENSION_KEYS
 from leg_controller.tables import params_from_file
 
+pytestmark = pytest.mark.unit
+
 CONFIG = Path(__file__).resolve().parent.parent / 'config' / 'stick_insect.yaml'
 
 # Source: the table "Parameter names" of ../shared/MODEL.md (copied by hand, checked below).

@@ -22,6 +22,8 @@ from leg_controller.runtime.scheduling import (
     LockstepInbox, NeighbourWatch, PublisherWatch, realtime_steps, realtime_tick_s, StartGate,
     TickClock, TickConflict)
 
+pytestmark = pytest.mark.unit
+
 
 def snap(leg, tick, x=0.0):
     c = LegController(leg, Params(), x)

@@ -27,6 +27,8 @@ from leg_controller.model import (
     LegController, LEGS, LegSnapshot, neighbours, ParameterError, Params,
     random_initial_positions, simulate, Trajectory)
 
+pytestmark = pytest.mark.unit
+
 
 def run_controllers(params: Params, x0: np.ndarray, steps: int,
                     phases0: Optional[np.ndarray] = None) -> Trajectory:

@@ -23,6 +23,8 @@ from typing import Any, Dict
 
 import pytest
 
+pytestmark = pytest.mark.unit
+
 PEER = pathlib.Path(__file__).resolve().parent / 'msgs_peer.py'
 
 # The fields the message definitions promise (external tools read these names).
@@ -86,6 +88,7 @@ def test_sent_values_cover_every_field_with_non_defaults() -> None:
             assert value != default_value, f'{msg_type.__name__}.{name} is its default'
 
 
+@pytest.mark.graph
 @pytest.mark.timeout(120)
 def test_leg_state_round_trips_between_processes(venv_python: str) -> None:
     sub = subprocess.Popen([venv_python, str(PEER), 'sub', '--timeout', '60'],

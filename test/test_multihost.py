@@ -29,6 +29,8 @@ from leg_controller.runtime.multihost import (
     discovery_environment, lockstep_waiting_message, monitor_name, parse_discovery, parse_legs,
     start_subscribers, waiting_description, watched_legs)
 
+pytestmark = pytest.mark.unit
+
 
 def test_parse_legs_orders_and_checks_names():
     assert parse_legs('r3, l1,R1') == ('L1', 'R1', 'R3')
@@ -130,6 +132,7 @@ def test_leg_transport_with_static_peers_listens_beyond_loopback(tmp_path):
     (['--only-recorder', '--legs', 'L1'], ['--only-recorder starts no legs']),
     (['--remote-recorder', '--only-recorder'], ['drop --no-recorder/--remote-recorder']),
 ])
+@pytest.mark.graph
 def test_run_rejects_bad_host_options(tmp_path, args, words):
     proc = subprocess.run([sys.executable, '-m', 'leg_controller.cli', 'run', *args,
                            '--ticks', '5', '--out', str(tmp_path / 'b')], capture_output=True,
@@ -154,6 +157,7 @@ def test_no_record_is_an_alias_of_no_recorder():
     assert args.legs == ('L1', 'R1') and args.discovery == ('peers', ('h1', 'h2'))
 
 
+@pytest.mark.node
 @pytest.mark.timeout(120)
 def test_started_lockstep_leg_logs_the_neighbour_it_waits_for(context, capfd):
     """L1 starts, gets L2's tick 0 but never R1's: its 5 s timer names R1 and its topic."""
@@ -200,6 +204,7 @@ def test_started_lockstep_leg_logs_the_neighbour_it_waits_for(context, capfd):
         peer.destroy_node()
 
 
+@pytest.mark.node
 def test_monitor_counts_only_the_recorders_subscriptions_to_a_leg_state(context):
     """What a host that runs legs but records elsewhere waits for (``waiting_description``).
 

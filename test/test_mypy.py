@@ -19,6 +19,10 @@ import subprocess
 import sys
 from typing import List
 
+import pytest
+
+pytestmark = pytest.mark.slow
+
 REPO = pathlib.Path(__file__).resolve().parent.parent
 TYPED_PACKAGES = ['leg_controller/schema.py', 'leg_controller/model', 'leg_controller/topics.py',
                   'leg_controller/kinematics', 'leg_controller/sim', 'leg_controller/bag',

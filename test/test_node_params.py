@@ -37,6 +37,8 @@ from leg_controller.tables import (
     BRIDGE_SPECS, HEXAPOD_SIM_SPECS, LEG_NODE_OWN_SPECS, LEG_NODE_SPECS, markdown_table, NODE_KEYS,
     params_from_file, read_only_names, RECORDER_SPECS)
 
+pytestmark = pytest.mark.node
+
 REPO = Path(__file__).resolve().parent.parent
 PARAMETERS_DOC = REPO / 'docs' / 'reference' / 'parameters.md'
 

@@ -34,6 +34,8 @@ from leg_controller.nodes.polling import PolledCallbackGroup, PollingNode, take_
 from leg_controller.nodes.qos import LEG_STATE_QOS
 from leg_controller.topics import CLOCK, state_topic
 
+pytestmark = pytest.mark.node
+
 
 @pytest.mark.parametrize('kind', ['single', 'events'])
 def test_polled_subscription_is_never_run_by_the_executor_and_take_returns_all(context, kind):

@@ -20,6 +20,8 @@ import pytest
 from leg_controller.model.metrics import hold_indices
 from leg_controller.runtime.progress import decode_samples, PhaseRecord, PhaseSample
 
+pytestmark = pytest.mark.unit
+
 
 def test_keeps_first_changes_and_newest_and_round_trips_as_text():
     record = PhaseRecord()

@@ -24,6 +24,7 @@ import math
 
 from hypothesis import given, settings
 from hypothesis import strategies as st
+import pytest
 from rclpy.serialization import deserialize_message, serialize_message
 from rosbags.typesys import get_types_from_msg, get_typestore, Stores
 
@@ -34,6 +35,8 @@ from leg_controller.model.coordination import Influences
 from leg_controller.model.topology import LEGS, ROLES
 from leg_controller.nodes.conversions import (
     COORDINATION_FIELDS, snapshot_from_cdr, snapshot_to_cdr, snapshot_to_msg, stamp_from_ns)
+
+pytestmark = pytest.mark.unit
 
 FINITE = st.floats(allow_nan=False, allow_infinity=False) | st.sampled_from([0.0, -0.0])
 STAMP_NS = st.integers(0, (2 ** 31 - 1) * 1_000_000_000)

@@ -40,6 +40,8 @@ from leg_controller.nodes.recorder import glob_to_regex, parse_custom_data
 from leg_controller.runtime.progress import decode_samples, MAX_CHANGES, STATUS_KEY_PREFIX
 from leg_controller.topics import DIAGNOSTICS, state_topic
 
+pytestmark = pytest.mark.graph
+
 K = 250
 DEADLINE_S = 30.0
 

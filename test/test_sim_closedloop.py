@@ -42,6 +42,8 @@ from leg_controller.model import Params, simulate
 from leg_controller.model.params import DEFAULT_INITIAL_POSITIONS_MM as X0, ParameterError
 from leg_controller.sim.physics import HexapodPhysics
 
+pytestmark = pytest.mark.unit
+
 STEPS = 400  # 2 s
 
 

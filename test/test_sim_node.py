@@ -38,6 +38,8 @@ from leg_controller.nodes.qos import CLOCK_QOS, COMMAND_QOS, DIAGNOSTICS_QOS, SI
 from leg_controller.sim.mjcf import start_height_m
 from leg_controller.tables import HEXAPOD_SIM_SPECS
 
+pytestmark = pytest.mark.node
+
 
 class Probe:
     """A second node on the same context: publishes commands, keeps what the sim sends."""
@@ -314,6 +316,7 @@ def test_lockstep_legs_bridge_and_sim_equal_the_open_loop_walk(context) -> None:
     assert (last.x, last.y, last.z) == tuple(reference.body_state().position_m)
 
 
+@pytest.mark.graph
 def test_bad_parameters_exit_1_naming_them() -> None:
     import subprocess
     import sys

@@ -28,6 +28,8 @@ from leg_controller.sim.mjcf import (
     actuator_name, build_mjcf, foot_geom_name, neutral_joint_positions, start_height_m)
 from leg_controller.sim.physics import HexapodPhysics, total_weight_n
 
+pytestmark = pytest.mark.unit
+
 
 def _renamed_description():
     """Return a description with PhantomX-style joint names in sorted (not leg-major) order."""

@@ -26,6 +26,8 @@ from leg_controller.sim.render import (
     cut, frame_indices, output_kind, render_frames, rendering_backend, StateSequence,
     write_frames)
 
+pytestmark = pytest.mark.unit
+
 
 def _standing_then_lifted() -> StateSequence:
     """Return two samples 1 s apart: the neutral stance, then with leg R2 raised high."""

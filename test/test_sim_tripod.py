@@ -26,6 +26,8 @@ from leg_controller.experiments.tripod import tripod_cycle_s, tripod_duty_factor
 from leg_controller.model import metrics, Params
 from leg_controller.model.topology import LEGS
 
+pytestmark = pytest.mark.unit
+
 
 @pytest.mark.parametrize('ratio', [0.3, 0.5, 1.0])
 def test_stroke_speeds_and_duty_factor(ratio: float) -> None:

@@ -35,6 +35,8 @@ from leg_controller.model.params import DEFAULT_INITIAL_POSITIONS_MM
 from leg_controller.model.topology import LEGS
 from leg_controller.sim.physics import HexapodPhysics
 
+pytestmark = pytest.mark.unit
+
 DURATION_S = 10.0
 FALL_HEIGHT_FRACTION = 0.5
 FALL_TILT_RAD = math.radians(30.0)

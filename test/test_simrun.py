@@ -26,6 +26,8 @@ from leg_controller.model import LEGS, Params
 from leg_controller.tables import BRIDGE_SPECS, check, LEG_NODE_SPECS, ROS_KEYS
 from leg_controller.tables import HEXAPOD_SIM_SPECS
 
+pytestmark = pytest.mark.unit
+
 
 def _valid(specs, params) -> None:
     """Every name is a parameter of the node's table (or rclpy's) with an allowed value."""

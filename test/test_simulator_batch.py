@@ -19,6 +19,8 @@ import pytest
 
 from leg_controller.model import gaitstats, ParameterError, Params, simulate
 
+pytestmark = pytest.mark.unit
+
 FIELDS = ('position', 'phase', 'pep_threshold', 'aep_threshold')
 
 

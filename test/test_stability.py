@@ -28,6 +28,8 @@ from leg_controller.analysis import synthetic
 from leg_controller.model import stability
 from leg_controller.model.topology import LEGS
 
+pytestmark = pytest.mark.unit
+
 G = stability.StabilityGeometry()
 ZERO = np.zeros(6)
 

@@ -31,6 +31,8 @@ from coordinator_msgs.msg import LegState
 from leg_controller.model.topology import LEGS
 from leg_controller.nodes.conversions import msg_to_snapshot, snapshot_from_cdr, stamp_to_s
 
+pytestmark = pytest.mark.unit
+
 FLOAT_FIELDS = ('position', 'velocity', 'retraction_velocity', 'protraction_velocity',
                 'retracted_distance', 'pep_threshold', 'aep_threshold')
 ANY_FLOAT = st.floats() | st.sampled_from([math.nan, math.inf, -math.inf, 0.0, -0.0])

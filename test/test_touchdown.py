@@ -29,6 +29,8 @@ from leg_controller.model import (
     random_initial_positions, simulate, Trajectory)
 from leg_controller.model import mechanisms as mech
 
+pytestmark = pytest.mark.unit
+
 ON = Params(touchdown_from_contact=True)
 
 

@@ -31,6 +31,8 @@ import pytest
 from leg_controller.nodes.transport import (
     discovery_range, profile_path, transport_environment, UDP_LOCALHOST_PROFILE)
 
+pytestmark = pytest.mark.unit
+
 PROFILE = '/somewhere/profile.xml'
 
 
@@ -95,6 +97,7 @@ def _shared_memory_maps(pid: int):
         return sorted({line.split()[-1] for line in f if '/dev/shm/fastrtps' in line})
 
 
+@pytest.mark.graph
 @pytest.mark.skipif(not sys.platform.startswith('linux'), reason='reads /proc/<pid>/maps')
 @pytest.mark.parametrize('transport, uses_shm', [('udp', False), ('rmw', True)])
 def test_leg_process_transport(context, transport, uses_shm, monkeypatch):
