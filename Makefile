@@ -17,6 +17,9 @@ export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
 export VENV
 
 PYTEST_ARGS ?=
+# pytest-xdist workers per tier stage of `make test` / `make test-fast` (tools/test_tiers.sh)
+TEST_WORKERS ?= 2
+export TEST_WORKERS
 
 # The main job: six leg processes walk 20 s (lockstep, default config) with the recorder,
 # then the gait plot of the recorded bag. `make demo DEMO_ARGS='--mode realtime'` varies it.
@@ -27,11 +30,12 @@ DEMO_CMD = $(VENV)/bin/hexapod run --params $(REPO)/config/stick_insect.yaml --d
 	$(VENV)/bin/hexapod plot $(DEMO_BAG) --after 2 -o $(DEMO_BAG)/step_pattern.png && \
 	echo "gait plot: $(DEMO_BAG)/step_pattern.png"
 
-.PHONY: help bootstrap test demo bench lint constraints clean distclean
+.PHONY: help bootstrap test test-fast demo bench lint constraints clean distclean
 
 help:
 	@echo 'make demo       run the main job (bootstraps first)'
-	@echo 'make test       run the test suite (bootstraps first)'
+	@echo 'make test       run the whole test suite, every tier (bootstraps first; CI runs it)'
+	@echo 'make test-fast  only the unit and node tiers: pure core and in-process nodes'
 	@echo 'make bootstrap  create/update .venv (ROS 2 Jazzy wheels, coordinator_msgs, leg_controller)'
 	@echo 'make bench      run every bench/bench_*.py, JSON results in build/bench/'
 	@echo 'make lint       flake8 + pep257 + copyright + mypy tests only'
@@ -41,9 +45,15 @@ help:
 bootstrap:
 	@$(REPO)/tools/bootstrap.sh
 
+# Tiers (pytest markers, pytest.ini): unit and node, then graph and slow, each stage on
+# TEST_WORKERS xdist workers; PYTEST_ARGS replaces the tiers by one plain pytest run.
 test: bootstrap
 	@mkdir -p $(HOME) $(ROS_LOG_DIR)
-	cd $(REPO) && $(PY) -m pytest $(PYTEST_ARGS)
+	$(REPO)/tools/test_tiers.sh all $(PYTEST_ARGS)
+
+test-fast: bootstrap
+	@mkdir -p $(HOME) $(ROS_LOG_DIR)
+	$(REPO)/tools/test_tiers.sh fast $(PYTEST_ARGS)
 
 demo: bootstrap
 	@mkdir -p $(HOME) $(ROS_LOG_DIR)
