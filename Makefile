@@ -17,7 +17,7 @@ export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
 export VENV
 
 PYTEST_ARGS ?=
-# pytest-xdist workers per tier stage of `make test` / `make test-fast` (tools/test_tiers.sh)
+# pytest-xdist workers of `make test` and `make test-fast` (tools/test_tiers.sh)
 TEST_WORKERS ?= 2
 export TEST_WORKERS
 
@@ -45,8 +45,8 @@ help:
 bootstrap:
 	@$(REPO)/tools/bootstrap.sh
 
-# Tiers (pytest markers, pytest.ini): unit and node, then graph and slow, each stage on
-# TEST_WORKERS xdist workers; PYTEST_ARGS replaces the tiers by one plain pytest run.
+# Every tier (pytest markers, pytest.ini) in one run on TEST_WORKERS xdist workers, the
+# graph and slow tests first; PYTEST_ARGS replaces that by one plain pytest run.
 test: bootstrap
 	@mkdir -p $(HOME) $(ROS_LOG_DIR)
 	$(REPO)/tools/test_tiers.sh all $(PYTEST_ARGS)

@@ -120,3 +120,9 @@ def pytest_collection_modifyitems(config: pytest.Config, items: List[pytest.Item
         for node in item.listchain():
             node.own_markers[:] = [m for m in node.own_markers if m.name not in TIERS]
         item.add_marker(chosen[item.nodeid])
+    if os.environ.get('PYTEST_XDIST_WORKER'):
+        # In an xdist worker (each collects the same list, in the same order): the long
+        # graph and slow tests first, so that the many short unit tests fill the end of the
+        # run and no worker idles while another finishes one long file.
+        rank = {'graph': 0, 'slow': 1, 'node': 2, 'unit': 3}
+        items.sort(key=lambda it: rank[chosen[it.nodeid]])

@@ -15,27 +15,27 @@
 
 # Run the test suite by tiers (pytest markers, see pytest.ini): `make test` and `make test-fast`.
 #
-#   tools/test_tiers.sh all    the unit and node tiers, then the graph and slow tiers, each
-#                              stage with pytest-xdist (TEST_WORKERS processes, default 2;
-#                              test/conftest.py gives every worker its own ROS domain).
-#                              Both stages run even if the first fails.
-#   tools/test_tiers.sh fast   only the unit and node tiers (pure core, in-process nodes).
+#   tools/test_tiers.sh all    every tier in one pytest run on TEST_WORKERS pytest-xdist
+#                              workers (default 2). test/conftest.py gives every worker its
+#                              own ROS domain and, in the workers, puts the graph and slow
+#                              tests first, the unit tests last (the short ones fill the end).
+#                              --dist loadfile: a file's tests stay in one worker, so a
+#                              module fixture (test_graph_sim's walk, test_colcon's build)
+#                              runs once and two tests of one file never overlap.
+#   tools/test_tiers.sh fast   only the unit and node tiers (pure core, in-process nodes),
+#                              the same way.
 #
-# Arguments after the stage name go to pytest. For `all`, arguments replace the tiers: one
-# plain pytest run with exactly those arguments (`make test PYTEST_ARGS='-k lint'`).
-# Exit status: 0 when every stage passed; else the first failing stage's pytest status.
-# pytest's 5 (no tests collected) is never silent: without arguments every stage must
-# collect tests, so an empty stage is an error with a message; with arguments it is an
-# error only when nothing at all was selected.
+# Arguments after the stage name go to pytest. For `all`, arguments replace the defaults:
+# one plain pytest run with exactly those arguments (`make test PYTEST_ARGS='-k lint'`).
+# pytest's exit status 5 (no tests collected) is never silent: it comes with an error.
 
 set -uo pipefail
 
 REPO="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 PY="${VENV:-$REPO/.venv}/bin/python"
 WORKERS="${TEST_WORKERS:-2}"
-XDIST=(-n "$WORKERS" --dist worksteal)
+XDIST=(-n "$WORKERS" --dist loadfile)
 FAST='unit or node'
-REST='graph or slow'
 
 cd "$REPO" || exit 1
 what="${1:-all}"
@@ -64,24 +64,14 @@ case "$what" in
   all)
     if (( $# )); then
       run 'selected' "$@"
-      status=$?
-      if (( status == 5 )); then
-        echo "test_tiers: error: no test matched the arguments: $*" >&2
-      fi
-      exit $status
+    else
+      run 'every tier' "${XDIST[@]}"
     fi
-    final=0
-    for tiers in "$FAST" "$REST"; do
-      run "$tiers" -m "$tiers" "${XDIST[@]}"
-      status=$?
-      if (( status == 5 )); then
-        echo "test_tiers: error: the tiers '$tiers' collected no test" >&2
-      fi
-      if (( status != 0 && final == 0 )); then
-        final=$status
-      fi
-    done
-    exit $final
+    status=$?
+    if (( status == 5 )); then
+      echo "test_tiers: error: no test was collected${*:+ with the arguments: $*}" >&2
+    fi
+    exit $status
     ;;
   *)
     echo "usage: $0 all|fast [pytest arguments]" >&2
