@@ -37,10 +37,6 @@ pytestmark = pytest.mark.graph
 
 REPO = pathlib.Path(__file__).resolve().parent.parent
 
-import pytest
-
-pytestmark = pytest.mark.graph
-
 
 def _run(script: str, *args: str) -> subprocess.CompletedProcess:
     domain = int(os.environ['ROS_DOMAIN_ID'])

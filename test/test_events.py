@@ -96,7 +96,7 @@ def same_events(a, b):
 
 def test_every_source_of_one_walk_gives_the_same_measures(tmp_path, capsys):
     import coordinator_msgs.msg  # noqa: F401  (built by the bootstrap: a failure is a bug)
-    from test_cli_analysis import write_trajectory_bag
+    from bag_rig import write_trajectory_bag
 
     start = np.random.default_rng(4).uniform(PARAMS.pep_mm, PARAMS.aep_mm, size=len(LEGS))
     traj = simulate(PARAMS, steps=1600, initial_positions=start)
