@@ -142,7 +142,13 @@ def parse_node_options(prog: str, description: str, argv: Sequence[str]) -> argp
                              'that a killed neighbour cannot block this node; rmw: whatever '
                              'rmw chooses (shared memory on one host). See '
                              'leg_controller/nodes/transport.py')
-    return parser.parse_args(remove_ros_args(list(argv))[1:])
+    try:
+        own = remove_ros_args(list(argv))[1:]
+    except RuntimeError:
+        # ROS arguments rcl cannot parse (a broken params file): the defaults here, and
+        # rclpy.init in run_node says what is wrong in one line and exits 1
+        own = []
+    return parser.parse_args(own)
 
 
 def ros_args_error(exc: Exception) -> str:
