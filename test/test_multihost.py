@@ -159,20 +159,26 @@ def test_no_record_is_an_alias_of_no_recorder():
 
 @pytest.mark.node
 @pytest.mark.timeout(120)
-def test_started_lockstep_leg_logs_the_neighbour_it_waits_for(context, capfd):
-    """L1 starts, gets L2's tick 0 but never R1's: its 5 s timer names R1 and its topic."""
+def test_started_lockstep_leg_logs_the_neighbour_it_waits_for(context, capfd, monkeypatch):
+    """L1 starts, gets L2's tick 0 but never R1's: its wait-log timer names R1 and its topic.
+
+    The timer's period is shortened from 5 s to 0.5 s (read when the node is made): what is
+    logged does not depend on it.
+    """
     import rclpy
 
     from coordinator_msgs.msg import LegState
     from leg_controller.model import Params
     from leg_controller.model.controller import LegController
     from leg_controller.nodes.conversions import snapshot_to_msg, stamp_from_ns
-    from leg_controller.nodes.leg_node import LegControllerNode, WAIT_LOG_PERIOD_S
+    from leg_controller.nodes import leg_node
+    from leg_controller.nodes.leg_node import LegControllerNode
     from leg_controller.nodes.main import spin_until
     from leg_controller.nodes.qos import LEG_STATE_QOS
     from leg_controller.topics import state_topic
     from rclpy.executors import SingleThreadedExecutor
 
+    monkeypatch.setattr(leg_node, 'WAIT_LOG_PERIOD_S', 0.5)
     node = LegControllerNode('L1', context=context)
     peer = rclpy.create_node('fake_neighbours', context=context)
     pubs = {leg: peer.create_publisher(LegState, state_topic(leg), LEG_STATE_QOS)
@@ -196,7 +202,8 @@ def test_started_lockstep_leg_logs_the_neighbour_it_waits_for(context, capfd):
         pubs['L2'].publish(snapshot_to_msg(l2, stamp_from_ns(0)))
         wanted = ('at tick 0, waiting for the tick-0 state of R1 on /legs/R1/state '
                   '(1 publisher matched)')
-        assert spin_until(ex, lambda: logged(wanted), 4 * WAIT_LOG_PERIOD_S), text[0][-2000:]
+        assert spin_until(ex, lambda: logged(wanted), 4 * leg_node.WAIT_LOG_PERIOD_S), \
+            text[0][-2000:]
         assert 'L2 on /legs/L2/state' not in text[0]  # its state is in: not waited for
     finally:
         ex.shutdown()
