@@ -14,7 +14,7 @@
 
 """Terrain for the simulated world: spec strings, ground geometry as data, MJCF pieces.
 
-The first increment of issue 21, item 1. Pure code: :func:`parse_terrain` reads a spec,
+Pure code: :func:`parse_terrain` reads a spec,
 :func:`terrain_geometry` turns it (and a seed) into a :class:`Terrain`, the ground as
 boxes and heightfields with :meth:`Terrain.height_at` (the local ground height), and
 :func:`mjcf_fragment` writes the ``<asset>`` and ``<worldbody>`` elements MuJoCo needs.
