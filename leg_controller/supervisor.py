@@ -37,8 +37,10 @@ ROS, unit-tested with plain processes.
 """
 
 from dataclasses import dataclass
+import math
 import os
 from pathlib import Path
+import select
 import signal
 import subprocess
 import time
@@ -343,10 +345,37 @@ class Supervisor:
         deadline = time.monotonic() + timeout_s
         while not condition():
             self.check()
-            if time.monotonic() >= deadline:
+            now = time.monotonic()
+            if now >= deadline:
                 return condition()
-            time.sleep(period_s)
+            self._wait_for_a_child(min(period_s, deadline - now, self._next_respawn_s(now)))
         return True
+
+    def _next_respawn_s(self, now: float) -> float:
+        """Return the time until the next respawn that is due (inf: none is)."""
+        due = [c.respawn_at for c in self._children.values()
+               if c.respawn_at is not None and not c.expected_exit]
+        return max(0.0, min(due) - (now - self._t0)) if due else math.inf
+
+    def _wait_for_a_child(self, timeout_s: float) -> None:
+        """Block until a running child exits or ``timeout_s`` passes, whichever is first.
+
+        Waits on the children's process file descriptors (Linux ``pidfd_open``), so that a
+        death is handled as it happens, not at the next period.
+        """
+        fds = []
+        try:
+            for child in self._children.values():
+                if child.process.returncode is not None or child.expected_exit:
+                    continue
+                try:
+                    fds.append(os.pidfd_open(child.process.pid))
+                except ProcessLookupError:  # exited and reaped meanwhile: nothing to wait
+                    return
+            select.select(fds, [], [], max(0.0, timeout_s))
+        finally:
+            for fd in fds:
+                os.close(fd)
 
     # ------------------------------------------------------------------------ stopping
     def kill(self, name: str, sig: int = signal.SIGKILL) -> int:

@@ -52,7 +52,7 @@ pytestmark = pytest.mark.unit
 REPO = Path(__file__).resolve().parent.parent
 
 README_MAX_LINES = 200
-"""The README is an introduction (issue 19: at most ~200 lines); the rest is in docs/."""
+"""The README is an introduction of at most ~200 lines; the rest is in docs/."""
 
 SHELL_INFO = ('', 'bash', 'sh', 'shell', 'console')
 """Info strings of the fenced code blocks whose lines are commands."""

@@ -54,7 +54,8 @@ def test_a_crash_loop_is_respawned_at_most_respawn_max_retries_times(tmp_path):
         sup.start('crasher', CRASHER, on_exit='respawn', respawn_delay_s=0.0,
                   respawn_max_retries=3)
         assert sup.wait_until(lambda: any(e.kind == 'gave_up' for e in sup.events), 30.0)
-        sup.wait_until(lambda: False, 0.3)  # nothing more happens
+        for _ in range(3):  # nothing more happens: no respawn is scheduled after giving up
+            sup.check()
         kinds = [e.kind for e in sup.events]
         assert kinds == ['died', 'restarted'] * 3 + ['died', 'gave_up']
         assert all(e.code == 7 for e in sup.events if e.kind == 'died')

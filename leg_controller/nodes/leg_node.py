@@ -342,7 +342,8 @@ class LegControllerNode(PollingNode):
             self._realtime.heard(role, snap, self._now_s() if now_s is None else now_s,
                                  stamp_s)
             return
-        assert self._lockstep is not None
+        if self._lockstep is None:  # not reached: a leg has one of the two drivers
+            return
         offered = self._lockstep.offer(role, snap)
         if offered.rejected is not None:
             self._reject(*offered.rejected)
@@ -357,8 +358,7 @@ class LegControllerNode(PollingNode):
 
     def _try_start(self) -> None:
         """Lockstep: publish tick 0 once every neighbour (and extra subscriber) is matched."""
-        assert self._lockstep is not None
-        if self._lockstep.started:
+        if self._lockstep is None or self._lockstep.started:  # a lockstep timer only
             return
         wanted = len(self._roles) + self._start_subscribers
         if self._state_pub.get_subscription_count() < wanted:
@@ -371,7 +371,8 @@ class LegControllerNode(PollingNode):
 
     def _log_waiting(self) -> None:
         """Lockstep: log what this leg waits for, when it made no progress for a period."""
-        assert self._lockstep is not None
+        if self._lockstep is None:  # a lockstep timer only
+            return
         missing = self._lockstep.stalled()
         if missing is None:
             return
@@ -391,7 +392,8 @@ class LegControllerNode(PollingNode):
 
     def _on_tick(self) -> None:
         """Realtime: one timer callback of the driver with the latest neighbour states."""
-        assert self._realtime is not None
+        if self._realtime is None:  # a realtime timer only
+            return
         now_ns = self.get_clock().now().nanoseconds  # the tick's time, read once
         now = now_ns * 1e-9
         for role, sub in self._subs.items():
