@@ -66,17 +66,21 @@ def test_canonical_text_round_trips(spec: str) -> None:
     ('slope', 'expected slope:DEG'),
     ('slope:5:1', 'expected slope:DEG'),
     ('slope:steep', "DEG must be a number, got 'steep'"),
-    ('slope:25', 'DEG = 25.0 is outside [-20.0, 20.0]'),
-    ('slope:nan', 'DEG must be finite'),
-    ('rough:0', 'AMPLITUDE_M = 0.0 is outside (0.0, 0.06]'),
-    ('rough:0.1', 'AMPLITUDE_M = 0.1 is outside (0.0, 0.06]'),
-    ('rough:0.02:0.001', 'CELL_M = 0.001 is outside [0.01, 0.5]'),
-    ('blocks:-0.01', 'HEIGHT_M = -0.01 is outside (0.0, 0.06]'),
-    ('blocks:0.02:1', 'SIZE_M = 1.0 is outside [0.02, 0.3]'),
-    ('gaps:0.2', 'WIDTH_M = 0.2 is outside (0.0, 0.12]'),
-    ('gaps:0.05:0.01', 'SPACING_M = 0.01 is outside [0.05, 1.0]'),
-    ('stairs:0.1', 'HEIGHT_M = 0.1 is outside (0.0, 0.06]'),
-    ('stairs:0.02:0.01', 'DEPTH_M = 0.01 is outside [0.05, 0.5]'),
+    ('slope:25', "'slope DEG' = 25.0 is invalid: above the allowed range"
+     '; allowed: a finite number in [-20.0, 20.0]'),
+    ('slope:nan', "'slope DEG' = nan is invalid: not finite"),
+    ('rough:0', "'rough AMPLITUDE_M' = 0.0 is invalid: below the allowed range"
+     '; allowed: a finite number in (0.0, 0.06]'),
+    ('rough:0.1', "'rough AMPLITUDE_M' = 0.1 is invalid: above"),
+    ('rough:0.02:0.001', "'rough CELL_M' = 0.001 is invalid: below the allowed range"
+     '; allowed: a finite number in [0.01, 0.5]'),
+    ('blocks:-0.01', "'blocks HEIGHT_M' = -0.01 is invalid: below"),
+    ('blocks:0.02:1', "'blocks SIZE_M' = 1.0 is invalid: above"),
+    ('gaps:0.2', "'gaps WIDTH_M' = 0.2 is invalid: above the allowed range"
+     '; allowed: a finite number in (0.0, 0.12]'),
+    ('gaps:0.05:0.01', "'gaps SPACING_M' = 0.01 is invalid: below"),
+    ('stairs:0.1', "'stairs HEIGHT_M' = 0.1 is invalid: above"),
+    ('stairs:0.02:0.01', "'stairs DEPTH_M' = 0.01 is invalid: below"),
     ('stairs:0.02:0.1:3', 'expected stairs:HEIGHT_M[:DEPTH_M]'),
 ])
 def test_bad_specs_raise_with_a_clear_message(spec: str, message: str) -> None:
@@ -95,9 +99,9 @@ def test_unknown_kind_lists_the_syntax() -> None:
 
 
 def test_bad_sizes_and_stairs_that_do_not_fit_raise() -> None:
-    with pytest.raises(ParameterError, match='length_m = 0.5 is outside'):
+    with pytest.raises(ParameterError, match="'terrain length_m' = 0.5 is invalid"):
         terrain_geometry(parse_terrain('flat'), 0, length_m=0.5)
-    with pytest.raises(ParameterError, match='width_m = 0.1 is outside'):
+    with pytest.raises(ParameterError, match="'terrain width_m' = 0.1 is invalid"):
         terrain_geometry(parse_terrain('flat'), 0, width_m=0.1)
     with pytest.raises(ParameterError, match='too short for one step up and down'):
         terrain_geometry(parse_terrain('stairs:0.02:0.5'), 0, length_m=1.2)

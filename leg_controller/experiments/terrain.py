@@ -57,7 +57,7 @@ import xml.etree.ElementTree as ET
 
 import numpy as np
 
-from leg_controller.schema import ParameterError
+from leg_controller.schema import check_value, ParameterError, Spec
 from leg_controller.sim.mjcf import FLOOR_NAME
 
 KINDS = ('flat', 'slope', 'rough', 'blocks', 'gaps', 'stairs', 'mixed')
@@ -89,18 +89,26 @@ GROUND_THICKNESS_M = 0.05
 NO_GROUND = -math.inf
 """:meth:`Terrain.height_at` where there is no ground (a gap, off the terrain)."""
 
-_RANGES = {
-    # kind: (first value: name, low, high, low inclusive), (optional: name, low, high, default)
-    'slope': (('DEG', -SLOPE_LIMIT_DEG, SLOPE_LIMIT_DEG, True), None),
-    'rough': (('AMPLITUDE_M', 0.0, HEIGHT_LIMIT_M, False),
-              ('CELL_M', 0.01, 0.5, DEFAULT_CELL_M)),
-    'blocks': (('HEIGHT_M', 0.0, HEIGHT_LIMIT_M, False),
-               ('SIZE_M', 0.02, 0.3, DEFAULT_BLOCK_M)),
-    'gaps': (('WIDTH_M', 0.0, GAP_LIMIT_M, False),
-             ('SPACING_M', 0.05, 1.0, DEFAULT_SPACING_M)),
-    'stairs': (('HEIGHT_M', 0.0, HEIGHT_LIMIT_M, False),
-               ('DEPTH_M', 0.05, 0.5, DEFAULT_TREAD_M)),
+
+def _length(description: str, low: float, high: float, low_open: bool = False) -> Spec:
+    return Spec('float', low, description, low, high, low_open=low_open)
+
+
+_RANGES: Dict[str, Tuple[Tuple[str, Spec], Optional[Tuple[str, Spec, float]]]] = {
+    # kind: (first value: name, range), (optional second value: name, range, default)
+    'slope': (('DEG', _length('ramp angle (deg)', -SLOPE_LIMIT_DEG, SLOPE_LIMIT_DEG)), None),
+    'rough': (('AMPLITUDE_M', _length('vertex height range (m)', 0.0, HEIGHT_LIMIT_M, True)),
+              ('CELL_M', _length('vertex spacing (m)', 0.01, 0.5), DEFAULT_CELL_M)),
+    'blocks': (('HEIGHT_M', _length('largest block height (m)', 0.0, HEIGHT_LIMIT_M, True)),
+               ('SIZE_M', _length('block side (m)', 0.02, 0.3), DEFAULT_BLOCK_M)),
+    'gaps': (('WIDTH_M', _length('gap width (m)', 0.0, GAP_LIMIT_M, True)),
+             ('SPACING_M', _length('ground between gaps (m)', 0.05, 1.0), DEFAULT_SPACING_M)),
+    'stairs': (('HEIGHT_M', _length('step rise (m)', 0.0, HEIGHT_LIMIT_M, True)),
+               ('DEPTH_M', _length('tread depth (m)', 0.05, 0.5), DEFAULT_TREAD_M)),
 }
+"""The values of each kind and their ranges (checked by the schema's ``check_value``)."""
+LENGTH_SPEC = _length('where the ground ends ahead of the start (m)', 1.0, 50.0)
+WIDTH_SPEC = _length('extent of the ground across (m)', 0.3, 20.0)
 _SYNTAX = ('flat, slope:DEG, rough:AMPLITUDE_M[:CELL_M], blocks:HEIGHT_M[:SIZE_M], '
            'gaps:WIDTH_M[:SPACING_M], stairs:HEIGHT_M[:DEPTH_M], mixed')
 _CONTACT = ('1', '2')   # contype, conaffinity: those of the robot model's floor
@@ -132,14 +140,20 @@ class TerrainSpec:
         return f'{self.kind}:{self.value!r}:{self.period_m!r}'
 
 
-def _number(kind: str, name: str, text: str) -> float:
+def _value(kind: str, name: str, spec: Spec, text: str) -> float:
+    """Read ``text`` as a number and check it against ``spec`` (the schema's checker)."""
     try:
-        v = float(text)
+        value = float(text)
     except ValueError:
         raise ParameterError(f'terrain {kind}: {name} must be a number, got {text!r}') from None
-    if not math.isfinite(v):
-        raise ParameterError(f'terrain {kind}: {name} must be finite, got {text!r}')
-    return v
+    return _checked(f'{kind} {name}', spec, value)
+
+
+def _checked(name: str, spec: Spec, value: float) -> float:
+    checked = check_value(name, spec, value)
+    if not isinstance(checked, float):  # a 'float' spec gives a float
+        raise ParameterError(f'{name} = {value!r} is not a number')
+    return checked
 
 
 def parse_terrain(spec: str) -> TerrainSpec:
@@ -166,18 +180,11 @@ def parse_terrain(spec: str) -> TerrainSpec:
     usage = f'{kind}:{first[0]}' + ('' if second is None else f'[:{second[0]}]')
     if not 1 <= len(args) <= most:
         raise ParameterError(f'terrain {spec!r}: expected {usage}')
-    name, low, high, low_in = first
-    value = _number(kind, name, args[0])
-    if value > high or value < low or (value == low and not low_in):
-        interval = f'{"[" if low_in else "("}{low!r}, {high!r}]'
-        raise ParameterError(f'terrain {kind}: {name} = {value!r} is outside {interval}')
+    value = _value(kind, first[0], first[1], args[0])
     if second is None:
         return TerrainSpec(kind, value)
-    name2, low2, high2, default = second
-    period = default if len(args) < 2 else _number(kind, name2, args[1])
-    if not low2 <= period <= high2:
-        raise ParameterError(
-            f'terrain {kind}: {name2} = {period!r} is outside [{low2!r}, {high2!r}]')
+    name2, spec2, default = second
+    period = default if len(args) < 2 else _value(kind, name2, spec2, args[1])
     return TerrainSpec(kind, value, period)
 
 
@@ -415,10 +422,8 @@ def terrain_geometry(spec: TerrainSpec, seed: int, length_m: float = 4.0,
         ParameterError: sizes out of range, or stairs that do not fit.
 
     """
-    if not 1.0 <= length_m <= 50.0:
-        raise ParameterError(f'terrain length_m = {length_m!r} is outside [1.0, 50.0]')
-    if not 0.3 <= width_m <= 20.0:
-        raise ParameterError(f'terrain width_m = {width_m!r} is outside [0.3, 20.0]')
+    length_m = _checked('terrain length_m', LENGTH_SPEC, length_m)
+    width_m = _checked('terrain width_m', WIDTH_SPEC, width_m)
     span = (-RUNUP_M, float(length_m))
     if spec.kind == 'flat':
         return Terrain(spec, seed, span, width_m, plane=True)
