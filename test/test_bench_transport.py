@@ -25,7 +25,7 @@ import sys
 
 import pytest
 
-pytestmark = pytest.mark.graph
+pytestmark = [pytest.mark.graph, pytest.mark.alone]
 
 
 def test_smoke_counts_one_kill_and_one_freeze(repo_root, tmp_path) -> None:  # noqa: ANN001

@@ -68,6 +68,7 @@ def test_single_process_equals_simulator_from_fig5_start(tmp_path):
     assert_bag_equals_simulation(run_lockstep(tmp_path, x0, ('--single-process',)), x0)
 
 
+@pytest.mark.alone
 def test_a_stalled_recorder_loses_nothing_in_lockstep(tmp_path):
     """The recorder stopped (SIGSTOP) while the legs run far ahead: the bag is still whole.
 

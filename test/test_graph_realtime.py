@@ -50,7 +50,7 @@ sys.path.insert(0, BENCH)
 from graph_observer import Collector, now_s  # noqa: E402,I100,I202
 from graph_probe import process_cpu_s, process_runqueue_wait_s  # noqa: E402
 
-pytestmark = pytest.mark.graph
+pytestmark = [pytest.mark.graph, pytest.mark.alone]
 
 RATE_HZ = 200.0
 TIMEOUT_S = 0.25

@@ -34,7 +34,7 @@ from leg_controller.app.options import RunOptions
 from leg_controller.bag.reader import leg_states_from_bag
 from leg_controller.model import LEGS
 
-pytestmark = pytest.mark.graph
+pytestmark = [pytest.mark.graph, pytest.mark.alone]
 
 DURATION_S = 18.0
 KILL_LEG_AT_S = 2.0

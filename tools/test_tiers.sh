@@ -15,8 +15,11 @@
 
 # Run the test suite by tiers (pytest markers, see pytest.ini): `make test` and `make test-fast`.
 #
-#   tools/test_tiers.sh all    every tier in one pytest run on TEST_WORKERS pytest-xdist
-#                              workers (default 2). test/conftest.py gives every worker its
+#   tools/test_tiers.sh all    every tier: first all but the `alone` tests on TEST_WORKERS
+#                              pytest-xdist workers (default 2), then the `alone` tests one
+#                              at a time (timing-sensitive: a realtime kill or freeze, a
+#                              stalled recorder; next to another graph on two cores they
+#                              failed now and then). test/conftest.py gives every worker its
 #                              own ROS domain and, in the workers, puts the graph and slow
 #                              tests first, the unit tests last (the short ones fill the end).
 #                              --dist loadfile: a file's tests stay in one worker, so a
@@ -65,7 +68,13 @@ case "$what" in
     if (( $# )); then
       run 'selected' "$@"
     else
-      run 'every tier' "${XDIST[@]}"
+      run 'every tier but alone' -m 'not alone' "${XDIST[@]}"
+      parallel=$?
+      run 'alone, one at a time' -m alone
+      alone=$?
+      (( parallel == 5 || alone == 5 )) && echo 'test_tiers: error: a stage collected no test' >&2
+      (( parallel != 0 )) && exit $parallel
+      exit $alone
     fi
     status=$?
     if (( status == 5 )); then
